@@ -1,0 +1,414 @@
+"""Discretisation of the rod's energy: kernels lambdified from the model, energy, exact gradient and Hessian.
+
+The grid has N intervals of width h = L/N, nodes x_i = i h (i = 0..N). The unknowns are the
+interior displacements u_1..u_{N-1}; both ends are hinged (u = u'' = 0, imposed by odd
+reflection through the end nodes). The quadrature is
+
+    E_h = Σ_i h ω_i F_loc(u_i, u'_i, u''_i) + Σ_i h ω_i F_v(v_i) + c_w (v_0 − v_N)
+
+with trapezoid weights ω (½ at the ends), u'' the 3-point difference at the nodes, u' the
+central difference at the nodes (only used by media that need it), and the shortening
+evaluated at the midpoints, where the slope d_j = (u_{j+1} − u_j)/h is second-order accurate:
+
+    v_i = c + h Σ_{j ≥ i} g(d_j)        (midpoint rule for v(x) = c + ∫_x^L g(u') dy).
+
+The work term c_w (v_0 − v_N) = c_w h Σ_j g(d_j) uses the *same* sums, so that the discrete
+energy is exactly a function of the discrete v; every piece is second order in h.
+
+Two problems (``problem=``):
+
+- ``"one_end"``: the load at x = 0 only, v(L) = 0 (c = 0). L must be long enough that the
+  deformation has decayed (see ``mtlib.numerics.choose_scene``).
+- ``"symmetric"``: the paper's set-up, loads at x = 0 and x = L. The work is then
+  −φ v(0) + φ v(L) = c_w (v_0 − v_N) again, but the rigid axial translation c = v(L) is free;
+  it is an extra unknown (its optimum makes Σ ω F_v'(v) = 0, i.e. mean v = 0 for ε v²/2).
+
+The local densities F_loc (terms in u, u_x, u_xx) and F_v (terms in v), the shortening g and the
+work coefficient c_w all come from ``mtlib.model`` (one source of truth): they are lambdified
+with their first and second derivatives, never retyped.
+
+Exact derivatives. With λ_j = ∂E/∂g_j = h Σ_{i ≤ j} q_i + c_w h, q_i = h ω_i F_v'(v_i) (the
+axial force carried by the rod between nodes j and j+1, a cumulative sum), the gradient is
+O(N). The Hessian is local (banded) plus the dense but structured coupling part
+J^T (h² S^T M S) J, with S the triangular summation matrix, M = diag(h ω F_v''), J = diag(g'(d)) D1.
+Hessian-vector products are O(N) with cumulative sums. For Newton's method the dense part is
+never formed: because (S^T M S)^{-1} = S^{-1} M^{-1} S^{-T} is *tridiagonal*, the Newton system
+is solved exactly through the sparse augmented (saddle-point) system
+
+    [ H_B   J^T        ] [s]   [−g]
+    [ J    −(h²S^T M S)^{-1} ] [z] = [ 0]
+
+which, with s and z interleaved, is a banded matrix of half-bandwidth 4: O(N) to factor.
+
+>>> from mtlib.model import Params
+>>> d = Discretisation(Params(phi=2.5, eps=0.1, eta=1.0), length=20.0, intervals=200)
+>>> y = d.initial_guess(amplitude=0.3, decay_length=10.0)
+>>> e, g = d.energy_and_gradient(y)
+>>> bool(abs(d.energy(y) - e) < 1e-12), g.shape == y.shape
+(True, True)
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import scipy.sparse as sps
+from scipy.linalg import lapack
+
+import sympy as sp
+
+from . import model as M
+from .model import Params
+
+PROBLEMS = ("one_end", "symmetric")
+_LOCAL_SYMBOLS = (M.u, M.u_x, M.u_xx)
+
+
+def _drop_delta(expr: sp.Expr) -> sp.Expr:
+    # Derivatives of |·| produce DiracDelta at the medium's singular strain |u| = us, where the
+    # energy is infinite anyway; away from it they vanish.
+    return expr.replace(sp.DiracDelta, lambda *args: sp.Integer(0))
+
+
+def _lambdify(args, exprs):
+    """A numpy function returning one float array per expression, all of the arguments' shape.
+
+    SymPy returns plain numbers for constant expressions (e.g. ∂²(½u_xx²)/∂u_xx² = 1), so the
+    outputs are broadcast to the arguments' shape here.
+    """
+    f = sp.lambdify(args, exprs, modules="numpy", cse=True)
+
+    def call(*values):
+        shape = np.shape(values[0])
+        out = f(*values)
+        return [np.broadcast_to(np.asarray(o, dtype=float), shape) for o in out]
+
+    return call
+
+
+@dataclass(frozen=True)
+class Kernels:
+    """Numeric kernels of one parameter set, all lambdified from ``mtlib.model``.
+
+    ``local(u, ux, uxx)`` -> [F]; ``local_grad`` -> [F_u, F_ux, F_uxx]; ``local_hess`` -> the
+    3x3 second derivatives as a list of (a, b, values) for the non-zero pairs; ``coupling(v)``
+    -> [F_v, F_v', F_v'']; ``shortening(d)`` -> [g, g', g'']; ``work`` the coefficient c_w of v(0).
+    ``uses`` says which of (u, u_x, u_xx) the local density depends on.
+    """
+
+    local: object
+    local_grad: object
+    local_hess_pairs: tuple
+    local_hess: object
+    coupling: object
+    shortening: object
+    work: float
+    uses: tuple
+    has_coupling: bool
+
+
+@lru_cache(maxsize=32)
+def build_kernels(params: Params) -> Kernels:
+    """Lambdify the model's densities (and their derivatives) for ``params``.
+
+    >>> k = build_kernels(Params(phi=2.5, eps=0.1, eta=1.0))
+    >>> float(k.local(np.array(1.0), np.array(0.0), np.array(2.0))[0])  # ½·2² + ½·1² + ¼·1⁴
+    2.75
+    >>> k.work
+    -2.5
+    """
+    subs = params.substitutions()
+    terms = M.model_terms(params)
+    total = sum(terms.values(), sp.Integer(0))
+    local_expr = sum((t for t in terms.values() if M.v not in t.free_symbols), sp.Integer(0))
+    v_expr = sum((t for t in terms.values() if M.v in t.free_symbols), sp.Integer(0))
+    if sp.simplify(total - local_expr - v_expr) != 0 or (v_expr.free_symbols & set(_LOCAL_SYMBOLS)):
+        raise NotImplementedError("the discretisation needs every energy term to depend either on (u, u_x, u_xx) "
+                                  "or on v alone; a term mixing v with u is not supported")
+    local_expr = local_expr.subs(subs)
+    v_expr = v_expr.subs(subs)
+    local_d1 = [_drop_delta(sp.diff(local_expr, s)) for s in _LOCAL_SYMBOLS]
+    pairs, local_d2 = [], []
+    for a in range(3):
+        for b in range(a, 3):
+            e = _drop_delta(sp.diff(local_expr, _LOCAL_SYMBOLS[a], _LOCAL_SYMBOLS[b]))
+            if e != 0:
+                pairs.append((a, b))
+                local_d2.append(e)
+    g = M.shortening_density(params).subs(subs)
+    coupling = [v_expr, sp.diff(v_expr, M.v), sp.diff(v_expr, M.v, 2)]
+    uses = tuple(bool(sp.diff(local_expr, s) != 0) for s in _LOCAL_SYMBOLS)
+    return Kernels(
+        local=_lambdify(_LOCAL_SYMBOLS, [local_expr]),
+        local_grad=_lambdify(_LOCAL_SYMBOLS, local_d1),
+        local_hess_pairs=tuple(pairs),
+        local_hess=_lambdify(_LOCAL_SYMBOLS, local_d2 or [sp.Integer(0)]),
+        coupling=_lambdify((M.v,), coupling),
+        shortening=_lambdify((M.u_x,), [g, sp.diff(g, M.u_x), sp.diff(g, M.u_x, 2)]),
+        work=float(M.WORK_COEFFICIENT.subs(subs)),
+        uses=uses,
+        has_coupling=v_expr != 0,
+    )
+
+
+def _banded_from_coo(rows, cols, vals, n, kl, ku, extra_rows):
+    """LAPACK general-band storage (with ``extra_rows`` spare rows on top for gbtrf's fill-in)."""
+    ab = np.zeros((extra_rows + kl + ku + 1, n))
+    r = extra_rows + ku + rows - cols
+    if r.size and (r.min() < extra_rows or r.max() >= ab.shape[0]):
+        raise AssertionError("matrix entry outside the band; the augmented ordering is wrong")
+    ab[r, cols] = vals  # callers pass canonical COO (duplicates summed)
+    return ab
+
+
+class Discretisation:
+    """The discretised energy of one problem on one grid.
+
+    Parameters: ``params`` (a Params), ``length`` L, ``intervals`` N, ``problem`` one of
+    ``PROBLEMS``. The optimisation vector y holds u_1..u_{N-1} (and, for the symmetric problem,
+    the axial translation c = v(L) as its last entry).
+    """
+
+    def __init__(self, params: Params, length: float, intervals: int, problem: str = "one_end"):
+        if problem not in PROBLEMS:
+            raise ValueError(f"parameter problem={problem!r} is unknown; allowed: {list(PROBLEMS)}")
+        length = float(length)
+        if not (np.isfinite(length) and length > 0):
+            raise ValueError(f"parameter length={length!r} is out of range; allowed: a finite L > 0")
+        if int(intervals) != intervals or intervals < 4:
+            raise ValueError(f"parameter intervals={intervals!r} is out of range; allowed: an integer N >= 4")
+        self.params = params
+        self.problem = problem
+        self.length = length
+        self.N = N = int(intervals)
+        self.h = length / N
+        self.x = np.linspace(0.0, length, N + 1)
+        self.k = build_kernels(params)
+        self.free_shift = problem == "symmetric" and self.k.has_coupling
+        self.n_u = N - 1
+        self.size = self.n_u + (1 if self.free_shift else 0)
+        self.omega = np.ones(N + 1)
+        self.omega[[0, -1]] = 0.5
+        h = self.h
+        n = self.n_u
+        # Stencils: interior unknowns -> node values (hinged ends by odd reflection).
+        e = np.ones(n)
+        self.D_u = sps.vstack([sps.csr_matrix((1, n)), sps.identity(n, format="csr"), sps.csr_matrix((1, n))]).tocsr()
+        lap = sps.diags([e[:-1], -2 * e, e[:-1]], [-1, 0, 1], shape=(n, n)) / h**2
+        self.D_xx = sps.vstack([sps.csr_matrix((1, n)), lap, sps.csr_matrix((1, n))]).tocsr()
+        cen = sps.diags([-e[:-1], e[:-1]], [-1, 1], shape=(n, n)) / (2 * h)
+        first = sps.csr_matrix(([1 / h], ([0], [0])), shape=(1, n))
+        last = sps.csr_matrix(([-1 / h], ([0], [n - 1])), shape=(1, n))
+        self.D_x = sps.vstack([first, cen, last]).tocsr()
+        # midpoint slopes d_j = (u_{j+1} - u_j)/h, j = 0..N-1
+        self.D1 = sps.diags([-np.ones(n), np.ones(n)], [0, -1], shape=(N, n)).tocsr() / h
+        self._stencils = (self.D_u, self.D_x, self.D_xx)
+
+    # ---------------------------------------------------------------- helpers
+    def split(self, y):
+        """(interior u, shift c) of an optimisation vector."""
+        y = np.asarray(y, dtype=float)
+        if y.shape != (self.size,):
+            raise ValueError(f"vector of shape {y.shape} given; this grid needs ({self.size},)")
+        return (y[:-1], y[-1]) if self.free_shift else (y, 0.0)
+
+    def full_u(self, y) -> np.ndarray:
+        """u at all N+1 nodes."""
+        ui, _ = self.split(y)
+        return np.concatenate([[0.0], ui, [0.0]])
+
+    def _fields(self, ui):
+        return [D @ ui for D in self._stencils]
+
+    def axial(self, y):
+        """(d, g, v): midpoint slopes, shortening densities, and v at the nodes."""
+        ui, c = self.split(y)
+        d = self.D1 @ ui
+        g = self.k.shortening(d)[0]
+        v = np.empty(self.N + 1)
+        v[:-1] = self.h * np.cumsum(g[::-1])[::-1]
+        v[-1] = 0.0
+        return d, g, v + c
+
+    def v(self, y) -> np.ndarray:
+        """v(x) at the nodes (midpoint rule of ∫_x^L g(u') plus the shift c)."""
+        return self.axial(y)[2]
+
+    def initial_guess(self, amplitude, decay_length, wavenumber=1.0, phase=0.0) -> np.ndarray:
+        """The ansatz ψ e^{-x/Λ} sin(q x + phase) sampled on the grid (mirrored for the symmetric problem).
+
+        For the symmetric problem the two ends carry mirror images (u symmetric about L/2).
+        """
+        x = self.x
+        prof = amplitude * np.exp(-x / decay_length) * np.sin(wavenumber * x + phase)
+        if self.problem == "symmetric":
+            prof = prof + prof[::-1]
+        prof[[0, -1]] = 0.0
+        y = prof[1:-1]
+        return np.concatenate([y, [0.0]]) if self.free_shift else y.copy()
+
+    # ---------------------------------------------------------------- energy and gradient
+    def energy(self, y) -> float:
+        """The discrete energy E_h(y)."""
+        ui, c = self.split(y)
+        fu, fx, fxx = self._fields(ui)
+        hw = self.h * self.omega
+        e = hw @ self.k.local(fu, fx, fxx)[0]
+        _, g, v = self.axial(y)
+        if self.k.has_coupling:
+            vv = v if self.free_shift else v[:-1]
+            e += hw[: vv.size] @ self.k.coupling(vv)[0]
+        return float(e + self.k.work * self.h * g.sum())
+
+    def _axial_force(self, y):
+        """d, g', g'', v, λ_j = ∂E/∂g_j (j=0..N-1) and ∂E/∂c."""
+        ui, c = self.split(y)
+        d = self.D1 @ ui
+        g, g1, g2 = self.k.shortening(d)
+        h = self.h
+        v = np.empty(self.N + 1)
+        v[:-1] = h * np.cumsum(g[::-1])[::-1]
+        v[-1] = 0.0
+        v += c
+        if self.k.has_coupling:
+            cv = self.k.coupling(v)
+            q = h * self.omega * cv[1]
+            if not self.free_shift:
+                q[-1] = 0.0  # v(L) = 0 is fixed
+            lam = h * np.cumsum(q)[:-1] + self.k.work * h
+            dEdc = q.sum()
+            m = h * self.omega * cv[2]
+        else:
+            lam = np.full(self.N, self.k.work * h)
+            dEdc, m = 0.0, None
+        return d, g, g1, g2, v, lam, dEdc, m
+
+    def energy_and_gradient(self, y):
+        """(E_h, ∇E_h) — O(N), the nonlocal coupling through cumulative sums."""
+        ui, c = self.split(y)
+        fields = self._fields(ui)
+        hw = self.h * self.omega
+        e = hw @ self.k.local(*fields)[0]
+        grads = self.k.local_grad(*fields)
+        gu = np.zeros(self.n_u)
+        for D, used, ga in zip(self._stencils, self.k.uses, grads):
+            if used:
+                gu += D.T @ (hw * ga)
+        d, g, g1, g2, v, lam, dEdc, m = self._axial_force(y)
+        if self.k.has_coupling:
+            vv = v if self.free_shift else v[:-1]
+            e += hw[: vv.size] @ self.k.coupling(vv)[0]
+        e += self.k.work * self.h * g.sum()
+        gu += self.D1.T @ (g1 * lam)
+        grad = np.concatenate([gu, [dEdc]]) if self.free_shift else gu
+        return float(e), grad
+
+    def gradient(self, y):
+        return self.energy_and_gradient(y)[1]
+
+    # ---------------------------------------------------------------- Hessian
+    def _local_hessian(self, y, lam=None, g2=None):
+        """H_B: the banded part (local terms and the axial-force term D1^T diag(λ g'') D1), sparse."""
+        ui, _ = self.split(y)
+        fields = self._fields(ui)
+        hw = self.h * self.omega
+        H = sps.csr_matrix((self.n_u, self.n_u))
+        for (a, b), val in zip(self.k.local_hess_pairs, self.k.local_hess(*fields)):
+            Da, Db = self._stencils[a], self._stencils[b]
+            blk = Da.T @ sps.diags(hw * val) @ Db
+            H = H + (blk if a == b else blk + blk.T)
+        if lam is None:
+            _, _, _, g2, _, lam, _, _ = self._axial_force(y)
+        H = H + self.D1.T @ sps.diags(g2 * lam) @ self.D1
+        return H.tocsr()
+
+    def hessp(self, y, s):
+        """Exact Hessian-vector product H s in O(N) (cumulative sums for the coupling part)."""
+        s = np.asarray(s, dtype=float)
+        su, sc = self.split(s)
+        d, g, g1, g2, v, lam, dEdc, m = self._axial_force(y)
+        out = self._local_hessian(y, lam, g2) @ su
+        if self.k.has_coupling:
+            h = self.h
+            dg = np.empty(self.N + 1)  # δĝ: δg_j and δc/h
+            dg[:-1] = g1 * (self.D1 @ su)
+            dg[-1] = sc / h if self.free_shift else 0.0
+            dv = h * np.cumsum(dg[::-1])[::-1]  # S δĝ
+            w = m * dv
+            if not self.free_shift:
+                w[-1] = 0.0
+            back = h * np.cumsum(w)  # S^T
+            out = out + self.D1.T @ (g1 * back[:-1])
+            if self.free_shift:
+                return np.concatenate([out, [back[-1] / h]])
+        return out
+
+    def hessian_dense(self, y) -> np.ndarray:
+        """The full Hessian as a dense matrix (small grids only: tests and checks)."""
+        if self.size > 4000:
+            raise ValueError(f"hessian_dense on {self.size} unknowns would be too large; use hessp")
+        eye = np.eye(self.size)
+        return np.column_stack([self.hessp(y, eye[:, i]) for i in range(self.size)])
+
+    # ---------------------------------------------------------------- the banded Newton system
+    def newton_system(self, y, shift=0.0):
+        """Banded LAPACK storage of the augmented Newton matrix for (H + shift·h·I).
+
+        Returns (ab, kl, ku, perm, n_total): ``perm[k]`` is the banded position of augmented
+        unknown k (the s block first, then z). The augmented matrix is exact: its Schur
+        complement on the s block is the full (dense) Hessian.
+        """
+        d, g, g1, g2, v, lam, dEdc, m = self._axial_force(y)
+        HB = self._local_hessian(y, lam, g2)
+        n, N, h = self.n_u, self.N, self.h
+        if shift:
+            HB = HB + shift * h * sps.identity(n)
+        if not self.k.has_coupling:
+            coo = HB.tocoo()
+            coo.sum_duplicates()
+            perm = np.arange(n)
+            return _banded_from_coo(coo.row, coo.col, coo.data, n, 2, 2, 2), 2, 2, perm, n
+        nz = N + 1 if self.free_shift else N
+        mm = m[:nz]
+        if np.any(~(mm > 0)):
+            raise NotImplementedError("the exact banded Newton system needs F_v'' > 0 at every node "
+                                      "(the coupling must be convex in v); use method='lbfgs'")
+        # J: z_j <- g'(d_j) (D1 s)_j ; z_N <- δc / h
+        J = sps.diags(g1) @ self.D1
+        if self.free_shift:
+            J = sps.bmat([[J, None], [None, sps.csr_matrix(([1.0 / h], ([0], [0])), shape=(1, 1))]])
+            HB = sps.bmat([[HB, None], [None, sps.csr_matrix((1, 1))]])
+            if shift:
+                HB = HB + sps.diags(np.r_[np.zeros(n), shift * h])
+        Sinv = sps.diags([np.ones(nz), -np.ones(nz - 1)], [0, 1], shape=(nz, nz))
+        R = (Sinv @ sps.diags(1.0 / mm) @ Sinv.T) / h**2
+        K = sps.bmat([[HB, J.T], [J, -R]]).tocoo()
+        K.sum_duplicates()
+        ns = HB.shape[0]
+        # interleave: z_j at 2j, s_k (u_{k+1}) at 2k+1; the shift c next to z_N
+        perm = np.empty(ns + nz, dtype=np.int64)
+        perm[:n] = 2 * np.arange(n) + 1
+        perm[ns: ns + N] = 2 * np.arange(N)
+        if self.free_shift:
+            perm[n] = 2 * N - 1
+            perm[ns + N] = 2 * N
+        ntot = ns + nz
+        ab = _banded_from_coo(perm[K.row], perm[K.col], K.data, ntot, 4, 4, 4)
+        return ab, 4, 4, perm, ntot
+
+    def factor(self, y, shift=0.0):
+        """LU factors of the banded augmented system; returns a function b -> (H + shift h I)^{-1} b."""
+        ab, kl, ku, perm, ntot = self.newton_system(y, shift)
+        lu, piv, info = lapack.dgbtrf(ab, kl, ku)
+        if info > 0:
+            raise np.linalg.LinAlgError(f"singular Newton matrix (pivot {info})")
+        size = self.size
+
+        def solve(b):
+            rhs = np.zeros(ntot)
+            rhs[perm[:size]] = b
+            sol, info2 = lapack.dgbtrs(lu, kl, ku, rhs, piv)
+            return sol[perm[:size]]
+
+        return solve
