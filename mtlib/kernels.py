@@ -1,0 +1,171 @@
+"""Numeric kernels from the symbolic derivations, and the on-disk derivation cache.
+
+Two things live here:
+
+* ``disk_cached`` — memoise a derivation on disk in :func:`mtlib.paths.cache_dir`, keyed by a
+  hash of ``srepr`` of its SymPy inputs and of the source of the deriving modules, so a cold
+  derivation is paid once per machine (and again only when the model or the code changes).
+* ``ansatz_energy_kernel`` / ``ansatz_coefficient_kernels`` — ``lambdify(..., cse=True)`` of the
+  exact ansatz energy E(ψ, Λ, q) of :mod:`mtlib.symbolic`, its gradient, and of the coefficients
+  of E = a2 ψ² + a4 ψ⁴, for the variational solver.
+
+Nothing heavy happens at import time: SymPy work starts only when a kernel is asked for.
+
+>>> energy, gradient = ansatz_energy_kernel("quartic")
+>>> energy.args
+('psi', 'Lambda', 'q', 'phi', 'eps', 'eta')
+>>> round(float(energy(0.5, 30.0, 1.0, 2.2, 0.01, 1.0)), 6)
+-0.006281
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import pickle
+import tempfile
+from functools import lru_cache
+from pathlib import Path
+
+from . import paths
+
+#: bump to invalidate every cached derivation (in addition to the automatic source hash)
+CACHE_VERSION = "1"
+
+_SOURCE_MODULES = ("symbolic.py", "symbolic_envelope.py", "kernels.py")
+
+
+@lru_cache(maxsize=1)
+def _source_fingerprint() -> str:
+    """Hash of the deriving code: editing it invalidates the cache (stale results are worse than slow)."""
+    h = hashlib.sha256(CACHE_VERSION.encode())
+    here = Path(__file__).resolve().parent
+    for name in _SOURCE_MODULES:
+        path = here / name
+        if path.exists():
+            h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def cache_key(name: str, inputs) -> str:
+    """The cache key of derivation ``name`` applied to ``inputs`` (SymPy objects, strings, numbers).
+
+    >>> import sympy as sp
+    >>> cache_key("demo", (sp.Symbol("x"),)) == cache_key("demo", (sp.Symbol("x"),))
+    True
+    >>> cache_key("demo", (sp.Symbol("x"),)) == cache_key("demo", (sp.Symbol("y"),))
+    False
+    """
+    import sympy as sp
+
+    h = hashlib.sha256()
+    h.update(name.encode())
+    h.update(_source_fingerprint().encode())
+    h.update(sp.srepr(inputs).encode())
+    return f"{name}-{h.hexdigest()[:24]}"
+
+
+def disk_cached(name: str, inputs, compute):
+    """``compute()``, memoised in ``cache_dir()/<key>.pkl``; the key hashes ``srepr(inputs)``.
+
+    A corrupt or unreadable cache file is recomputed (and rewritten), never trusted. Files are
+    written atomically so notebooks and tests running at the same time never read half a file.
+    Set ``MTLIB_NO_CACHE=1`` to bypass the cache (e.g. to time a cold derivation).
+    """
+    if os.environ.get("MTLIB_NO_CACHE"):
+        return compute()
+    path = paths.cache_dir() / f"{cache_key(name, inputs)}.pkl"
+    if path.exists():
+        try:
+            with open(path, "rb") as fh:
+                return pickle.load(fh)
+        except Exception:  # noqa: BLE001  (any unpickling problem means: recompute)
+            pass
+    value = compute()
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".pkl")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            pickle.dump(value, fh, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(tmp, path)
+    except OSError:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return value
+
+
+def clear_cache() -> int:
+    """Delete every cached derivation; return how many files were removed."""
+    n = 0
+    for path in paths.cache_dir().glob("*.pkl"):
+        path.unlink(missing_ok=True)
+        n += 1
+    return n
+
+
+# --- kernels ----------------------------------------------------------------------------------
+
+def _arguments(medium: str):
+    from . import model, symbolic
+
+    names = ("phi", "eps") + tuple(n for n in model.medium_parameters(medium) if n not in ("phi", "eps"))
+    return names, [model.PARAMETER_SYMBOLS[n] for n in names], symbolic
+
+
+def _lambdify(args, expr, names):
+    import sympy as sp
+
+    fn = sp.lambdify(args, expr, modules="numpy", cse=True)
+    fn.args = tuple(names)
+    return fn
+
+
+@lru_cache(maxsize=16)
+def ansatz_energy_kernel(medium: str = "quartic", geometric: bool = False):
+    """(energy_fn, gradient_fn) of the exact ansatz energy E(ψ, Λ, q; φ, ε, ...).
+
+    Both take the positional arguments ``(psi, Lambda, q, phi, eps, *medium_parameters)``
+    (listed in ``energy_fn.args``; ``eta`` for the quartic medium). ``gradient_fn`` returns the
+    list ``[∂E/∂ψ, ∂E/∂Λ, ∂E/∂q]``. They broadcast over NumPy arrays.
+
+    With ``geometric=True`` the energy is that of the shortening √(1+u'²) − 1 expanded to fourth
+    order in u', truncated at ψ⁴ (see :func:`mtlib.symbolic.exact_energy`).
+
+    >>> e, g = ansatz_energy_kernel()
+    >>> [round(float(c), 8) for c in g(0.5, 30.0, 1.0, 2.2, 0.01, 1.0)]
+    [-0.02513094, -0.00024305, -0.0037037]
+    """
+    import sympy as sp
+
+    names, params, symbolic = _arguments(medium)
+    E = symbolic.exact_energy(medium, geometric)
+    z = (symbolic.psi, symbolic.Lambda, symbolic.q)
+    args = list(z) + params
+    grad = [sp.diff(E, s) for s in z]
+    full = ("psi", "Lambda", "q") + names
+    return _lambdify(args, E, full), _lambdify(args, grad, full)
+
+
+@lru_cache(maxsize=16)
+def ansatz_coefficient_kernels(medium: str = "quartic", geometric: bool = False):
+    """Kernels of E = a2 ψ² + a4 ψ⁴ for eliminating ψ analytically (ψ² = −a2/(2 a4) when a2 < 0).
+
+    Returns a dict of callables of ``(Lambda, q, phi, eps, *medium_parameters)``:
+    ``a2``, ``a4`` and their gradients ``grad_a2``, ``grad_a4`` (lists ``[∂/∂Λ, ∂/∂q]``).
+    Media with terms beyond u⁴ raise ValueError (E is then not of this form).
+
+    >>> k = ansatz_coefficient_kernels()
+    >>> k["a2"].args
+    ('Lambda', 'q', 'phi', 'eps', 'eta')
+    >>> round(float(k["a2"](30.0, 1.0, 2.0, 0.01, 1.0)), 8)  # (q²Λ/8)(φc(Λ,q) − φ) > 0 at φ = 2
+    0.01666574
+    """
+    import sympy as sp
+
+    names, params, symbolic = _arguments(medium)
+    a2, a4 = symbolic.energy_coefficients(medium, geometric)
+    z = (symbolic.Lambda, symbolic.q)
+    args = list(z) + params
+    full = ("Lambda", "q") + names
+    out = {"a2": _lambdify(args, a2, full), "a4": _lambdify(args, a4, full)}
+    out["grad_a2"] = _lambdify(args, [sp.diff(a2, s) for s in z], full)
+    out["grad_a4"] = _lambdify(args, [sp.diff(a4, s) for s in z], full)
+    return out
