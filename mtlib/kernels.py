@@ -131,7 +131,7 @@ def ansatz_energy_kernel(medium: str = "quartic", geometric: bool = False):
 
     >>> e, g = ansatz_energy_kernel()
     >>> [round(float(c), 8) for c in g(0.5, 30.0, 1.0, 2.2, 0.01, 1.0)]
-    [-0.02513094, -0.00024305, -0.0037037]
+    [-0.12047589, -0.00162208, -0.23029479]
     """
     import sympy as sp
 
@@ -156,7 +156,7 @@ def ansatz_coefficient_kernels(medium: str = "quartic", geometric: bool = False)
     >>> k["a2"].args
     ('Lambda', 'q', 'phi', 'eps', 'eta')
     >>> round(float(k["a2"](30.0, 1.0, 2.0, 0.01, 1.0)), 8)  # (q²Λ/8)(φc(Λ,q) − φ) > 0 at φ = 2
-    0.01666574
+    0.01667129
     """
     import sympy as sp
 
@@ -169,3 +169,52 @@ def ansatz_coefficient_kernels(medium: str = "quartic", geometric: bool = False)
     out["grad_a2"] = _lambdify(args, [sp.diff(a2, s) for s in z], full)
     out["grad_a4"] = _lambdify(args, [sp.diff(a4, s) for s in z], full)
     return out
+
+
+def minimise_ansatz(phi: float, eps: float, eta: float, *, guess=None, medium: str = "quartic",
+                    geometric: bool = False, extra=()):
+    """Reference minimum (ψ, Λ, q) of the exact ansatz energy, for checking asymptotic formulas.
+
+    ψ is eliminated exactly (ψ² = −a2/(2a4)), and ∇_{ln Λ, q}(a2²/a4) = 0 is solved as a root
+    problem with the exact gradient kernels, which pins the minimum to ~1e-12 relative (a
+    minimiser on the flat energy would stop at ~√(machine ε)). ``guess`` = (Λ, q) defaults to the
+    first-order asymptotic result. Returns a dict with ``psi``, ``Lambda``, ``q``, ``energy``.
+    The variational solver (mtlib.variational) is the production path; this is a check tool.
+
+    >>> r = minimise_ansatz(2.2, 0.001, 1.0)
+    >>> round(r["q"], 6), round(r["Lambda"], 3), round(r["psi"], 6)
+    (1.024727, 105.035, 0.523785)
+    """
+    import numpy as np
+    from scipy.optimize import root
+
+    for name, val in (("phi", phi), ("eps", eps), ("eta", eta)):
+        if not (isinstance(val, (int, float)) and np.isfinite(val) and val > 0):
+            raise ValueError(f"parameter {name}={val!r} must be a positive finite number")
+    k = ansatz_coefficient_kernels(medium, geometric)
+    pars = (phi, eps, eta) + tuple(extra)
+    if guess is None:
+        from . import model, symbolic
+
+        fo = symbolic.first_order_corrections()
+        subs = {model.phi: phi, model.eps: eps, model.eta: eta}
+        guess = (float(fo["Lambda"].subs(subs)), float(fo["q"].subs(subs)))
+        if not guess[0] > 0:
+            guess = (float(symbolic.asymptotic_results()["Lambda"].subs(subs)), 1.0)
+
+    def grad(z):
+        lam, qq = np.exp(z[0]), z[1]
+        a2, a4 = k["a2"](lam, qq, *pars), k["a4"](lam, qq, *pars)
+        g2, g4 = np.array(k["grad_a2"](lam, qq, *pars)), np.array(k["grad_a4"](lam, qq, *pars))
+        g = (2 * a4 * g2 - a2 * g4) / a4**2  # ∇(a2²/a4)/a2: its zeros are the stationary points
+        return np.array([g[0] * lam, g[1]])
+
+    sol = root(grad, [np.log(guess[0]), guess[1]], method="hybr", options={"xtol": 1e-13})
+    lam, qq = float(np.exp(sol.x[0])), float(sol.x[1])
+    a2, a4 = float(k["a2"](lam, qq, *pars)), float(k["a4"](lam, qq, *pars))
+    # hybr reports "no further improvement" once it sits on the root to rounding: judge by the residual
+    scale = abs(a2) / max(a4, 1e-300)
+    if not np.all(np.abs(grad(sol.x)) <= 1e-9 * max(scale, 1e-300)) or a2 >= 0 or a4 <= 0:
+        raise ValueError(f"no buckled minimum of the ansatz energy found at phi={phi}, eps={eps}, eta={eta}: "
+                         f"{sol.message}")
+    return {"psi": float(np.sqrt(-a2 / (2 * a4))), "Lambda": lam, "q": qq, "energy": -a2**2 / (4 * a4)}

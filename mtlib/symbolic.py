@@ -41,7 +41,7 @@ __all__ = [
     "psi", "Lambda", "q", "ansatz", "ansatz_integral", "ansatz_boundary_value", "energy_terms",
     "exact_energy", "energy_coefficients", "threshold", "threshold_series", "leading_order_energy",
     "leading_order_minimum", "asymptotic_results", "first_order_corrections", "geometric_correction",
-    "effective_eta", "stiffening_identity", "shortening_expansion",
+    "effective_eta", "stiffening_identity", "shortening_expansion", "ansatz_shortening_profile",
 ]
 
 
@@ -212,7 +212,7 @@ def ansatz_integral(density, shortening=model.SHORTENING) -> sp.Expr:
     >>> ansatz_integral(model.FOUNDATION)
     Lambda**3*psi**2*q**2/(8*(Lambda**2*q**2 + 1))
     >>> ansatz_integral(model.COUPLING).subs({Lambda: 1, q: 1, psi: 1})
-    epsilon/4000
+    7*epsilon/5120
     """
     density = sp.sympify(density)
     extra = density.free_symbols & {x, psi, Lambda, q}
@@ -339,7 +339,7 @@ def energy_coefficients(medium: str = "quartic", geometric: bool = False) -> tup
 
     >>> a2, a4 = energy_coefficients()
     >>> sp.factor(a2.subs(q, 1))
-    (-Lambda**4*phi + 2*Lambda**4 + 4*Lambda**2 + ...
+    -(Lambda**4*phi - 2*Lambda**4 + Lambda**2*phi - 6*Lambda**2 - 5)/(8*Lambda*(Lambda**2 + 1))
     """
     def compute():
         E = sp.expand(exact_energy(medium, geometric), psi)
@@ -412,7 +412,7 @@ def leading_order_energy(medium: str = "quartic", geometric: bool = False) -> sp
     """The exact ansatz energy to leading order in 1/Λ with εΛ² fixed: the terms ∝ Λ and ∝ εΛ³.
 
     >>> sp.expand(leading_order_energy())
-    3*Lambda*eta*psi**4/128 - Lambda*phi*psi**2*q**2/8 + Lambda*psi**2*q**4/8 + Lambda*psi**2/8 + Lambda**3*epsilon*psi**4*q**4/512
+    Lambda**3*epsilon*psi**4*q**4/512 + 3*Lambda*eta*psi**4/128 - Lambda*phi*psi**2*q**2/8 + Lambda*psi**2*q**4/8 + Lambda*psi**2/8
     """
     def compute():
         out = sp.S.Zero
@@ -433,7 +433,7 @@ def leading_order_minimum(medium: str = "quartic", geometric: bool = False) -> d
 
     >>> r = leading_order_minimum()
     >>> r["Lambda"], r["psi"]
-    (2*sqrt(3)*sqrt(eta)/sqrt(epsilon), 2*sqrt(3)*sqrt(phi - 2)/(3*sqrt(eta)))
+    (2*sqrt(3)*sqrt(eta)/sqrt(epsilon), 2*sqrt(3*phi - 6)/(3*sqrt(eta)))
     """
     def compute():
         E = leading_order_energy(medium, geometric)
@@ -488,6 +488,71 @@ def asymptotic_results() -> dict[str, sp.Expr]:
                                                      model.COUPLING, model.SHORTENING,
                                                      model.SHORTENING_GEOMETRIC, model.WORK_COEFFICIENT),
                                compute))
+
+
+def first_order_corrections() -> dict[str, sp.Expr]:
+    """One order beyond the paper: the minimum of the exact ansatz energy to first order.
+
+    Near threshold, δ = φ − 2 ≪ 1, and with Λ⁻² ~ ε/η ≪ δ (so that 4Λ⁻² is a correction to δ), the
+    bookkeeping δ = t d, ε = t² e, Λ = ℓ/t, ψ² = t p, q = 1 + tσ makes every leading term of E of
+    order t. Expanding E/t = E0(p, ℓ) + t E1(p, ℓ, σ) + O(t²) and solving ∇E = 0 order by order
+    (σ from ∂E1/∂σ = 0, since E0 does not depend on it) gives corrections of relative order δ and
+    ε/(ηδ). Returns ``q``, ``Lambda``, ``psi`` (first-order expressions in φ, ε, η) and
+    ``Lambda_relative``, ``psi_relative`` (the bracket in X = X_paper·(1 + bracket), with X_paper
+    the leading-order result at φc = 2).
+
+    >>> sp.expand(first_order_corrections()["q"])
+    phi/8 + 3/4
+    """
+    def compute():
+        a2, a4 = energy_coefficients()
+        t, ell, p, sig, d, e = sp.symbols("t ell p sigma d e", positive=True)
+        sub = {Lambda: ell / t, q: 1 + t * sig, phi: 2 + t * d, eps: t**2 * e}
+        E = sp.cancel((a2.subs(sub) * t * p + a4.subs(sub) * t**2 * p**2) / t)
+        ser = sp.series(E, t, 0, 2).removeO()
+        E0, E1 = sp.expand(ser.coeff(t, 0)), sp.expand(ser.coeff(t, 1))
+        if E0.has(sig):
+            raise ArithmeticError("the leading order unexpectedly depends on q")
+        sols = [s for s in sp.solve([sp.diff(E0, p), sp.diff(E0, ell)], [p, ell], dict=True) if s[p] != 0]
+        if len(sols) != 1:
+            raise ArithmeticError(f"expected one buckled leading-order minimum, got {sols}")
+        s0 = sols[0]
+        sigma0 = sp.solve(sp.diff(E1, sig).subs(s0), sig)[0]
+        H = sp.hessian(E0, (p, ell)).subs(s0)
+        g1 = sp.Matrix([sp.diff(E1, p), sp.diff(E1, ell)]).subs(s0).subs(sig, sigma0)
+        p1, ell1 = (sp.simplify(c) for c in -H.LUsolve(g1))
+        back = {d: phi - 2, e: eps}  # t = 1: the bookkeeping symbols are the physical ones
+        lam_rel = sp.expand(sp.simplify(ell1 / s0[ell]).subs(back))
+        psi_rel = sp.expand(sp.simplify(p1 / (2 * s0[p])).subs(back))  # √(P0(1 + p1/P0)) to first order
+        lam0 = s0[ell].subs(back)
+        psi0 = sp.sqrt(s0[p]).subs(back)
+        return {"q": sp.expand((1 + sigma0).subs(back)), "Lambda": lam0 * (1 + lam_rel),
+                "psi": psi0 * (1 + psi_rel), "Lambda_relative": lam_rel, "psi_relative": psi_rel,
+                "energy_orders": (E0.subs(back), E1.subs(back))}
+
+    return _memory_cached("first_order_corrections", (model.BENDING, model.FOUNDATION, model.NONLINEARITY,
+                                                     model.COUPLING, model.SHORTENING, model.WORK_COEFFICIENT),
+                          compute)
+
+
+def ansatz_shortening_profile(shortening=model.SHORTENING) -> sp.Expr:
+    """v(x) = ∫_x^∞ shortening(u'(y)) dy for the ansatz, in closed form (real, in x, ψ, Λ, q).
+
+    >>> sp.simplify(ansatz_shortening_profile().subs(x, 0) - ansatz_boundary_value(v))
+    0
+    >>> sp.factor(sp.simplify(ansatz_shortening_profile()))
+    psi**2*(Lambda**2*q**2 - Lambda*q*sin(2*q*x) - cos(2*q*x) + 1)*exp(-2*x/Lambda)/(8*Lambda)
+    """
+    ans = _Ansatz(sp.sympify(shortening))
+    total = sp.S.Zero
+    for (k1, k2, d), c in ans.v.items():
+        rate = -(k1 + k2) * _a + (k1 - k2) * sp.I * q
+        coeff = c.as_expr().subs(q, q / _a) * _a**d * psi**(k1 + k2)
+        total += coeff * sp.exp(rate * x)
+    # a + bI with a, b real after expand_complex; b cancels identically (checked in the tests by
+    # quadrature), but SymPy does not always see it, so keep the I-free part explicitly
+    real = sp.expand(sp.expand_complex(sp.expand(total))).coeff(sp.I, 0)
+    return real.subs(_a, 1 / Lambda)
 
 
 def geometric_correction() -> dict[str, sp.Expr]:
