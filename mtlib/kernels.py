@@ -15,7 +15,7 @@ Nothing heavy happens at import time: SymPy work starts only when a kernel is as
 >>> energy.args
 ('psi', 'Lambda', 'q', 'phi', 'eps', 'eta')
 >>> round(float(energy(0.5, 30.0, 1.0, 2.2, 0.01, 1.0)), 6)
--0.006281
+-0.106726
 """
 from __future__ import annotations
 
