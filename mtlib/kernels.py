@@ -86,7 +86,7 @@ def disk_cached(name: str, inputs, compute):
         with os.fdopen(fd, "wb") as fh:
             pickle.dump(value, fh, protocol=pickle.HIGHEST_PROTOCOL)
         os.replace(tmp, path)
-    except OSError:
+    except Exception:  # noqa: BLE001  (unpicklable or unwritable: the value is still good, just not cached)
         if os.path.exists(tmp):
             os.unlink(tmp)
     return value

@@ -209,3 +209,29 @@ def test_disk_cache_reuses_and_keys_by_input(tmp_path, monkeypatch):
     kernels.disk_cached("t", (u**2,), compute)
     kernels.disk_cached("t", (u**3,), compute)
     assert len(calls) == 3  # the corrupt file is recomputed, the other is reused
+
+
+def test_envelope_energy_and_its_exponential_solution():
+    from mtlib import symbolic_envelope as SE
+
+    F = SE.envelope_energy()
+    A, X = SE.A(SE.X), SE.X
+    expected = (2 - phi) * A**2 / 4 + sp.Derivative(A, X) ** 2 + 3 * eta * A**4 / 32
+    assert sp.simplify(F["density"] - expected) == 0 and F["boundary"] == 0
+    r = SE.envelope_without_curvature()
+    assert r["residual"] == 0  # A² = A(0)² e^{-2X/Λ} solves the integral equation for all X
+    assert sp.simplify(r["decay_length"] - sp.sqrt(12 * eta / eps)) == 0
+    assert sp.simplify(r["amplitude"] ** 2 - 4 * (phi - 2) / (3 * eta)) == 0
+
+
+def test_envelope_energy_matches_exact_ansatz_energy_to_second_order():
+    from mtlib import symbolic_envelope as SE
+
+    F = sp.lambdify((S.psi, S.Lambda, phi, eps, eta), SE.envelope_energy_of_exponential())
+    energy, _ = kernels.ansatz_energy_kernel()
+    errs = []
+    for t in (0.02, 0.01):  # the scaling of the asymptotics: δ = t, ε = 0.3 t², Λ ~ 1/t, ψ² ~ t
+        args = (np.sqrt(4 * t / 3), np.sqrt(12 / (0.3 * t**2)), 2 + t, 0.3 * t**2, 1.0)
+        exact = energy(args[0], args[1], 1.0, *args[2:])
+        errs.append(abs(F(*args) / exact - 1))
+    assert errs[1] < 1e-3 and 3.4 < errs[0] / errs[1] < 4.6  # F keeps O(t) and O(t²): error ∝ t²
