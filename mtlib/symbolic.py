@@ -610,10 +610,14 @@ def stiffening_identity() -> dict[str, sp.Expr]:
     2/u_s**2
     """
     W = model.MEDIA["stiffening"][0]
-    rational = u**2 / 2 / (1 - u**2 / model.us**2)
-    smooth = _remove_abs_near_zero(W)
-    return {"rational": rational, "difference": sp.simplify(smooth - rational),
-            "series": sp.series(smooth, u, 0, 7).removeO(), "eta": effective_eta(W)}
+
+    def compute():
+        rational = u**2 / 2 / (1 - u**2 / model.us**2)
+        smooth = _remove_abs_near_zero(W)
+        return {"rational": rational, "difference": sp.simplify(smooth - rational),
+                "series": sp.series(smooth, u, 0, 7).removeO(), "eta": effective_eta(W)}
+
+    return dict(_memory_cached("stiffening_identity", (W,), compute))
 
 
 def effective_eta(W) -> sp.Expr:

@@ -119,11 +119,14 @@ def envelope_euler_lagrange() -> sp.Expr:
     >>> envelope_euler_lagrange()
     epsilon*A(X)*W(X)/2 + 3*eta*A(X)**3/8 + (2 - phi)*A(X)/2 - 2*Derivative(A(X), (X, 2))
     """
-    F = envelope_energy()
-    local = sp.euler_equations(F["density"], A(X), X)[0].lhs
-    coupling_coeff = sp.diff(F["coupling"], V(X), 2)  # (ε/2)V² → ε
-    nonlocal_ = coupling_coeff * sp.diff(F["shortening_mean"], A(X)) * W(X)
-    return sp.collect(sp.expand(local + nonlocal_), A(X))
+    def compute():
+        F = envelope_energy()
+        local = sp.euler_equations(F["density"], A(X), X)[0].lhs
+        coupling_coeff = sp.diff(F["coupling"], V(X), 2)  # (ε/2)V² → ε
+        nonlocal_ = coupling_coeff * sp.diff(F["shortening_mean"], A(X)) * W(X)
+        return sp.collect(sp.expand(local + nonlocal_), A(X))
+
+    return disk_cached("envelope_euler_lagrange", _INPUTS, compute)
 
 
 def envelope_without_curvature() -> dict:
