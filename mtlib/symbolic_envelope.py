@@ -117,7 +117,7 @@ def envelope_euler_lagrange() -> sp.Expr:
     The natural boundary condition is A'(0) = 0 (there is no boundary term in F at this order).
 
     >>> envelope_euler_lagrange()
-    epsilon*A(X)*W(X)/2 + 3*eta*A(X)**3/8 + (2 - phi)*A(X)/2 - 2*Derivative(A(X), (X, 2))
+    3*eta*A(X)**3/8 + (epsilon*W(X)/2 - phi/2 + 1)*A(X) - 2*Derivative(A(X), (X, 2))
     """
     def compute():
         F = envelope_energy()
