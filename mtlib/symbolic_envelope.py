@@ -12,7 +12,7 @@ shift φc = 2 + 4Λ⁻². Dropped: relative O(t²) (A''², (φ−2)A'², ν²A�
 
 >>> F = envelope_energy()
 >>> F["density"]
-A(X)**2*(2 - phi)/4 + 3*eta*A(X)**4/32 + Derivative(A(X), X)**2
+3*eta*A(X)**4/32 - phi*A(X)**2/4 + A(X)**2/2 + Derivative(A(X), X)**2
 """
 from __future__ import annotations
 
