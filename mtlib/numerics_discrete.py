@@ -152,16 +152,6 @@ def build_kernels(params: Params) -> Kernels:
     )
 
 
-def _banded_from_coo(rows, cols, vals, n, kl, ku, extra_rows):
-    """LAPACK general-band storage (with ``extra_rows`` spare rows on top for gbtrf's fill-in)."""
-    ab = np.zeros((extra_rows + kl + ku + 1, n))
-    r = extra_rows + ku + rows - cols
-    if r.size and (r.min() < extra_rows or r.max() >= ab.shape[0]):
-        raise AssertionError("matrix entry outside the band; the augmented ordering is wrong")
-    ab[r, cols] = vals  # callers pass canonical COO (duplicates summed)
-    return ab
-
-
 class Discretisation:
     """The discretised energy of one problem on one grid.
 
@@ -202,8 +192,9 @@ class Discretisation:
         last = sps.csr_matrix(([-1 / h], ([0], [n - 1])), shape=(1, n))
         self.D_x = sps.vstack([first, cen, last]).tocsr()
         # midpoint slopes d_j = (u_{j+1} - u_j)/h, j = 0..N-1
-        self.D1 = sps.diags([-np.ones(n), np.ones(n)], [0, -1], shape=(N, n)).tocsr() / h
+        self.D1 = sps.diags([-np.ones(n), np.ones(n)], [-1, 0], shape=(N, n)).tocsr() / h
         self._stencils = (self.D_u, self.D_x, self.D_xx)
+        self._node_stencil_cache = self._node_stencils()
 
     # ---------------------------------------------------------------- helpers
     def split(self, y):
@@ -254,11 +245,11 @@ class Discretisation:
         ui, c = self.split(y)
         fu, fx, fxx = self._fields(ui)
         hw = self.h * self.omega
-        e = hw @ self.k.local(fu, fx, fxx)[0]
+        e = np.sum(hw * self.k.local(fu, fx, fxx)[0])
         _, g, v = self.axial(y)
         if self.k.has_coupling:
             vv = v if self.free_shift else v[:-1]
-            e += hw[: vv.size] @ self.k.coupling(vv)[0]
+            e += np.sum(hw[: vv.size] * self.k.coupling(vv)[0])
         return float(e + self.k.work * self.h * g.sum())
 
     def _axial_force(self, y):
@@ -289,7 +280,7 @@ class Discretisation:
         ui, c = self.split(y)
         fields = self._fields(ui)
         hw = self.h * self.omega
-        e = hw @ self.k.local(*fields)[0]
+        e = np.sum(hw * self.k.local(*fields)[0])
         grads = self.k.local_grad(*fields)
         gu = np.zeros(self.n_u)
         for D, used, ga in zip(self._stencils, self.k.uses, grads):
@@ -298,7 +289,7 @@ class Discretisation:
         d, g, g1, g2, v, lam, dEdc, m = self._axial_force(y)
         if self.k.has_coupling:
             vv = v if self.free_shift else v[:-1]
-            e += hw[: vv.size] @ self.k.coupling(vv)[0]
+            e += np.sum(hw[: vv.size] * self.k.coupling(vv)[0])
         e += self.k.work * self.h * g.sum()
         gu += self.D1.T @ (g1 * lam)
         grad = np.concatenate([gu, [dEdc]]) if self.free_shift else gu
@@ -352,50 +343,111 @@ class Discretisation:
         return np.column_stack([self.hessp(y, eye[:, i]) for i in range(self.size)])
 
     # ---------------------------------------------------------------- the banded Newton system
+    def _node_stencils(self):
+        """Each local stencil as {offset: coefficient per node row} over nodes i = 0..N.
+
+        (D_a U)_i = Σ_o coef[o][i] U_{i+o}; the hinged ghosts are folded into the end rows.
+        """
+        N, h = self.N, self.h
+        one = np.ones(N + 1)
+        inner = one.copy()
+        inner[[0, -1]] = 0.0
+        du = {0: one}
+        dxx = {-1: inner / h**2, 0: -2 * inner / h**2, 1: inner / h**2}
+        dx_m, dx_p = -inner / (2 * h), inner / (2 * h)
+        dx_p[0] = 1 / h  # u'(0) = u_1/h   (ghost u_{-1} = -u_1)
+        dx_m[-1] = -1 / h  # u'(L) = -u_{N-1}/h
+        return (du, {-1: dx_m, 1: dx_p}, dxx)
+
     def newton_system(self, y, shift=0.0):
         """Banded LAPACK storage of the augmented Newton matrix for (H + shift·h·I).
 
-        Returns (ab, kl, ku, perm, n_total): ``perm[k]`` is the banded position of augmented
-        unknown k (the s block first, then z). The augmented matrix is exact: its Schur
-        complement on the s block is the full (dense) Hessian.
+        Returns (ab, kl, ku, perm, n_total): ``perm[k]`` is the banded position of optimisation
+        unknown k. The augmented matrix is exact: its Schur complement on the u block is the
+        full (dense) Hessian. It is assembled straight into band storage (O(N), no sparse
+        matrix products), u_k and z_j interleaved so that the half-bandwidth is 4.
         """
         d, g, g1, g2, v, lam, dEdc, m = self._axial_force(y)
-        HB = self._local_hessian(y, lam, g2)
+        ui, _ = self.split(y)
         n, N, h = self.n_u, self.N, self.h
+        coupled = self.k.has_coupling
+        if coupled:
+            nz = N + 1 if self.free_shift else N
+            mm = m[:nz]
+            if np.any(~(mm > 0)):
+                raise NotImplementedError("the exact banded Newton system needs F_v'' > 0 at every node "
+                                          "(the coupling must be convex in v); use method='lbfgs'")
+            kl = ku = 4
+            node_pos = 2 * np.arange(N + 1) - 1  # node k (1..N-1) -> 2k-1
+            ntot = 2 * N - 1 + (2 if self.free_shift else 0)
+        else:
+            kl = ku = 2
+            node_pos = np.arange(N + 1) - 1
+            ntot = n
+        ab = np.zeros((2 * kl + ku + 1, ntot))
+        top = kl + ku
+
+        def add(rows, cols, vals):
+            # rows/cols are arithmetic progressions with rows - cols constant: one band row, a slice
+            if rows.size == 0:
+                return
+            band = top + int(rows[0]) - int(cols[0])
+            step = int(cols[1] - cols[0]) if cols.size > 1 else 1
+            ab[band, int(cols[0]): int(cols[-1]) + 1: step] += vals
+
+        def add_stencil_pair(sa, sb, w, nrows):
+            # Σ_i w_i (D_a)_{i, i+oa} (D_b)_{i, i+ob}: entry (u_{i+oa}, u_{i+ob}) for interior nodes only
+            for oa, ca in sa.items():
+                for ob, cb in sb.items():
+                    i0 = max(0, 1 - oa, 1 - ob)
+                    i1 = min(nrows - 1, N - 1 - oa, N - 1 - ob)
+                    if i1 < i0:
+                        continue
+                    sl = slice(i0, i1 + 1)
+                    val = w[sl] * ca[sl] * cb[sl]
+                    ii = np.arange(i0, i1 + 1)
+                    add(node_pos[ii + oa], node_pos[ii + ob], val)
+
+        fields = self._fields(ui)
+        hw = h * self.omega
+        st = self._node_stencil_cache
+        for (a, b), val in zip(self.k.local_hess_pairs, self.k.local_hess(*fields)):
+            add_stencil_pair(st[a], st[b], hw * val, N + 1)
+            if a != b:
+                add_stencil_pair(st[b], st[a], hw * val, N + 1)
+        # axial force term D1^T diag(λ g'') D1 on the midpoints j = 0..N-1 (nodes j, j+1)
+        d1 = {0: -np.ones(N + 1) / h, 1: np.ones(N + 1) / h}
+        add_stencil_pair(d1, d1, np.r_[lam * g2, 0.0][:N], N)
         if shift:
-            HB = HB + shift * h * sps.identity(n)
-        if not self.k.has_coupling:
-            coo = HB.tocoo()
-            coo.sum_duplicates()
-            perm = np.arange(n)
-            return _banded_from_coo(coo.row, coo.col, coo.data, n, 2, 2, 2), 2, 2, perm, n
-        nz = N + 1 if self.free_shift else N
-        mm = m[:nz]
-        if np.any(~(mm > 0)):
-            raise NotImplementedError("the exact banded Newton system needs F_v'' > 0 at every node "
-                                      "(the coupling must be convex in v); use method='lbfgs'")
-        # J: z_j <- g'(d_j) (D1 s)_j ; z_N <- δc / h
-        J = sps.diags(g1) @ self.D1
+            k = np.arange(1, N)
+            add(node_pos[k], node_pos[k], np.full(k.size, shift * h))
+        if coupled:
+            j = np.arange(N)
+            zpos = 2 * j
+            # J: z_j <- g'(d_j)(u_{j+1} - u_j)/h, and its transpose
+            for o, sign in ((0, -1.0), (1, 1.0)):
+                ok = slice(1 - o, N - o)  # node j + o interior
+                val = sign * g1[ok] / h
+                add(zpos[ok], node_pos[j[ok] + o], val)
+                add(node_pos[j[ok] + o], zpos[ok], val)
+            # -R = -(S^{-1} M^{-1} S^{-T})/h²: tridiagonal
+            inv = 1.0 / mm / h**2
+            diag = inv.copy()
+            diag[:-1] += inv[1:]
+            zall = 2 * np.arange(nz)
+            add(zall, zall, -diag)
+            add(zall[:-1], zall[1:], inv[1:])
+            add(zall[1:], zall[:-1], inv[1:])
+            if self.free_shift:
+                cpos, zN = np.array([2 * N - 1]), np.array([2 * N])
+                add(cpos, zN, np.array([1.0 / h]))
+                add(zN, cpos, np.array([1.0 / h]))
+                if shift:
+                    add(cpos, cpos, np.array([shift * h]))
+        perm = node_pos[1:N]
         if self.free_shift:
-            J = sps.bmat([[J, None], [None, sps.csr_matrix(([1.0 / h], ([0], [0])), shape=(1, 1))]])
-            HB = sps.bmat([[HB, None], [None, sps.csr_matrix((1, 1))]])
-            if shift:
-                HB = HB + sps.diags(np.r_[np.zeros(n), shift * h])
-        Sinv = sps.diags([np.ones(nz), -np.ones(nz - 1)], [0, 1], shape=(nz, nz))
-        R = (Sinv @ sps.diags(1.0 / mm) @ Sinv.T) / h**2
-        K = sps.bmat([[HB, J.T], [J, -R]]).tocoo()
-        K.sum_duplicates()
-        ns = HB.shape[0]
-        # interleave: z_j at 2j, s_k (u_{k+1}) at 2k+1; the shift c next to z_N
-        perm = np.empty(ns + nz, dtype=np.int64)
-        perm[:n] = 2 * np.arange(n) + 1
-        perm[ns: ns + N] = 2 * np.arange(N)
-        if self.free_shift:
-            perm[n] = 2 * N - 1
-            perm[ns + N] = 2 * N
-        ntot = ns + nz
-        ab = _banded_from_coo(perm[K.row], perm[K.col], K.data, ntot, 4, 4, 4)
-        return ab, 4, 4, perm, ntot
+            perm = np.r_[perm, 2 * N - 1]
+        return ab, kl, ku, perm, ntot
 
     def factor(self, y, shift=0.0):
         """LU factors of the banded augmented system; returns a function b -> (H + shift h I)^{-1} b."""

@@ -1,0 +1,181 @@
+"""Analysis of a buckled profile u(x): amplitude, exponential envelope, decay length, wavenumber.
+
+One analysis for every method (full numerics, the variational ansatz sampled on a grid, ...),
+so that their numbers are comparable.
+
+- ``amplitude``: max |u|, the maximum located to sub-grid accuracy by a parabola through the
+  largest sample and its neighbours (so that it converges like the profile, not like h).
+- ``peaks``: the local maxima of |u| (the crests of the oscillation), refined the same way.
+- The envelope fit |u|_peak ≈ A0 exp(−x/Λ) is a least-squares line through log |u| at the peaks
+  in the **fit window** ``DEFAULT_WINDOW``: the peaks beyond the global maximum whose height lies
+  between e^{-4} and e^{-1} of the amplitude. The upper bound leaves out the boundary layer at
+  the load (where the nonlinearity and the hinge bend the envelope; it takes about one decay
+  length to become exponential); the lower bound leaves out the far field, where the far
+  boundary (and, deeper still, round-off) change the tail. The window actually used is
+  returned as ``fit_window`` = (x_first, x_last) and can be passed back in (``window=``) to
+  analyse refined solutions on exactly the same stretch of rod.
+- ``wavenumber``: π / (mean spacing of the crests in the window) (crests of |u| are half a
+  wavelength apart).
+
+>>> import numpy as np
+>>> x = np.linspace(0, 200, 20001)
+>>> u = 0.5 * np.exp(-x / 30) * np.sin(x)
+>>> r = analyse(x, u)
+>>> round(r["decay_length"], 3), round(r["wavenumber"], 4), round(r["envelope_prefactor"], 4)
+(30.0, 1.0, 0.4997)
+
+(The crests of ψ e^{-x/Λ} sin x sit where tan x = Λ, at height ψ e^{-x/Λ} Λ/√(1+Λ²): the fitted
+prefactor is that of the crests, 0.5·30/√901 here.)
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: the envelope fit window, as fractions of the amplitude: crests with e^{-4} A <= |u| <= e^{-1} A
+DEFAULT_WINDOW = (math.exp(-4.0), math.exp(-1.0))
+#: fewest crests for a fit (fewer: the decay length and wavenumber are reported as NaN)
+MIN_PEAKS = 3
+
+
+def _check(x, u):
+    x = np.asarray(x, dtype=float)
+    u = np.asarray(u, dtype=float)
+    if x.ndim != 1 or x.shape != u.shape or x.size < 3:
+        raise ValueError(f"x and u must be 1-d arrays of the same length >= 3 (got shapes {x.shape}, {u.shape})")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(u))):
+        raise ValueError("x and u must be finite (no NaN or infinity)")
+    if np.any(np.diff(x) <= 0):
+        raise ValueError("x must be strictly increasing")
+    return x, u
+
+
+def _refine(x, a, i):
+    """Vertex of the parabola through (x[i-1..i+1], a[i-1..i+1]) for interior maxima i (uniform or not)."""
+    x0, x1, x2 = x[i - 1], x[i], x[i + 1]
+    a0, a1, a2 = a[i - 1], a[i], a[i + 1]
+    d1 = (a1 - a0) / (x1 - x0)
+    d2 = (a2 - a1) / (x2 - x1)
+    curv = (d2 - d1) / (x2 - x0)  # half the second derivative
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xs = 0.5 * (x0 + x1) - d1 / (2 * curv)
+    ok = curv < 0
+    xs = np.where(ok, np.clip(xs, x0, x2), x1)
+    # Newton form of the interpolating parabola, evaluated at its vertex
+    val = np.where(ok, a0 + d1 * (xs - x0) + curv * (xs - x0) * (xs - x1), a1)
+    return xs, val
+
+
+def peaks(x, u):
+    """Crests of |u|: (positions, heights), refined to sub-grid accuracy.
+
+    The crests are found on |u| at the interior samples that are strict maxima of |u| among their
+    neighbours and refined on the signed u (smooth through a crest, unlike |u| near a node).
+
+    >>> import numpy as np
+    >>> x = np.linspace(0, 10, 1001)
+    >>> xp, ap = peaks(x, np.sin(x))
+    >>> np.round(xp, 4).tolist(), np.round(ap, 6).tolist()
+    ([1.5708, 4.7124, 7.854], [1.0, 1.0, 1.0])
+    """
+    x, u = _check(x, u)
+    a = np.abs(u)
+    i = np.where((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:]) & (a[1:-1] > 0))[0] + 1
+    if i.size == 0:
+        return np.empty(0), np.empty(0)
+    sign = np.sign(u[i])
+    xs = np.empty(i.size)
+    val = np.empty(i.size)
+    for s in (1.0, -1.0):
+        sel = sign == s
+        if np.any(sel):
+            xs[sel], val[sel] = _refine(x, s * u, i[sel])
+    return xs, val
+
+
+def amplitude(x, u) -> float:
+    """max |u|, located to sub-grid accuracy (0.0 for the straight rod).
+
+    >>> import numpy as np
+    >>> x = np.linspace(0, 3, 31)
+    >>> round(amplitude(x, 2 * np.sin(x)), 5)
+    2.0
+    """
+    x, u = _check(x, u)
+    a = np.abs(u)
+    k = int(np.argmax(a))
+    if a[k] == 0.0:
+        return 0.0
+    if 0 < k < x.size - 1:
+        s = np.sign(u[k])
+        _, val = _refine(x, s * u, np.array([k]))
+        return float(max(val[0], a[k]))
+    return float(a[k])
+
+
+def fit_window(x, u, fractions=DEFAULT_WINDOW):
+    """The stretch (x_first, x_last) of crests used for the envelope fit (see the module docstring)."""
+    xp, ap = peaks(x, u)
+    amp = amplitude(x, u)
+    if xp.size == 0 or amp == 0.0:
+        return (math.nan, math.nan)
+    beyond = xp >= xp[int(np.argmax(ap))]
+    lo, hi = fractions
+    sel = beyond & (ap >= lo * amp) & (ap <= hi * amp)
+    if np.count_nonzero(sel) < MIN_PEAKS:
+        return (math.nan, math.nan)
+    return (float(xp[sel][0]), float(xp[sel][-1]))
+
+
+def envelope_fit(x, u, window=None):
+    """(envelope_prefactor A0, decay_length Λ, wavenumber q, window, crests used) from the crests in the window.
+
+    ``window`` = (x_first, x_last) selects the crests with x_first − π/4 <= x <= x_last + π/4
+    (a tolerance of an eighth of a wavelength, so a refined grid picks the same crests).
+    """
+    xp, ap = peaks(x, u)
+    if window is None:
+        window = fit_window(x, u)
+    if not np.all(np.isfinite(window)):
+        return math.nan, math.nan, math.nan, window, 0
+    pad = math.pi / 4
+    sel = (xp >= window[0] - pad) & (xp <= window[1] + pad)
+    n = int(np.count_nonzero(sel))
+    if n < MIN_PEAKS:
+        return math.nan, math.nan, math.nan, window, n
+    xs, la = xp[sel], np.log(ap[sel])
+    slope, intercept = np.polyfit(xs, la, 1)
+    decay = -1.0 / slope if slope < 0 else math.inf
+    q = math.pi * (n - 1) / (xs[-1] - xs[0])
+    return float(math.exp(intercept)), float(decay), float(q), (float(xs[0]), float(xs[-1])), n
+
+
+def decay_length(x, u, window=None) -> float:
+    """Λ of the envelope fit |u|_crest ≈ A0 exp(−x/Λ) in the fit window."""
+    return envelope_fit(x, u, window)[1]
+
+
+def envelope_prefactor(x, u, window=None) -> float:
+    """A0 of the envelope fit |u|_crest ≈ A0 exp(−x/Λ) in the fit window."""
+    return envelope_fit(x, u, window)[0]
+
+
+def wavenumber(x, u, window=None) -> float:
+    """π / mean crest spacing in the fit window."""
+    return envelope_fit(x, u, window)[2]
+
+
+def analyse(x, u, window=None) -> dict:
+    """All the profile's numbers at once: amplitude, envelope_prefactor, decay_length, wavenumber,
+    fit_window (x_first, x_last) and n_peaks (crests in the fit).
+
+    The straight rod (u ≡ 0) has amplitude 0 and envelope_prefactor 0; its decay_length and
+    wavenumber are undefined (NaN).
+    """
+    amp = amplitude(x, u)
+    if amp == 0.0:
+        return dict(amplitude=0.0, envelope_prefactor=0.0, decay_length=math.nan, wavenumber=math.nan,
+                    fit_window=(math.nan, math.nan), n_peaks=0)
+    a0, lam, q, win, n = envelope_fit(x, u, window)
+    return dict(amplitude=amp, envelope_prefactor=a0, decay_length=lam, wavenumber=q, fit_window=win, n_peaks=n)

@@ -1,0 +1,359 @@
+"""The full numerics: minimise the discretised energy, with scene sizing, refinement error estimates,
+onset detection, several starts, and the paper's conjugate gradient as a baseline.
+
+``solve_full(params, *, tol, method, **options) -> Solution`` is what ``mtlib.solve`` calls for
+the methods "newton" (default: exact banded Newton, see :mod:`mtlib.numerics_discrete`),
+"cg" (the paper's nonlinear conjugate gradient) and "lbfgs".
+
+The pipeline of one solve:
+
+1. **Scene** (``choose_scene``): the expected decay length Λ = √(12η/ε) (η the medium's
+   effective quartic coefficient, corrected for the geometric nonlinearity) and the wavelength
+   2π fix the domain L = Λ ln(10/tol) + 2·2π (so the envelope has fallen below tol/10 of the
+   amplitude at the far end) and the grid: h = min(0.2, 5√tol) for the coarse level, h/2 for the
+   reported one (the second-order error constant is ≈ 0.1–0.2 h² in relative terms).
+2. **Onset** (``onset_load``): if φ does not exceed the load at which the discretised straight
+   rod loses stability, the answer is u ≡ 0 (``info['state'] = 'straight'``, converged).
+3. **Starts** on a cheap grid (h = 0.2): the asymptotic ansatz ψ e^{-x/Λ} sin x and a
+   longer-decaying variant (2Λ), plus ``initial=`` (x, u) if given (warm start); each minimised
+   and checked for stability; the lowest energy wins, and starts that ended in a different state
+   are reported.
+4. **Grid sequencing**: the chosen state is interpolated to the coarse and the reported grids
+   (Newton needs a few steps on each). The far end is checked: if |u| in the last 10 % of the
+   rod exceeds tol·amplitude, L is doubled (up to ``max_length``).
+5. **Error estimate**: the coarse grid (h), the reported grid (h/2) and a doubled domain (2L at h)
+   give, for every quantity Q, |Q_{h/2} − Q_h|/3 (Richardson, second order) + |Q_{2L} − Q_L|,
+   all analysed in the same fit window.
+
+>>> from mtlib.model import Params
+>>> s = solve_full(Params(phi=2.5, eps=0.1, eta=1.0), tol=1e-3)
+>>> s.converged, s.info["state"], round(s.amplitude, 2)
+(True, 'buckled', 0.66)
+>>> s.error_estimate["amplitude"] < 1e-3 * s.amplitude
+True
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+from functools import lru_cache
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from . import analysis
+from .model import Params
+from .numerics_discrete import PROBLEMS, Discretisation
+from .numerics_solvers import newton_minimise, onset_load, scipy_minimise, smallest_eigenvalue
+from .result import Solution
+
+__all__ = ["solve_full", "choose_scene", "asymptotic_estimates", "onset_load", "discrete_onset",
+           "Discretisation", "METHODS", "ERROR_FIELDS"]
+
+METHODS = ("newton", "cg", "lbfgs")
+#: quantities that carry an error estimate
+ERROR_FIELDS = ("energy", "amplitude", "envelope_prefactor", "decay_length", "wavenumber")
+#: the grid of the starts and of the stability check
+START_SPACING = 0.2
+
+
+@lru_cache(maxsize=1)
+def _asymptotic_functions():
+    """Lambdified asymptotic formulas of ``mtlib.symbolic`` (Λ, ψ, φc and the geometric η)."""
+    import sympy as sp
+
+    from . import model as M
+    from .symbolic import asymptotic_results
+
+    res = asymptotic_results()
+    args = (M.phi, M.eps, M.eta)
+    out = {k: sp.lambdify(args, res[k], modules="math") for k in ("Lambda", "psi", "phi_c")}
+    out["eta_geometric"] = sp.lambdify(args, res["eta_geometric"], modules="math") if "eta_geometric" in res else None
+    return out
+
+
+def asymptotic_estimates(params: Params) -> dict:
+    """The asymptotic Λ, ψ and φc for ``params`` (η: the medium's effective quartic coefficient).
+
+    ψ is NaN below the asymptotic threshold; Λ is infinite for ε = 0.
+
+    >>> e = asymptotic_estimates(Params(phi=2.5, eps=0.01, eta=1.0))
+    >>> round(e["Lambda"], 3), round(e["phi_c"], 5)
+    (34.641, 2.00333)
+    """
+    f = _asymptotic_functions()
+    eta = params.eta_effective
+    if eta <= 0:
+        raise ValueError(f"the medium's quartic coefficient is {eta}; the asymptotic scene needs it > 0")
+    if params.geometric and f["eta_geometric"] is not None:
+        eta = float(f["eta_geometric"](params.phi, max(params.eps, 1e-300), eta))
+    if params.eps == 0:
+        lam, phic = math.inf, 2.0
+    else:
+        lam = float(f["Lambda"](params.phi, params.eps, eta))
+        phic = float(f["phi_c"](params.phi, params.eps, eta))
+    psi = math.sqrt(4 * (params.phi - phic) / (3 * eta)) if params.phi > phic else math.nan
+    return {"Lambda": lam, "psi": psi, "phi_c": phic, "eta": eta}
+
+
+def choose_scene(params: Params, tol: float, *, max_length=2e4) -> dict:
+    """Domain length and grid for ``params`` at relative accuracy ``tol`` (see the module docstring).
+
+    >>> sc = choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-4)
+    >>> round(sc["length"], 1), sc["spacing"]
+    (113.5, 0.025)
+    """
+    if not (0 < tol < 1):
+        raise ValueError(f"parameter tol={tol!r} is out of range; allowed: 0 < tol < 1")
+    est = asymptotic_estimates(params)
+    lam = est["Lambda"]
+    wavelength = 2 * math.pi
+    length = min(lam * math.log(10 / tol) + 2 * wavelength, max_length) if math.isfinite(lam) else max_length
+    coarse = min(START_SPACING, 5 * math.sqrt(tol))
+    return {"length": float(length), "coarse_spacing": coarse, "spacing": coarse / 2,
+            "expected_decay_length": lam, "wavelength": wavelength, "max_length": max_length}
+
+
+def _intervals(length, spacing):
+    return max(8, int(math.ceil(length / spacing)))
+
+
+def discrete_onset(params: Params, length: float, spacing: float, problem="one_end") -> float:
+    """The onset load of the straight rod on the grid (length, spacing): see ``onset_load``."""
+    return onset_load(Discretisation(params, length, _intervals(length, spacing), problem))
+
+
+def _resample(x_from, u_from, d: Discretisation):
+    """Interpolate a profile onto d's grid (zero beyond its end: the far field is quiet)."""
+    spline = CubicSpline(x_from, u_from, bc_type="natural")
+    u = np.where(d.x <= x_from[-1], spline(np.minimum(d.x, x_from[-1])), 0.0)
+    y = u[1:-1]
+    return np.concatenate([y, [0.0]]) if d.free_shift else y
+
+
+def _minimise(d, y0, method, check_stability, options):
+    if method == "newton":
+        return newton_minimise(d, y0, check_stability=check_stability,
+                               maxiter=options.get("maxiter", 100), time_limit=options.get("time_limit"))
+    return scipy_minimise(d, y0, method=method, check_stability=check_stability,
+                          maxiter=options.get("maxiter", 20000), time_limit=options.get("time_limit"),
+                          gtol=options.get("gtol", 1e-6))
+
+
+def _quantities(d, r, window):
+    u = d.full_u(r["y"])
+    a = analysis.analyse(d.x, u, window=window)
+    a["energy"] = r["energy"]
+    return a
+
+
+def _same_state(d, ya, yb, rel=1e-3):
+    """Whether two minimisers are the same state up to the mirror symmetry u -> -u."""
+    ua, ub = d.full_u(ya), d.full_u(yb)
+    scale = max(np.max(np.abs(ua)), np.max(np.abs(ub)), 1e-300)
+    return min(np.max(np.abs(ua - ub)), np.max(np.abs(ua + ub))) <= rel * scale
+
+
+def _straight(params, d, tol, method, t0, onset, est, scene, problem):
+    x = d.x
+    zero = np.zeros_like(x)
+    info = dict(state="straight", onset_load=onset, phi_c_asymptotic=est["phi_c"],
+                onset_minus_phi_c=onset - est["phi_c"], problem=problem, scene=scene,
+                lambda_min=None, message_detail="phi <= onset load of the discretised straight rod")
+    err = {k: 0.0 for k in ERROR_FIELDS}
+    err["decay_length"] = err["wavenumber"] = math.nan
+    return Solution(params=params, method=method, x=x, u=zero, v=zero.copy(), energy=0.0, amplitude=0.0,
+                    envelope_prefactor=0.0, decay_length=math.nan, wavenumber=math.nan, converged=True,
+                    error_estimate=err, grid_points=x.size, domain_length=d.length,
+                    wall_time_s=time.perf_counter() - t0,
+                    message=(f"straight rod: phi={params.phi} <= onset {onset:.6f} of the discretised problem "
+                             f"(asymptotic phi_c = {est['phi_c']:.6f})"), info=info)
+
+
+def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", problem: str = "one_end",
+               length: float | None = None, spacing: float | None = None, initial=None,
+               refine: bool = True, max_length: float = 2e4, **options) -> Solution:
+    """Minimise the discretised energy for ``params`` to relative accuracy ``tol``.
+
+    Options: ``method`` "newton" | "cg" | "lbfgs"; ``problem`` "one_end" (load at x = 0, v(L) = 0)
+    or "symmetric" (the paper's loads at both ends); ``length`` / ``spacing`` override the scene;
+    ``initial`` = (x, u) adds a warm start; ``refine=False`` skips the refinement solves (then
+    ``error_estimate`` holds NaN); ``maxiter`` and ``time_limit`` (s, per minimisation) cap the
+    minimisers — reaching a cap gives ``converged=False`` and says so in ``message``.
+
+    ``info`` keys: state ('buckled' | 'straight'), onset_load, phi_c_asymptotic,
+    onset_minus_phi_c, problem, scene, iterations (per level), gradient_norm, newton_step,
+    lambda_min (smallest eigenvalue of H/h on the stability grid), lambda_min_grid_points,
+    lambda_min_rayleigh (Rayleigh quotient of that eigenvector on the reported grid: an upper
+    bound of its λ_min), starts (name, energy, converged, lambda_min, same_state), ended_elsewhere
+    (names of starts that ended in another state), far_end_ratio, domain_doublings, fit_window,
+    levels (quantities on the coarse / reported / doubled-domain grids), observed_order (from the
+    energies of the three grids h, h/2, h/4 when ``observed_order=True``).
+
+    >>> from mtlib.model import Params
+    >>> solve_full(Params(phi=1.5, eps=0.1, eta=1.0)).info["state"]
+    'straight'
+    """
+    t0 = time.perf_counter()
+    if method not in METHODS:
+        raise ValueError(f"parameter method={method!r} is unknown; allowed: {list(METHODS)}")
+    if problem not in PROBLEMS:
+        raise ValueError(f"parameter problem={problem!r} is unknown; allowed: {list(PROBLEMS)}")
+    if not isinstance(tol, (int, float)) or not (0 < tol < 1):
+        raise ValueError(f"parameter tol={tol!r} is out of range; allowed: 0 < tol < 1")
+    for name, val in (("length", length), ("spacing", spacing)):
+        if val is not None and not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
+            raise ValueError(f"parameter {name}={val!r} is out of range; allowed: a finite number > 0")
+    unknown = set(options) - {"maxiter", "time_limit", "gtol", "observed_order"}
+    if unknown:
+        raise ValueError(f"unknown option(s) {sorted(unknown)}; allowed: maxiter, time_limit, gtol, observed_order")
+    est = asymptotic_estimates(params)
+    scene = choose_scene(params, tol, max_length=max_length)
+    if length is not None:
+        scene["length"] = float(length)
+    if spacing is not None:
+        scene["spacing"] = float(spacing)
+        scene["coarse_spacing"] = 2 * float(spacing)
+    L = scene["length"]
+    h_fine, h_coarse = scene["spacing"], scene["coarse_spacing"]
+    h_start = max(h_coarse, min(START_SPACING, h_coarse * 4))
+    if L < 4 * 2 * math.pi:
+        raise ValueError(f"domain length {L:.3g} is too short; allowed: at least 4 wavelengths (8π)")
+    if L / h_fine > 2e7:
+        raise ValueError(f"the grid would have {L / h_fine:.3g} points; allowed: at most 2e7 (raise tol or spacing)")
+
+    # --- onset: the straight rod below it
+    d_coarse0 = Discretisation(params, L, _intervals(L, h_coarse), problem)
+    onset = onset_load(d_coarse0)
+    if params.phi <= onset:
+        d_f = Discretisation(params, L, _intervals(L, h_fine), problem)
+        return _straight(params, d_f, tol, method, t0, onset, est, scene, problem)
+
+    # --- starts on the cheap grid
+    lam0 = est["Lambda"] if math.isfinite(est["Lambda"]) else L / 4
+    psi0 = est["psi"]
+    if not math.isfinite(psi0):  # above the discrete onset, below the asymptotic φc: small amplitude
+        psi0 = math.sqrt(4 * max(params.phi - onset, 1e-6) / (3 * est["eta"]))
+    d_s = Discretisation(params, L, _intervals(L, h_start), problem)
+    starts = [("ansatz", d_s.initial_guess(psi0, lam0)), ("ansatz_long", d_s.initial_guess(psi0, 2 * lam0))]
+    if initial is not None:
+        xi, ui = (np.asarray(a, dtype=float) for a in initial)
+        if xi.shape != ui.shape or xi.ndim != 1 or not np.all(np.isfinite(ui)):
+            raise ValueError("initial must be (x, u): two finite 1-d arrays of the same length")
+        starts.insert(0, ("initial", _resample(xi, ui, d_s)))
+    results = []
+    for name, y0 in starts:
+        r = _minimise(d_s, y0, method, True, options)
+        results.append((name, r))
+    best_name, best = min(results, key=lambda nr: nr[1]["energy"])
+    start_info = []
+    for name, r in results:
+        start_info.append(dict(name=name, energy=r["energy"], converged=r["converged"], lambda_min=r["lambda_min"],
+                               same_state=bool(_same_state(d_s, r["y"], best["y"]))))
+    elsewhere = [s["name"] for s in start_info if not s["same_state"]]
+    lam_min, lam_grid = best["lambda_min"], d_s.N + 1
+    lam_vec = None
+
+    # --- grid sequencing to the coarse and reported grids; grow the domain if the far end is loud
+    doublings = 0
+    x_prev, u_prev = d_s.x, d_s.full_u(best["y"])
+    levels_info = {}
+    while True:
+        d_c = d_s if (abs(h_coarse - h_start) < 1e-12 and d_s.length == L) else Discretisation(
+            params, L, _intervals(L, h_coarse), problem)
+        r_c = best if d_c is d_s else _minimise(d_c, _resample(x_prev, u_prev, d_c), method, False, options)
+        d_f = Discretisation(params, L, _intervals(L, h_fine), problem)
+        r_f = _minimise(d_f, _resample(d_c.x, d_c.full_u(r_c["y"]), d_f), method, False, options)
+        u_f = d_f.full_u(r_f["y"])
+        amp = float(np.max(np.abs(u_f)))
+        tail = d_f.x >= 0.9 * L
+        if problem == "symmetric":
+            tail = np.abs(d_f.x - L / 2) <= 0.05 * L
+        far = float(np.max(np.abs(u_f[tail]))) / amp if amp > 0 else 0.0
+        if far <= tol or 2 * L > max_length:
+            break
+        doublings += 1
+        x_prev, u_prev = d_f.x, u_f
+        L = 2 * L
+
+    qf = analysis.analyse(d_f.x, u_f)
+    window = qf["fit_window"]
+    qf["energy"] = r_f["energy"]
+    converged = bool(best["converged"] and r_c["converged"] and r_f["converged"] and far <= tol)
+    msgs = [f"reported grid: {r_f['message']}"]
+    if not best["converged"]:
+        msgs.append(f"start grid: {best['message']}")
+    if not r_c["converged"]:
+        msgs.append(f"coarse grid: {r_c['message']}")
+    if far > tol:
+        msgs.append(f"far end not quiet: |u| there is {far:.1e} of the amplitude at L={L:.4g} (max_length reached)")
+    if elsewhere:
+        msgs.append(f"start(s) {elsewhere} ended in another state; kept '{best_name}' (lowest energy)")
+
+    # --- stability on the reported grid: Rayleigh quotient of the start-grid soft mode (cheap)
+    try:
+        lam_s, vec = smallest_eigenvalue(d_s, best["y"], return_vector=True)
+        lam_min = lam_s
+        vfull = np.concatenate([[0.0], vec[: d_s.n_u], [0.0]])
+        w = _resample(d_s.x, vfull, d_f)
+        if d_f.free_shift:
+            w[-1] = vec[-1] if d_s.free_shift else 0.0
+        lam_ray = float(np.sum(w * d_f.hessp(r_f["y"], w)) / np.sum(w * w) / d_f.h)
+    except Exception as exc:  # pragma: no cover - reported, not hidden
+        lam_ray = math.nan
+        msgs.append(f"stability check failed: {exc}")
+    if lam_min is not None and lam_min < -1e-8:
+        converged = False
+        msgs.append(f"the state found is unstable (smallest Hessian eigenvalue {lam_min:.2e})")
+
+    # --- refinement error estimate
+    err = {k: math.nan for k in ERROR_FIELDS}
+    levels_info["reported"] = dict(length=L, intervals=d_f.N, **{k: qf[k] for k in ERROR_FIELDS})
+    if refine:
+        qc = _quantities(d_c, r_c, window)
+        d_2L = Discretisation(params, 2 * L, _intervals(2 * L, h_coarse), problem)
+        if problem == "symmetric":  # the two ends' profiles move apart: rebuild the start from both ends
+            uc = d_c.full_u(r_c["y"])
+            half = d_c.x <= L / 2
+            x_left, u_left = d_c.x[half], uc[half]
+            y2 = _resample(x_left, u_left, d_2L)
+            y2u = d_2L.full_u(y2)
+            y2u = y2u + y2u[::-1] * np.sign(uc[-2] * uc[1] if uc[1] != 0 else 1.0)
+            y0 = y2u[1:-1]
+            if d_2L.free_shift:
+                y0 = np.concatenate([y0, [0.0]])
+        else:
+            y0 = _resample(d_c.x, d_c.full_u(r_c["y"]), d_2L)
+        r_2L = _minimise(d_2L, y0, method, False, options)
+        q2L = _quantities(d_2L, r_2L, window)
+        for k in ERROR_FIELDS:
+            err[k] = abs(qf[k] - qc[k]) / 3 + abs(q2L[k] - qc[k])
+        levels_info["coarse"] = dict(length=L, intervals=d_c.N, **{k: qc[k] for k in ERROR_FIELDS})
+        levels_info["doubled_domain"] = dict(length=2 * L, intervals=d_2L.N, **{k: q2L[k] for k in ERROR_FIELDS})
+        if not r_2L["converged"]:
+            msgs.append(f"doubled-domain grid: {r_2L['message']}")
+        rel = {k: err[k] / abs(qf[k]) for k in ("amplitude", "decay_length") if qf[k]}
+        worst = max(rel.values()) if rel else math.nan
+        if worst > tol:
+            msgs.append(f"estimated relative error {worst:.1e} exceeds tol={tol:g}")
+    observed = None
+    if options.get("observed_order"):
+        d_q = Discretisation(params, L, _intervals(L, h_fine / 2), problem)
+        r_q = _minimise(d_q, _resample(d_f.x, u_f, d_q), method, False, options)
+        e1, e2, e3 = r_c["energy"], r_f["energy"], r_q["energy"]
+        observed = math.log2(abs(e1 - e2) / abs(e2 - e3)) if e2 != e3 else math.inf
+
+    info = dict(state="buckled", onset_load=onset, phi_c_asymptotic=est["phi_c"],
+                onset_minus_phi_c=onset - est["phi_c"], problem=problem, scene=scene,
+                iterations={"start": best["iterations"], "coarse": r_c["iterations"], "reported": r_f["iterations"]},
+                gradient_norm=r_f["gradient_norm"], newton_step=r_f.get("newton_step"),
+                lambda_min=lam_min, lambda_min_grid_points=lam_grid, lambda_min_rayleigh=lam_ray,
+                starts=start_info, ended_elsewhere=elsewhere, best_start=best_name, far_end_ratio=far,
+                domain_doublings=doublings, fit_window=qf["fit_window"], n_peaks=qf["n_peaks"],
+                levels=levels_info, observed_order=observed)
+    return Solution(params=params, method=method, x=d_f.x, u=u_f, v=d_f.v(r_f["y"]), energy=qf["energy"],
+                    amplitude=qf["amplitude"], envelope_prefactor=qf["envelope_prefactor"],
+                    decay_length=qf["decay_length"], wavenumber=qf["wavenumber"], converged=converged,
+                    error_estimate=err, grid_points=d_f.N + 1, domain_length=L,
+                    wall_time_s=time.perf_counter() - t0, message="; ".join(msgs), info=info)
