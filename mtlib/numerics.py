@@ -132,6 +132,20 @@ def _resample(x_from, u_from, d: Discretisation):
     return np.concatenate([y, [0.0]]) if d.free_shift else y
 
 
+def _extend(x_from, u_from, d: Discretisation):
+    """Start for a longer domain: the one-end profile continued by zero; for the symmetric problem
+    the half at x = 0 placed at both ends with the original parity (mirror-symmetric or not)."""
+    if d.problem != "symmetric":
+        return _resample(x_from, u_from, d)
+    length = x_from[-1]
+    half = x_from <= length / 2
+    parity = 1.0 if np.sum(u_from * u_from[::-1]) >= 0 else -1.0
+    left = d.full_u(_resample(x_from[half], u_from[half], d))
+    u = left + parity * left[::-1]
+    y = u[1:-1]
+    return np.concatenate([y, [0.0]]) if d.free_shift else y
+
+
 def _minimise(d, y0, method, check_stability, options):
     if method == "newton":
         return newton_minimise(d, y0, check_stability=check_stability,
@@ -262,7 +276,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     while True:
         d_c = d_s if (abs(h_coarse - h_start) < 1e-12 and d_s.length == L) else Discretisation(
             params, L, _intervals(L, h_coarse), problem)
-        r_c = best if d_c is d_s else _minimise(d_c, _resample(x_prev, u_prev, d_c), method, False, options)
+        r_c = best if d_c is d_s else _minimise(d_c, _extend(x_prev, u_prev, d_c), method, False, options)
         d_f = Discretisation(params, L, _intervals(L, h_fine), problem)
         r_f = _minimise(d_f, _resample(d_c.x, d_c.full_u(r_c["y"]), d_f), method, False, options)
         u_f = d_f.full_u(r_f["y"])
@@ -271,7 +285,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
         if problem == "symmetric":
             tail = np.abs(d_f.x - L / 2) <= 0.05 * L
         far = float(np.max(np.abs(u_f[tail]))) / amp if amp > 0 else 0.0
-        if far <= tol or 2 * L > max_length:
+        if far <= tol or 2 * L > max_length or length is not None:  # an explicit length is kept
             break
         doublings += 1
         x_prev, u_prev = d_f.x, u_f
@@ -280,21 +294,23 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     qf = analysis.analyse(d_f.x, u_f)
     window = qf["fit_window"]
     qf["energy"] = r_f["energy"]
-    converged = bool(best["converged"] and r_c["converged"] and r_f["converged"] and far <= tol)
+    converged = bool(best["converged"] and r_c["converged"] and r_f["converged"] and (far <= tol or length is not None))
     msgs = [f"reported grid: {r_f['message']}"]
     if not best["converged"]:
         msgs.append(f"start grid: {best['message']}")
     if not r_c["converged"]:
         msgs.append(f"coarse grid: {r_c['message']}")
     if far > tol:
-        msgs.append(f"far end not quiet: |u| there is {far:.1e} of the amplitude at L={L:.4g} (max_length reached)")
+        why = "the given length is kept" if length is not None else "max_length reached"
+        msgs.append(f"far end not quiet: |u| there is {far:.1e} of the amplitude at L={L:.4g} ({why})")
     if elsewhere:
         msgs.append(f"start(s) {elsewhere} ended in another state; kept '{best_name}' (lowest energy)")
 
     # --- stability on the reported grid: Rayleigh quotient of the start-grid soft mode (cheap)
     try:
-        lam_s, vec = smallest_eigenvalue(d_s, best["y"], return_vector=True)
-        lam_min = lam_s
+        vec = best.get("soft_mode")
+        if vec is None:
+            lam_min, vec = smallest_eigenvalue(d_s, best["y"], return_vector=True)
         vfull = np.concatenate([[0.0], vec[: d_s.n_u], [0.0]])
         w = _resample(d_s.x, vfull, d_f)
         if d_f.free_shift:
@@ -313,18 +329,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     if refine:
         qc = _quantities(d_c, r_c, window)
         d_2L = Discretisation(params, 2 * L, _intervals(2 * L, h_coarse), problem)
-        if problem == "symmetric":  # the two ends' profiles move apart: rebuild the start from both ends
-            uc = d_c.full_u(r_c["y"])
-            half = d_c.x <= L / 2
-            x_left, u_left = d_c.x[half], uc[half]
-            y2 = _resample(x_left, u_left, d_2L)
-            y2u = d_2L.full_u(y2)
-            y2u = y2u + y2u[::-1] * np.sign(uc[-2] * uc[1] if uc[1] != 0 else 1.0)
-            y0 = y2u[1:-1]
-            if d_2L.free_shift:
-                y0 = np.concatenate([y0, [0.0]])
-        else:
-            y0 = _resample(d_c.x, d_c.full_u(r_c["y"]), d_2L)
+        y0 = _extend(d_c.x, d_c.full_u(r_c["y"]), d_2L)
         r_2L = _minimise(d_2L, y0, method, False, options)
         q2L = _quantities(d_2L, r_2L, window)
         for k in ERROR_FIELDS:

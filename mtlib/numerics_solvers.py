@@ -61,7 +61,7 @@ def newton_minimise(d: Discretisation, y0, *, gtol=1e-9, xtol=1e-10, maxiter=100
     E, g = d.energy_and_gradient(y)
     mu, escapes, it = 0.0, 0, 0
     history = [E]
-    lam_min, vec = None, None
+    lam_min, vec, soft_mode = None, None, None
     message = ""
     converged = False
     step = np.inf
@@ -74,6 +74,7 @@ def newton_minimise(d: Discretisation, y0, *, gtol=1e-9, xtol=1e-10, maxiter=100
                 converged, message = True, crit
                 break
             lam_min, vec = smallest_eigenvalue(d, y, return_vector=True)
+            soft_mode = vec
             # a tolerance on λ_min: the discrete operator's soft modes are O(1/L²)-close to 0
             if lam_min >= -1e-8 or escapes >= max_escapes:
                 converged = lam_min >= -1e-8
@@ -140,6 +141,7 @@ def newton_minimise(d: Discretisation, y0, *, gtol=1e-9, xtol=1e-10, maxiter=100
         lam_min = smallest_eigenvalue(d, y)
     return dict(y=y, energy=float(E), converged=bool(converged), message=message, iterations=it,
                 gradient_norm=gn, newton_step=step, lambda_min=None if lam_min is None else float(lam_min),
+                soft_mode=soft_mode,
                 escapes=escapes, history=history, wall_time_s=time.perf_counter() - t0)
 
 
@@ -177,7 +179,7 @@ def lower_bound_eigenvalue(d: Discretisation, y) -> float:
     return wpp - p_max**2 / 4
 
 
-def smallest_eigenvalue(d: Discretisation, y, *, return_vector=False, tol=1e-8):
+def smallest_eigenvalue(d: Discretisation, y, *, return_vector=False, tol=1e-6):
     """λ_min of H/h at y (per unit length, so comparable between grids); optionally its eigenvector.
 
     Shift-invert Lanczos (ARPACK) around σ below ``lower_bound_eigenvalue``: the eigenvalue
@@ -217,7 +219,14 @@ def onset_load(d: Discretisation) -> float:
     d1 = D(replace(d.params, phi=1.0), d.length, d.N, d.problem)
     A = d0._local_hessian(zero)
     K = (A - d1._local_hessian(zero)).tocsc()
-    vals = spla.eigsh(A.tocsc(), k=1, M=K, sigma=0.0, which="LM", return_eigenvectors=False, tol=1e-12)
+    # Every generalised eigenvalue is >= 2 sqrt(W''(0)) / g''(0) (sine modes: μ + W''(0)/μ over
+    # g''(0)); shifting just below that bound makes the nearest eigenvalue the smallest one, and
+    # well separated from the rest after the shift-invert transformation.
+    one = np.ones(1)
+    w0 = float(d.k.local_hess(0 * one, 0 * one, 0 * one)[0][0]) if (0, 0) in d.k.local_hess_pairs else 0.0
+    g0 = float(d.k.shortening(0 * one)[2][0])
+    sigma = (2 * np.sqrt(max(w0, 0.0)) / g0) * (1 - 1e-9) if g0 > 0 else 0.0
+    vals = spla.eigsh(A.tocsc(), k=1, M=K, sigma=sigma, which="LM", return_eigenvectors=False, tol=1e-12)
     return float(vals[0])
 
 

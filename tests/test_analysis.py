@@ -1,0 +1,72 @@
+"""Tests of mtlib.analysis: the one profile analysis every method uses."""
+import math
+
+import numpy as np
+import pytest
+
+from mtlib import analysis
+
+
+def test_exact_exponential_sine_is_recovered():
+    x = np.linspace(0, 300, 30001)
+    lam, q, psi = 25.0, 1.1, 0.4
+    u = psi * np.exp(-x / lam) * np.sin(q * x)
+    r = analysis.analyse(x, u)
+    assert r["decay_length"] == pytest.approx(lam, rel=1e-5)
+    assert r["wavenumber"] == pytest.approx(q, rel=1e-4)
+    # crests sit where tan(qx) = qΛ: height ψ e^{-x/Λ} qΛ/√(1+(qΛ)²)
+    assert r["envelope_prefactor"] == pytest.approx(psi * q * lam / math.hypot(1, q * lam), rel=1e-5)
+    assert r["n_peaks"] >= 3
+    lo, hi = r["fit_window"]
+    # the documented window: crests between e^-4 and e^-1 of the amplitude
+    assert np.exp(-4) * r["amplitude"] <= psi * np.exp(-hi / lam) * 1.01
+    assert psi * np.exp(-lo / lam) <= np.exp(-1) * r["amplitude"] * 1.05
+
+
+def test_amplitude_is_sub_grid_accurate():
+    x = np.linspace(0.3, 3.3, 31)  # h = 0.1: the nearest sample misses the maximum
+    u = 2.0 * np.sin(x)
+    assert np.max(np.abs(u)) < 2.0 * (1 - 4e-4)
+    assert analysis.amplitude(x, u) == pytest.approx(2.0, rel=1e-5)
+
+
+def test_window_leaves_out_the_boundary_layer_at_the_load():
+    x = np.linspace(0, 400, 40001)
+    lam = 30.0
+    # a slow-decaying core near the load (as for the stiffening medium), exponential beyond
+    envelope = np.exp(-x / lam) * (1 + 0.5 * np.exp(-x / 3.0))
+    u = envelope * np.sin(x)
+    fit = analysis.decay_length(x, u)
+    xp, ap = analysis.peaks(x, u)
+    naive = -1 / np.polyfit(xp[:4], np.log(ap[:4]), 1)[0]  # crests at the load only
+    assert fit == pytest.approx(lam, rel=5e-3)
+    assert abs(naive - lam) > 10 * abs(fit - lam)
+
+
+def test_same_window_on_a_refined_grid_uses_the_same_crests():
+    lam = 20.0
+    xa = np.linspace(0, 200, 2001)
+    xb = np.linspace(0, 200, 4001)
+    ra = analysis.analyse(xa, np.exp(-xa / lam) * np.sin(xa))
+    rb = analysis.analyse(xb, np.exp(-xb / lam) * np.sin(xb), window=ra["fit_window"])
+    assert rb["n_peaks"] == ra["n_peaks"]
+    assert rb["decay_length"] == pytest.approx(ra["decay_length"], rel=1e-6)
+
+
+def test_straight_rod_and_bad_input():
+    x = np.linspace(0, 10, 101)
+    r = analysis.analyse(x, np.zeros_like(x))
+    assert r["amplitude"] == 0.0 and r["envelope_prefactor"] == 0.0
+    assert math.isnan(r["decay_length"]) and math.isnan(r["wavenumber"])
+    with pytest.raises(ValueError, match="same length"):
+        analysis.analyse(x, np.zeros(5))
+    with pytest.raises(ValueError, match="finite"):
+        analysis.analyse(x, np.full_like(x, np.nan))
+    with pytest.raises(ValueError, match="increasing"):
+        analysis.analyse(x[::-1], np.sin(x))
+
+
+def test_too_few_crests_give_nan_not_a_guess():
+    x = np.linspace(0, 6, 601)
+    r = analysis.analyse(x, np.exp(-x) * np.sin(x))
+    assert math.isnan(r["decay_length"]) and r["amplitude"] > 0

@@ -1,0 +1,222 @@
+"""Tests of the full numerics: derivatives, order of accuracy, problems (a) and (b), onset,
+several minima, error estimates, honest failure and bad input."""
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import mtlib
+from mtlib.model import Params
+from mtlib.numerics import asymptotic_estimates, choose_scene, solve_full
+from mtlib.numerics_discrete import Discretisation, build_kernels
+from mtlib.numerics_solvers import newton_minimise, onset_load, scipy_minimise, smallest_eigenvalue
+
+CASES = [
+    Params(phi=2.5, eps=0.1, eta=1.0),
+    Params(phi=3.5, eps=0.01, us=1.4, medium="stiffening", geometric=True),
+    Params(phi=2.5, eps=0.1, medium="u**2/2 + eta*u**4/4 + u**6/6", eta=1.0),
+]
+
+
+def _random_state(d, seed=0):
+    rng = np.random.default_rng(seed)
+    y = d.initial_guess(0.3, 8.0) + 0.01 * rng.standard_normal(d.size)
+    if d.free_shift:
+        y[-1] = 0.05
+    return y
+
+
+@pytest.mark.parametrize("problem", ["one_end", "symmetric"])
+@pytest.mark.parametrize("params", CASES, ids=["quartic", "stiffening-geometric", "sextic"])
+def test_gradient_and_hessian_match_finite_differences(params, problem):
+    d = Discretisation(params, 20.0, 50, problem)
+    y = _random_state(d)
+    e, g = d.energy_and_gradient(y)
+    assert e == pytest.approx(d.energy(y), abs=1e-13)
+    step = 1e-6
+    eye = np.eye(d.size)
+    fd_g = np.array([(d.energy(y + step * ei) - d.energy(y - step * ei)) / (2 * step) for ei in eye])
+    assert np.max(np.abs(fd_g - g)) <= 1e-8 * np.max(np.abs(g))
+    H = d.hessian_dense(y)
+    fd_H = np.column_stack([(d.gradient(y + step * ei) - d.gradient(y - step * ei)) / (2 * step) for ei in eye])
+    assert np.max(np.abs(fd_H - H)) <= 1e-7 * np.max(np.abs(H))
+    assert np.max(np.abs(H - H.T)) <= 1e-12 * np.max(np.abs(H))
+
+
+@pytest.mark.parametrize("problem", ["one_end", "symmetric"])
+@pytest.mark.parametrize("params", CASES + [Params(phi=2.5, eps=0.0, eta=1.0)],
+                         ids=["quartic", "stiffening-geometric", "sextic", "uncoupled"])
+def test_banded_newton_system_is_the_exact_dense_hessian(params, problem):
+    d = Discretisation(params, 20.0, 50, problem)
+    y = _random_state(d, seed=1)
+    H = d.hessian_dense(y)
+    b = np.random.default_rng(2).standard_normal(d.size)
+    for shift in (0.0, 0.7):
+        s = d.factor(y, shift=shift)(b)
+        assert np.max(np.abs(H @ s + shift * d.h * s - b)) <= 1e-9 * np.max(np.abs(b))
+
+
+def test_kernels_come_from_the_model_expressions():
+    # changing the model's medium changes the kernel: no retyped densities
+    k4 = build_kernels(Params(phi=2.5, eps=0.1, eta=1.0))
+    k6 = build_kernels(Params(phi=2.5, eps=0.1, eta=1.0, medium="u**2/2 + eta*u**4/4 + u**6/6"))
+    one, zero = np.array([2.0]), np.array([0.0])
+    assert k6.local(one, zero, zero)[0][0] - k4.local(one, zero, zero)[0][0] == pytest.approx(2.0**6 / 6)
+    assert k4.coupling(np.array([2.0]))[0][0] == pytest.approx(0.1 / 2 * 4)
+
+
+def test_observed_order_is_two():
+    p = Params(phi=2.5, eps=0.1, eta=1.0)
+    L = 80.0
+    energies, amps = [], []
+    y_prev = None
+    for n in (800, 1600, 3200):
+        d = Discretisation(p, L, n)
+        if y_prev is None:
+            y0 = d.initial_guess(0.66, 11.0)
+        else:
+            y0 = np.interp(d.x, x_prev, u_prev)[1:-1]
+        r = newton_minimise(d, y0, check_stability=False)
+        assert r["converged"]
+        energies.append(r["energy"])
+        x_prev, u_prev = d.x, d.full_u(r["y"])
+        amps.append(mtlib.analysis.amplitude(x_prev, u_prev))
+        y_prev = r["y"]
+    for q in (energies, amps):
+        order = math.log2(abs(q[0] - q[1]) / abs(q[1] - q[2]))
+        assert 1.9 < order < 2.1, order
+
+
+def test_one_end_equals_symmetric_near_the_load():
+    p = Params(phi=2.5, eps=0.1, eta=1.0)
+    a = solve_full(p, tol=1e-4, length=120.0, refine=False)
+    b = solve_full(p, tol=1e-4, length=240.0, problem="symmetric", refine=False)
+    assert a.converged and b.converged
+    near = a.x <= 40.0
+    ub = np.interp(a.x[near], b.x, b.u)
+    assert np.max(np.abs(np.abs(ub) - np.abs(a.u[near]))) <= 1e-6 * a.amplitude
+    assert b.u[0] == 0.0 and b.u[-1] == 0.0
+    # the symmetric rod carries the mirror image at x = L
+    assert np.max(np.abs(b.u - b.u[::-1])) <= 1e-8 * b.amplitude
+
+
+def test_newton_leaves_the_saddle_and_reports_a_stable_minimum():
+    p = Params(phi=2.5, eps=0.1, eta=1.0)
+    d = Discretisation(p, 60.0, 300)
+    # a start very close to the saddle u = 0: Newton alone would converge to it
+    r = newton_minimise(d, d.initial_guess(1e-6, 11.0))
+    assert r["converged"] and r["lambda_min"] > 0
+    assert np.max(np.abs(d.full_u(r["y"]))) > 0.5
+    assert r["energy"] < d.energy(np.zeros(d.size)) - 0.1
+    # u = 0 itself is a saddle with negative curvature above the onset
+    assert smallest_eigenvalue(d, np.zeros(d.size)) < 0
+
+
+def test_onset_is_where_the_straight_rod_loses_stability():
+    p = Params(phi=2.5, eps=0.01, eta=1.0)
+    d = Discretisation(p, 200.0, 2000)
+    onset = onset_load(d)
+    zero = np.zeros(d.size)
+    below = Discretisation(Params(phi=onset - 1e-4, eps=0.01, eta=1.0), 200.0, 2000)
+    above = Discretisation(Params(phi=onset + 1e-4, eps=0.01, eta=1.0), 200.0, 2000)
+    assert smallest_eigenvalue(below, zero) > 0 > smallest_eigenvalue(above, zero)
+    # linear theory: φ → 2 on a long rod; the asymptotic φc = 2 + 4/Λ² lies above it
+    est = asymptotic_estimates(p)
+    assert abs(onset - 2.0) < 1e-3
+    assert onset < est["phi_c"]
+
+
+def test_below_onset_is_the_straight_rod_not_a_failure():
+    s = solve_full(Params(phi=1.9, eps=0.1, eta=1.0), tol=1e-3)
+    assert s.converged and s.info["state"] == "straight"
+    assert s.amplitude == 0.0 and np.all(s.u == 0.0) and s.energy == 0.0
+    assert s.info["onset_load"] > 1.9
+
+
+def test_lowest_of_several_minima_is_returned():
+    # the symmetric rod has (at least) two stable states: mirror-symmetric and antisymmetric
+    p = Params(phi=2.5, eps=0.1, eta=1.0)
+    L = 60.0
+    x = np.linspace(0, L, 601)
+    prof = 0.66 * np.exp(-x / 11) * np.sin(x)
+    s = solve_full(p, tol=1e-3, problem="symmetric", length=L, initial=(x, prof - prof[::-1]), refine=False)
+    starts = {st["name"]: st for st in s.info["starts"]}
+    assert set(starts) == {"initial", "ansatz", "ansatz_long"}
+    assert all(st["converged"] and st["lambda_min"] > 0 for st in starts.values())
+    assert starts["initial"]["energy"] > starts["ansatz"]["energy"]  # a distinct, higher minimum
+    assert s.info["ended_elsewhere"] == ["initial"] and "ended in another state" in s.message
+    assert s.info["best_start"] == min(starts, key=lambda k: starts[k]["energy"])
+    # the returned profile is the mirror-symmetric one
+    assert np.max(np.abs(s.u - s.u[::-1])) <= 1e-6 * s.amplitude
+
+
+def test_error_estimate_bounds_the_error_against_a_fine_reference():
+    p = Params(phi=2.5, eps=0.1, eta=1.0)
+    s = solve_full(p, tol=1e-3)
+    ref = solve_full(p, tol=1e-3, spacing=s.info["scene"]["spacing"] / 8, length=2 * s.domain_length, refine=False)
+    for k in ("amplitude", "energy", "decay_length", "wavenumber", "envelope_prefactor"):
+        q_ref = mtlib.analysis.analyse(ref.x, ref.u, window=s.info["fit_window"])[k] if k != "energy" else ref.energy
+        err = abs(getattr(s, k) - q_ref)
+        assert err <= 2 * s.error_estimate[k] + 1e-12, (k, err, s.error_estimate[k])
+    assert s.error_estimate["amplitude"] <= 1e-3 * s.amplitude
+    assert s.error_estimate["decay_length"] <= 1e-3 * s.decay_length
+
+
+def test_scene_grows_with_decay_length_and_accuracy():
+    coarse = choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-3)
+    long_ = choose_scene(Params(phi=2.5, eps=0.01, eta=1.0), 1e-3)
+    fine = choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-5)
+    assert long_["length"] > 2.5 * coarse["length"]
+    assert fine["spacing"] < coarse["spacing"] / 5 and fine["length"] > coarse["length"]
+
+
+def test_iteration_cap_is_reported_honestly():
+    s = solve_full(Params(phi=2.5, eps=0.1, eta=1.0), tol=1e-3, maxiter=2)
+    assert not s.converged
+    assert "iteration cap 2 reached" in s.message
+    d = Discretisation(Params(phi=2.5, eps=0.1, eta=1.0), 60.0, 600)
+    r = scipy_minimise(d, d.initial_guess(0.6, 11.0), method="cg", maxiter=20, check_stability=False)
+    assert not r["converged"] and "gradient norm" in r["message"]
+
+
+@pytest.mark.parametrize("kwargs, word", [
+    (dict(phi=-1.0, eps=0.1, eta=1.0), "phi"),
+    (dict(phi=float("nan"), eps=0.1, eta=1.0), "phi"),
+    (dict(phi=2.5, eps=0.1, eta=1.0, tol=0.0), "tol"),
+    (dict(phi=2.5, eps=0.1, eta=1.0, method="simplex"), "method"),
+    (dict(phi=2.5, eps=0.1, eta=1.0, length=-3.0), "length"),
+    (dict(phi=2.5, eps=0.1, eta=1.0, problem="both"), "problem"),
+    (dict(phi=2.5, eps=0.1, eta=1.0, length=10.0), "too short"),
+    (dict(phi=2.5, eps=0.1, eta=1.0, bogus=1), "unknown option"),
+])
+def test_bad_input_is_rejected_clearly(kwargs, word):
+    with pytest.raises(ValueError, match=word):
+        mtlib.solve(**kwargs)
+
+
+def test_solve_and_cli_json_carry_the_design_fields():
+    s = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, tol=1e-3)
+    for k in ("x", "u", "v", "energy", "amplitude", "envelope_prefactor", "decay_length", "wavenumber",
+              "converged", "error_estimate", "method", "grid_points", "domain_length", "wall_time_s"):
+        assert hasattr(s, k)
+    assert s.x.size == s.u.size == s.v.size == s.grid_points
+    assert s.v[0] == pytest.approx(np.max(s.v))  # v(x) = ∫_x^L g decreases from the load
+    out = subprocess.run([sys.executable, "-m", "mtlib.cli", "solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1",
+                          "--tol", "1e-3", "--json"], capture_output=True, text=True, check=True)
+    data = json.loads(out.stdout)
+    assert data["converged"] is True and data["method"] == "newton"
+    assert data["amplitude"] == pytest.approx(s.amplitude, rel=1e-9)
+    assert set(data["error_estimate"]) >= {"amplitude", "decay_length", "energy", "wavenumber", "envelope_prefactor"}
+
+
+def test_cg_and_lbfgs_reach_the_same_minimum_on_a_small_grid():
+    p = Params(phi=2.5, eps=0.1, eta=1.0)
+    d = Discretisation(p, 60.0, 300)
+    y0 = d.initial_guess(0.66, 11.0)
+    rn = newton_minimise(d, y0)
+    for method in ("cg", "lbfgs"):
+        r = scipy_minimise(d, y0, method=method, gtol=1e-6, maxiter=50000, check_stability=False)
+        assert r["energy"] == pytest.approx(rn["energy"], abs=1e-8)
