@@ -73,12 +73,12 @@ class MediumScales:
         return 2 * math.pi * self.G / self.log_ratio
 
     def length(self, dimensionless: float) -> float:
-        """A length in units of ℓ0 (e.g. a decay length Λ) → metres."""
-        return float(dimensionless) * self.ell0
+        """A length in units of ℓ0 (e.g. a decay length Λ) → metres; numbers or numpy arrays."""
+        return dimensionless * self.ell0
 
     def force(self, phi: float) -> float:
-        """A force in units of f0 (e.g. φ) → newtons."""
-        return float(phi) * self.f0
+        """A force in units of f0 (e.g. φ) → newtons; numbers or numpy arrays."""
+        return phi * self.f0
 
     def to_dimensionless(self, *, alpha_par=None, attachment=None, beta=None, force=None) -> dict:
         """ε, η, φ from whichever of α∥ [Pa] (or ``attachment`` ∈ [0, 1]), β [N/m⁴], f [N] are given.
@@ -263,3 +263,22 @@ def physical_problem(kappa, G, a=DEFAULT_CUTOFF, *, alpha_par=None, attachment=N
         out["compressibility_length_um"] = compressibility_length(out["alpha_par"], youngs_modulus, radius,
                                                                   inner_radius) * 1e6
     return out
+
+
+def compressive_force_profile(solution):
+    """The compressive force N(x)/f0 = φ − ε∫₀ˣ v dy carried by the rod (x in ℓ0).
+
+    The medium takes up the rod's axial load through the longitudinal coupling ε·v, so N falls
+    from φ at the load towards the threshold φc far away, where the rod is straight again.
+    Returns (x, N) on the solution's grid (trapezoidal cumulative integral).
+
+    >>> import mtlib
+    >>> x, N = compressive_force_profile(mtlib.solve(phi=2.5, eps=0.01, eta=1.0, method="variational"))
+    >>> round(float(N[0]), 3), round(float(N[-1]), 2)
+    (2.5, 2.0)
+    """
+    import numpy as np
+
+    x, v = np.asarray(solution.x, float), np.asarray(solution.v, float)
+    steps = 0.5 * (v[1:] + v[:-1]) * np.diff(x)
+    return x, solution.params.phi - solution.params.eps * np.concatenate(([0.0], np.cumsum(steps)))
