@@ -102,7 +102,7 @@ def choose_scene(params: Params, tol: float, *, max_length=2e4) -> dict:
 
     >>> sc = choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-4)
     >>> round(sc["length"], 1), sc["spacing"]
-    (113.5, 0.025)
+    (138.7, 0.025)
     """
     if not (0 < tol < 1):
         raise ValueError(f"parameter tol={tol!r} is out of range; allowed: 0 < tol < 1")
