@@ -14,6 +14,7 @@ METHODS = {
     "lbfgs": ("mtlib.numerics", "solve_full"),
     "variational": ("mtlib.variational", "solve_variational"),
     "asymptotic": ("mtlib.variational", "solve_asymptotic"),
+    "envelope": ("mtlib.envelope", "solve_envelope"),
 }
 
 
