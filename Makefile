@@ -1,6 +1,9 @@
 # Two commands a newcomer needs: `make reproduce` and `make test`. Each builds .venv from
 # environment.txt when it is missing or older than environment.txt / pyproject.toml.
 PYTHON ?= python3
+# OpenBLAS worker threads only slow down the small array operations of the solvers (measured 2-10x)
+export OPENBLAS_NUM_THREADS ?= 1
+export MPLBACKEND ?= Agg
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.mtlib-installed
@@ -17,16 +20,16 @@ $(STAMP): environment.txt pyproject.toml
 	@touch $(STAMP)
 
 reproduce: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/mtlib reproduce
+	$(BIN)/mtlib reproduce
 
 test: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/python -m pytest
+	$(BIN)/python -m pytest
 
 lab: $(STAMP)
 	$(BIN)/jupyter lab notebooks/
 
 bench: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/python benchmarks/run_all.py
+	for b in benchmarks/*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
 
 clean:
 	rm -rf figures results .mtlib-cache build *.egg-info
