@@ -39,7 +39,7 @@ vectorised sampling — the solve itself does not see the wavelength.
 
 >>> from mtlib.model import Params
 >>> r = solve_envelope(Params(phi=2.5, eps=0.01, eta=1.0))
->>> r.info["state"], r.converged, round(r.decay_length, 1), r.grid_points < 1000
+>>> r.info["state"], r.converged, round(r.decay_length, 1), r.grid_points < 2000
 ('buckled', True, 34.6, True)
 """
 from __future__ import annotations
@@ -494,7 +494,7 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
     """Minimise the envelope energy F[A] on the slow scale and report u = A(x) sin x.
 
     ``tol`` sets the domain length (the envelope falls to ~tol/100 of its start at the far end) and the
-    resolution (the coarse level's nodes per local scale, n ≈ 0.2/√tol, at least ``NODES_PER_SCALE``).
+    resolution (the coarse level's nodes per local scale, n ≈ 0.35/√tol, at least ``NODES_PER_SCALE``).
     Three solves: the coarse level (n), the reported level (2n: every spacing halved) and the doubled
     domain (n, 2L); ``error_estimate`` is |reported − coarse| + |doubled − coarse| for each field — the
     *discretisation* error of the envelope model, not the model's own truncation error (its size against
@@ -543,9 +543,10 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
     L = float(length) if length is not None else far * math.log(100.0 / tol) + 4 * xi
     if L < 8 * math.pi:
         raise ValueError(f"domain length {L:.3g} is too short; allowed: at least 4 wavelengths (8π)")
-    # second order: the coarse level's relative error in Λ is ≈ 0.04/n² (measured, φ=2.5, ε=0.01): n = 0.2/√tol
+    # second order: the coarse level's relative error in Λ is ≈ 0.04–0.1/n² (measured, φ = 2.2–2.5, ε = 0.01):
+    # n = 0.35/√tol keeps the error estimate (≈ ¾ of it) below tol
     # keeps it near tol, and the reported level (2n) is 4× better
-    n = nodes_per_scale or max(NODES_PER_SCALE, int(math.ceil(0.2 / math.sqrt(tol))))
+    n = nodes_per_scale or max(NODES_PER_SCALE, int(math.ceil(0.35 / math.sqrt(tol))))
 
     prob_c, A_c, it_c = _level(params, eta, L, xi, lam, n, guess)
     prob, A, it = _level(params, eta, L, xi, lam, n, (prob_c.X, A_c), refinements=1)
