@@ -1,4 +1,4 @@
-"""Command line: ``mtlib solve | derive | reproduce`` (DESIGN.md §3).
+"""Command line: ``mtlib solve | derive | units | sweep | reproduce`` (DESIGN.md §3).
 
 Bad input prints one line on stderr and exits with status 2.
 """
@@ -47,6 +47,47 @@ def _cmd_derive(args) -> int:
     return 0
 
 
+#: how ``mtlib units`` prints each quantity: key -> (label, scale, unit)
+_UNIT_ROWS = {
+    "ell0": ("ℓ0", 1e6, "µm"), "wavelength": ("λ = 2πℓ0", 1e6, "µm"), "f0": ("f0", 1e12, "pN"),
+    "fc": ("fc = 2 f0", 1e12, "pN"), "alpha_perp": ("α⊥", 1.0, "Pa"), "alpha_par_max": ("α∥ max", 1.0, "Pa"),
+    "log_ratio": ("ln(λ/a)", 1.0, ""), "eps": ("ε", 1.0, ""), "eta": ("η", 1.0, ""), "phi": ("φ", 1.0, ""),
+    "alpha_par": ("α∥", 1.0, "Pa"), "beta": ("β", 1.0, "N/m⁴"), "force": ("f", 1e12, "pN"),
+    "asymptotic_decay_length": ("Λ = √(12η/ε)", 1.0, "ℓ0"), "asymptotic_decay_length_um": ("ℓ = Λℓ0", 1.0, "µm"),
+    "compressibility_length_um": ("√(μ/α∥)", 1.0, "µm"),
+}
+
+
+def _cmd_units(args) -> int:
+    from .units import DEFAULT_CUTOFF, physical_problem
+
+    a = DEFAULT_CUTOFF if args.a is None else args.a
+    p = physical_problem(args.kappa, args.G, a, alpha_par=args.alpha_par, attachment=args.attachment,
+                         beta=args.beta, eta=args.eta, force=args.force, force_ratio=args.force_ratio,
+                         youngs_modulus=args.youngs_modulus, radius=args.radius)
+    out = dict(p.pop("scales").summary(), **p)  # SI units throughout (lengths in m, forces in N, moduli in Pa)
+    if args.json:
+        print(json.dumps(out))
+    else:
+        for key, (label, scale, unit) in _UNIT_ROWS.items():
+            if key in out:
+                print(f"{label:>14} = {out[key] * scale:.4g} {unit}".rstrip())
+    return 0
+
+
+def _cmd_sweep(args) -> int:
+    from .sweep import run_spec
+
+    summary = run_spec(args.spec, out=args.out, workers=args.workers, scheduler=args.scheduler,
+                       progress=not args.no_progress, overrides=args.set)
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        for k, val in summary.items():
+            print(f"{k:>12}: {val}")
+    return 0
+
+
 def _cmd_reproduce(args) -> int:
     from .reproduce import reproduce
 
@@ -76,6 +117,32 @@ def build_parser() -> argparse.ArgumentParser:
     d = sub.add_parser("derive", help="the asymptotic results derived by SymPy")
     d.add_argument("--json", action="store_true", help="print one JSON object of SymPy strings")
     d.set_defaults(func=_cmd_derive)
+
+    un = sub.add_parser("units", help="physical scales ℓ0, λ, f0, fc (SI) and the dimensionless ε, η, φ")
+    un.add_argument("--kappa", type=float, required=True, help="bending rigidity κ [N m²] (> 0)")
+    un.add_argument("--G", type=float, required=True, help="shear modulus of the medium [Pa] (> 0)")
+    un.add_argument("--a", type=float, default=None, help="small-scale cut-off [m] (default 1e-8, a MT radius)")
+    un.add_argument("--alpha-par", type=float, default=None, help="longitudinal coupling α∥ [Pa]")
+    un.add_argument("--attachment", type=float, default=None, help="α∥ as a fraction of 2πG/ln(λ/a), in [0, 1]")
+    un.add_argument("--beta", type=float, default=None, help="quartic coefficient β [N/m⁴]")
+    un.add_argument("--eta", type=float, default=None, help="dimensionless nonlinearity η (instead of --beta)")
+    un.add_argument("--force", type=float, default=None, help="load f [N]")
+    un.add_argument("--force-ratio", type=float, default=None, help="load as f/fc (instead of --force)")
+    un.add_argument("--youngs-modulus", type=float, default=None, help="the rod's Young's modulus [Pa]")
+    un.add_argument("--radius", type=float, default=None, help="the rod's radius [m] (compressibility length)")
+    un.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+    un.set_defaults(func=_cmd_units)
+
+    sw = sub.add_parser("sweep", help="solve a grid of parameter points; resumable, parallel")
+    sw.add_argument("spec", help="JSON spec file: {\"grid\": {\"eps\": [...], ...}, \"fixed\": {...}, \"method\": ...}")
+    sw.add_argument("--out", default=None, help="directory of per-point records (default results/sweeps/<spec name>)")
+    sw.add_argument("--workers", type=int, default=None, help="local processes (default: the spec's, else 1)")
+    sw.add_argument("--scheduler", default=None, help="address of a dask.distributed scheduler (instead of processes)")
+    sw.add_argument("--set", action="append", default=[], metavar="KEY=JSON",
+                    help="override a spec entry, e.g. --set method='\"asymptotic\"' (repeatable)")
+    sw.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    sw.add_argument("--json", action="store_true", help="print one JSON object")
+    sw.set_defaults(func=_cmd_sweep)
 
     r = sub.add_parser("reproduce", help="execute every notebook: write figures/ and results/")
     r.add_argument("--only", default="*", help="glob of notebooks to run (default: all)")
