@@ -179,3 +179,44 @@ def analyse(x, u, window=None) -> dict:
                     fit_window=(math.nan, math.nan), n_peaks=0)
     a0, lam, q, win, n = envelope_fit(x, u, window)
     return dict(amplitude=amp, envelope_prefactor=a0, decay_length=lam, wavenumber=q, fit_window=win, n_peaks=n)
+
+
+def local_decay_length(x, u):
+    """The decay length between neighbouring crests, −Δx / Δ ln|u|: (midpoints, lengths).
+
+    Constant where the envelope is one exponential; it shows the boundary layer at the load and
+    the far end, which the fit window leaves out.
+
+    >>> import numpy as np
+    >>> x = np.linspace(0, 100, 10001)
+    >>> xm, lam = local_decay_length(x, np.exp(-x / 20) * np.sin(x))
+    >>> bool(np.allclose(lam, 20, rtol=1e-4))
+    True
+    """
+    xp, ap = peaks(x, u)
+    if xp.size < 2:
+        return np.empty(0), np.empty(0)
+    with np.errstate(divide="ignore"):
+        lam = -np.diff(xp) / np.diff(np.log(ap))
+    return 0.5 * (xp[1:] + xp[:-1]), lam
+
+
+def axial_force(x, v, phi, eps):
+    """Compressive force carried by the rod, F(x) = φ − ε ∫₀ˣ v dy (in units of f0).
+
+    The medium's longitudinal coupling takes up ε v per unit length, so the load φ applied at
+    x = 0 falls along the rod; F is the coefficient of u'' in the Euler–Lagrange equation
+    u'''' + (F u')' + W'(u) = 0 of the energy. Trapezoid rule on the given grid.
+
+    >>> import numpy as np
+    >>> x = np.linspace(0, 50, 5001)
+    >>> F = axial_force(x, 0.1 * np.exp(-x / 5), phi=2.5, eps=1.0)
+    >>> round(float(F[-1]), 4)  # 2.5 − 0.1·5
+    2.0
+    """
+    x = np.asarray(x, float)
+    v = np.asarray(v, float)
+    if x.shape != v.shape or x.ndim != 1:
+        raise ValueError("x and v must be 1-d arrays of the same length")
+    inc = 0.5 * (v[1:] + v[:-1]) * np.diff(x)
+    return phi - eps * np.concatenate([[0.0], np.cumsum(inc)])
