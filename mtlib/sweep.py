@@ -19,7 +19,13 @@ uninterrupted run would have used: the results are bit-for-bit the same.
 ``concurrent.futures`` interface: in-process for ``workers=1``, a ``ProcessPoolExecutor`` for
 ``workers > 1``, or a ``dask.distributed.Client`` (``client=``, or ``scheduler=`` an address).
 Lambdified kernels do not pickle, so workers receive plain parameter dicts and call
-:func:`mtlib.solve` themselves; their kernels come from the on-disk derivation cache.
+:func:`mtlib.solve` themselves; their kernels come from the on-disk derivation cache. On a real
+cluster every worker needs mtlib installed and, to skip the one-off derivation (~7 s), the cache
+(``MTLIB_CACHE_DIR``) on a shared path. Results come back to the driver, which alone writes the
+records, so the workers need no shared filesystem for them. Measured on 2 CPUs
+(benchmarks/RESULTS.md): for ~1 s points both 2 processes and 2 Dask workers give ≈ 2× the serial
+throughput; for ~5 ms points processes give ≈ 1.8× and Dask's per-task overhead makes it slower
+than serial: use Dask when one machine is not enough, not for cheap sweeps on one machine.
 
 >>> import tempfile
 >>> spec = SweepSpec(grid={"eta": [1.0, 2.0, 4.0]}, fixed={"phi": 2.5, "eps": 0.01},

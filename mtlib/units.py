@@ -270,15 +270,13 @@ def compressive_force_profile(solution):
 
     The medium takes up the rod's axial load through the longitudinal coupling ε·v, so N falls
     from φ at the load towards the threshold φc far away, where the rod is straight again.
-    Returns (x, N) on the solution's grid (trapezoidal cumulative integral).
+    Returns (x, N) on the solution's grid (:func:`mtlib.analysis.axial_force`).
 
     >>> import mtlib
     >>> x, N = compressive_force_profile(mtlib.solve(phi=2.5, eps=0.01, eta=1.0, method="variational"))
     >>> round(float(N[0]), 3), round(float(N[-1]), 2)
     (2.5, 2.0)
     """
-    import numpy as np
+    from .analysis import axial_force  # the one definition of the force along the rod
 
-    x, v = np.asarray(solution.x, float), np.asarray(solution.v, float)
-    steps = 0.5 * (v[1:] + v[:-1]) * np.diff(x)
-    return x, solution.params.phi - solution.params.eps * np.concatenate(([0.0], np.cumsum(steps)))
+    return solution.x, axial_force(solution.x, solution.v, solution.params.phi, solution.params.eps)
