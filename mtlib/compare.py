@@ -17,8 +17,8 @@ from .api import solve
 
 #: how each method is drawn: the paper's convention (numerics filled, variational open, asymptotic dashed)
 STYLE = {
-    "newton": dict(marker="o", linestyle="none", label="numerics"),
-    "variational": dict(marker="o", linestyle="none", markerfacecolor="none", label="variational"),
+    "newton": dict(marker="o", markersize=4.5, linestyle="none", label="numerics"),
+    "variational": dict(marker="o", markersize=9, linestyle="none", markerfacecolor="none", label="variational"),
     "asymptotic": dict(linestyle="--", label="asymptotic"),
 }
 

@@ -117,6 +117,28 @@ def _straight(params, method, t0, onset, message):
                     message=message, info={"state": "straight", "onset": onset})
 
 
+def _scan_guess(phi: float, eps: float, eta: float, geometric: bool):
+    """(Λ, q) of the lowest reduced energy −a2²/(4a4) on a grid (Λ logarithmic, q linear).
+
+    The first-order formulas are a poor start near threshold (their Λ correction 4ε/(3ηδ) blows up as
+    δ = φ − 2 → 0), and the reduced energy is flat in Λ there: a scan finds the right basin, the
+    root solve then pins the minimum.
+    """
+    from .kernels import ansatz_coefficient_kernels
+
+    k = ansatz_coefficient_kernels("quartic", geometric)
+    # q spans the fixed-Λ optimum near threshold (q ≈ 1) up to √(φ/2), where the ψ² term is lowest far above it
+    lam, q = np.meshgrid(np.geomspace(1.0, 1e5, 300), np.linspace(0.5, max(2.0, 1.5 * math.sqrt(phi / 2)), 61))
+    with np.errstate(over="ignore", invalid="ignore"):
+        a2, a4 = k["a2"](lam, q, phi, eps, eta), k["a4"](lam, q, phi, eps, eta)
+        reduced = np.where((a2 < 0) & (a4 > 0), -a2**2 / (4 * np.where(a4 > 0, a4, 1.0)), np.inf)
+    i = np.unravel_index(int(np.argmin(reduced)), reduced.shape)
+    if not np.isfinite(reduced[i]):
+        raise ValueError(f"no buckled state of the ansatz at phi={phi}, eps={eps}, eta={eta} for 1 <= Lambda <= 1e5; "
+                         "raise phi or eps")
+    return float(lam[i]), float(q[i])
+
+
 def solve_variational(params: Params, *, tol: float = 1e-4, points_per_wavelength: int = POINTS_PER_WAVELENGTH,
                       guess=None) -> Solution:
     """Minimise the exact ansatz energy over (ψ, Λ, q); ``info`` holds ``psi``, ``Lambda``, ``q``.
@@ -135,8 +157,22 @@ def solve_variational(params: Params, *, tol: float = 1e-4, points_per_wavelengt
                          f"phi={params.phi} <= {onset}: the ansatz energy is minimised by the straight rod")
     eta = params.eta_effective
     extra = ()  # media with degree <= 4 reduce to the quartic form with eta_effective
+    best = None
+
+    def quiet():  # root steps may probe huge Λ (overflow warnings); the result is checked afterwards
+        return np.errstate(over="ignore", invalid="ignore", divide="ignore")
+
+    if guess is not None:  # a warm start (e.g. the previous point of a sweep); the scan is the fallback
+        try:
+            with quiet():
+                best = minimise_ansatz(params.phi, params.eps, eta, guess=guess, geometric=params.geometric, extra=extra)
+        except ValueError:
+            best = None
     try:
-        best = minimise_ansatz(params.phi, params.eps, eta, guess=guess, geometric=params.geometric, extra=extra)
+        if best is None:
+            with quiet():
+                best = minimise_ansatz(params.phi, params.eps, eta, guess=_scan_guess(params.phi, params.eps, eta, params.geometric),
+                                       geometric=params.geometric, extra=extra)
     except ValueError as exc:
         raise ValueError(f"variational method failed at phi={params.phi}, eps={params.eps}, eta={eta}: {exc}; "
                          "move phi further above 2 or use method='newton'") from None
