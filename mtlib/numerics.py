@@ -56,6 +56,8 @@ METHODS = ("newton", "cg", "lbfgs")
 ERROR_FIELDS = ("energy", "amplitude", "envelope_prefactor", "decay_length", "wavenumber")
 #: the grid of the starts and of the stability check
 START_SPACING = 0.2
+#: iteration budget of the screening starts (all but the first), per minimiser
+SCREENING_BUDGET = {"newton": 25, "cg": 20000, "lbfgs": 20000}
 
 
 @lru_cache(maxsize=1)
@@ -115,6 +117,83 @@ def choose_scene(params: Params, tol: float, *, max_length=2e4) -> dict:
             "expected_decay_length": lam, "wavelength": wavelength, "max_length": max_length}
 
 
+def adiabatic_profile(x, phi, eps, eta, spacing=0.0, *, onset=2.0, stretch=1.0, amplitude_cap=None) -> dict:
+    """The buckled state in the local (adiabatic) approximation, sampled at ``x``: a start that has
+    the right phase over hundreds of wavelengths.
+
+    A wave A sin θ(x) under the local compression P(x) = φ − ε∫₀ˣ v has the energy per unit length
+    ¼A²(Q² + 1 − P Q) + (3/32)ηA⁴ (Q = q² in the continuum), so Q = P/2 and A² = (4/3η)(P²/4 − 1);
+    the mean shortening ⟨½u'²⟩ = ¼qA² then closes P'' = εP(P²/4 − 1)/(6η), whose solution decaying
+    to P = 2 is exact in closed form: (P−2)/(P+2) = r₀ e^{−x/ℓ}, r₀ = (φ−2)/(φ+2), ℓ = √(3η/ε)
+    (so A ∝ e^{−x/Λ}, Λ = 2ℓ = √(12η/ε), the paper's decay length, with A(0)² = 16r₀/(3η(1−r₀)²)).
+
+    Why this and not ψe^{−x/Λ} sin x: the local wavenumber runs from √(φ/2) at the load to 1 in the
+    tail, and on a grid of spacing h the discrete wave has (4/h²)sin²(qh/2) = Q instead of q² = Q:
+    a fixed q = 1 is out of phase by O(Λ) radians when Λ ≫ 1, which Newton can only unwind one
+    damped step at a time (the cause of the non-convergence at ε/η = 1e-4). ``spacing`` > 0 gives the
+    grid's own wavenumber; ``stretch`` multiplies ℓ (a longer-decaying start); ``onset`` is used just
+    above a discrete onset below 2 (r₀ from φ − onset then); ``amplitude_cap`` bounds A (a stiffening
+    medium's singular strain).
+
+    >>> a = adiabatic_profile(np.array([0.0, 10.0]), 2.5, 0.01, 1.0)
+    >>> round(float(a["A"][0]), 4), round(float(a["q"][0]), 4), round(a["decay_length"], 2)
+    (0.866, 1.118, 34.64)
+    """
+    x = np.asarray(x, dtype=float)
+    excess = max(phi - 2.0, phi - onset, 1e-8)
+    r0 = excess / (4.0 + excess)
+    ell = stretch * math.sqrt(3 * eta / eps) if eps > 0 else math.inf
+    r = r0 * np.exp(-x / ell)
+    P = 2 * (1 + r) / (1 - r)
+    A = np.sqrt(16 * r / (3 * eta)) / (1 - r)
+    if amplitude_cap is not None:
+        A = np.minimum(A, amplitude_cap)
+    Q = P / 2
+    if spacing > 0:
+        q = (2 / spacing) * np.arcsin(np.minimum(0.5 * spacing * np.sqrt(Q), 1.0))
+    else:
+        q = np.sqrt(Q)
+    theta = np.concatenate([[0.0], np.cumsum(0.5 * (q[1:] + q[:-1]) * np.diff(x))]) if x.size > 1 else 0 * x
+    return {"u": A * np.sin(theta), "A": A, "q": q, "theta": theta, "P": P, "decay_length": 2 * ell}
+
+
+def _adiabatic_start(d: Discretisation, params: Params, est: dict, onset: float, stretch=1.0):
+    """The adiabatic profile on d's grid as an optimisation vector (mirrored for the symmetric problem)."""
+    cap = 0.8 * params.us if params.medium == "stiffening" else None
+    prof = adiabatic_profile(d.x, params.phi, _eps_for_scene(params, est, d.length), est["eta"], d.h,
+                             onset=onset, stretch=stretch, amplitude_cap=cap)["u"]
+    if d.problem == "symmetric":
+        prof = prof + prof[::-1]
+    prof[[0, -1]] = 0.0
+    y = prof[1:-1]
+    return np.concatenate([y, [0.0]]) if d.free_shift else y.copy()
+
+
+def _eps_for_scene(params, est, length):
+    # without coupling (ε = 0) nothing sets a decay length: use one that fits the domain
+    return params.eps if params.eps > 0 else 12 * est["eta"] / (length / 4) ** 2
+
+
+def _phase_warp(params, est, h_from, h_to):
+    """A map X(x) with u_to(x) ≈ u_from(X(x)): the same phase on two grids whose discrete waves differ.
+
+    Each grid's wave obeys (4/h²)sin²(qh/2) = Q(x) (see ``adiabatic_profile``), so a profile copied
+    point by point between grids h and h/2 slips by O(h²)·L radians — many wavelengths on a long rod.
+    Q(x) from the adiabatic profile is enough: the ratio q_to/q_from depends on Q only weakly.
+    Returns None when the spacings agree (nothing to correct).
+    """
+    if abs(h_from - h_to) <= 1e-12 * h_to:
+        return None
+
+    def warp(x):
+        eps = _eps_for_scene(params, est, max(float(x[-1]), 1.0))
+        ratio = (adiabatic_profile(x, params.phi, eps, est["eta"], h_to)["q"]
+                 / adiabatic_profile(x, params.phi, eps, est["eta"], h_from)["q"])
+        return x[0] + np.concatenate([[0.0], np.cumsum(0.5 * (ratio[1:] + ratio[:-1]) * np.diff(x))])
+
+    return warp
+
+
 def _intervals(length, spacing):
     return max(8, int(math.ceil(length / spacing)))
 
@@ -124,23 +203,37 @@ def discrete_onset(params: Params, length: float, spacing: float, problem="one_e
     return onset_load(Discretisation(params, length, _intervals(length, spacing), problem))
 
 
-def _resample(x_from, u_from, d: Discretisation):
-    """Interpolate a profile onto d's grid (zero beyond its end: the far field is quiet)."""
+def _resample(x_from, u_from, d: Discretisation, warp=None, *, from_both_ends=True):
+    """Interpolate a profile onto d's grid (zero beyond its end: the far field is quiet).
+
+    ``warp`` (from ``_phase_warp``) maps d's nodes to the points of the source profile that carry
+    the same phase; for the symmetric problem it is applied from each end towards the middle.
+    """
     spline = CubicSpline(x_from, u_from, bc_type="natural")
-    u = np.where(d.x <= x_from[-1], spline(np.minimum(d.x, x_from[-1])), 0.0)
+    xs = d.x
+    if warp is not None:
+        if d.problem == "symmetric" and from_both_ends:
+            half = d.x <= d.length / 2
+            xs = np.empty_like(d.x)
+            xs[half] = warp(d.x[half])
+            xs[~half] = x_from[-1] - warp((d.length - d.x[~half])[::-1])[::-1]
+        else:
+            xs = warp(d.x)
+    inside = (xs >= x_from[0]) & (xs <= x_from[-1])
+    u = np.where(inside, spline(np.clip(xs, x_from[0], x_from[-1])), 0.0)
     y = u[1:-1]
     return np.concatenate([y, [0.0]]) if d.free_shift else y
 
 
-def _extend(x_from, u_from, d: Discretisation):
+def _extend(x_from, u_from, d: Discretisation, warp=None):
     """Start for a longer domain: the one-end profile continued by zero; for the symmetric problem
     the half at x = 0 placed at both ends with the original parity (mirror-symmetric or not)."""
     if d.problem != "symmetric":
-        return _resample(x_from, u_from, d)
+        return _resample(x_from, u_from, d, warp)
     length = x_from[-1]
     half = x_from <= length / 2
     parity = 1.0 if np.sum(u_from * u_from[::-1]) >= 0 else -1.0
-    left = d.full_u(_resample(x_from[half], u_from[half], d))
+    left = d.full_u(_resample(x_from[half], u_from[half], d, warp, from_both_ends=False))
     u = left + parity * left[::-1]
     y = u[1:-1]
     return np.concatenate([y, [0.0]]) if d.free_shift else y
@@ -219,9 +312,10 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     for name, val in (("length", length), ("spacing", spacing)):
         if val is not None and not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
             raise ValueError(f"parameter {name}={val!r} is out of range; allowed: a finite number > 0")
-    unknown = set(options) - {"maxiter", "time_limit", "gtol", "observed_order"}
+    unknown = set(options) - {"maxiter", "time_limit", "gtol", "observed_order", "warm_only"}
     if unknown:
-        raise ValueError(f"unknown option(s) {sorted(unknown)}; allowed: maxiter, time_limit, gtol, observed_order")
+        raise ValueError(f"unknown option(s) {sorted(unknown)}; allowed: maxiter, time_limit, gtol, observed_order, "
+                         "warm_only")
     est = asymptotic_estimates(params)
     scene = choose_scene(params, tol, max_length=max_length)
     if length is not None:
@@ -244,41 +338,53 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
         d_f = Discretisation(params, L, _intervals(L, h_fine), problem)
         return _straight(params, d_f, tol, method, t0, onset, est, scene, problem)
 
-    # --- starts on the cheap grid
-    lam0 = est["Lambda"] if math.isfinite(est["Lambda"]) else L / 4
-    psi0 = est["psi"]
-    if not math.isfinite(psi0):  # above the discrete onset, below the asymptotic φc: small amplitude
-        psi0 = math.sqrt(4 * max(params.phi - onset, 1e-6) / (3 * est["eta"]))
+    # --- starts on the cheap grid: the adiabatic profile (the right phase over many wavelengths),
+    # a longer-decaying variant, and a warm start if given
     d_s = Discretisation(params, L, _intervals(L, h_start), problem)
-    starts = [("ansatz", d_s.initial_guess(psi0, lam0)), ("ansatz_long", d_s.initial_guess(psi0, 2 * lam0))]
+    starts = [("ansatz", _adiabatic_start(d_s, params, est, onset)),
+              ("ansatz_long", _adiabatic_start(d_s, params, est, onset, stretch=2.0))]
     if initial is not None:
         xi, ui = (np.asarray(a, dtype=float) for a in initial)
-        if xi.shape != ui.shape or xi.ndim != 1 or not np.all(np.isfinite(ui)):
-            raise ValueError("initial must be (x, u): two finite 1-d arrays of the same length")
-        starts.insert(0, ("initial", _resample(xi, ui, d_s)))
+        if xi.shape != ui.shape or xi.ndim != 1 or xi.size < 4 or not np.all(np.isfinite(ui)):
+            raise ValueError("initial must be (x, u): two finite 1-d arrays of the same length (>= 4 points)")
+        # a profile on a uniform grid is taken as that grid's discrete solution: correct its phase
+        steps = np.diff(xi)
+        uniform = np.all(steps > 0) and np.ptp(steps) <= 1e-9 * steps.mean()
+        warp = _phase_warp(params, est, float(steps.mean()), d_s.h) if uniform else None
+        warm = ("initial", _resample(xi, ui, d_s, warp))
+        starts = [warm] if options.get("warm_only") else [warm] + starts
+    elif options.get("warm_only"):
+        raise ValueError("option warm_only=True needs initial=(x, u)")
     results = []
-    for name, y0 in starts:
-        r = _minimise(d_s, y0, method, True, options)
+    for k, (name, y0) in enumerate(starts):
+        # the first start is the one expected to be right; the others only look for a lower state
+        # and get a screening budget (a far start on a long rod crawls along the soft decay-length
+        # mode for hundreds of damped steps before it gets anywhere)
+        opts = options if k == 0 else dict(options, maxiter=min(options.get("maxiter", 100), SCREENING_BUDGET[method]))
+        r = _minimise(d_s, y0, method, True, opts)
         results.append((name, r))
     best_name, best = min(results, key=lambda nr: nr[1]["energy"])
     start_info = []
     for name, r in results:
         start_info.append(dict(name=name, energy=r["energy"], converged=r["converged"], lambda_min=r["lambda_min"],
                                same_state=bool(_same_state(d_s, r["y"], best["y"]))))
-    elsewhere = [s["name"] for s in start_info if not s["same_state"]]
+    elsewhere = [s["name"] for s in start_info if not s["same_state"] and s["converged"]]
+    unfinished = [s["name"] for s in start_info[1:] if not s["converged"] and s["name"] != best_name]
     lam_min, lam_grid = best["lambda_min"], d_s.N + 1
     lam_vec = None
 
     # --- grid sequencing to the coarse and reported grids; grow the domain if the far end is loud
     doublings = 0
-    x_prev, u_prev = d_s.x, d_s.full_u(best["y"])
+    x_prev, u_prev, h_prev = d_s.x, d_s.full_u(best["y"]), d_s.h
     levels_info = {}
     while True:
         d_c = d_s if (abs(h_coarse - h_start) < 1e-12 and d_s.length == L) else Discretisation(
             params, L, _intervals(L, h_coarse), problem)
-        r_c = best if d_c is d_s else _minimise(d_c, _extend(x_prev, u_prev, d_c), method, False, options)
+        warp = _phase_warp(params, est, h_prev, d_c.h)
+        r_c = best if d_c is d_s else _minimise(d_c, _extend(x_prev, u_prev, d_c, warp), method, False, options)
         d_f = Discretisation(params, L, _intervals(L, h_fine), problem)
-        r_f = _minimise(d_f, _resample(d_c.x, d_c.full_u(r_c["y"]), d_f), method, False, options)
+        y0_f = _resample(d_c.x, d_c.full_u(r_c["y"]), d_f, _phase_warp(params, est, d_c.h, d_f.h))
+        r_f = _minimise(d_f, y0_f, method, False, options)
         u_f = d_f.full_u(r_f["y"])
         amp = float(np.max(np.abs(u_f)))
         tail = d_f.x >= 0.9 * L
@@ -288,7 +394,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
         if far <= tol or 2 * L > max_length or length is not None:  # an explicit length is kept
             break
         doublings += 1
-        x_prev, u_prev = d_f.x, u_f
+        x_prev, u_prev, h_prev = d_f.x, u_f, d_f.h
         L = 2 * L
 
     qf = analysis.analyse(d_f.x, u_f)
@@ -305,6 +411,9 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
         msgs.append(f"far end not quiet: |u| there is {far:.1e} of the amplitude at L={L:.4g} ({why})")
     if elsewhere:
         msgs.append(f"start(s) {elsewhere} ended in another state; kept '{best_name}' (lowest energy)")
+    if unfinished:
+        msgs.append(f"screening start(s) {unfinished} unfinished within their budget, at higher energy than "
+                    f"'{best_name}'")
 
     # --- stability on the reported grid: Rayleigh quotient of the start-grid soft mode (cheap)
     try:
@@ -312,7 +421,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
         if vec is None:
             lam_min, vec = smallest_eigenvalue(d_s, best["y"], return_vector=True)
         vfull = np.concatenate([[0.0], vec[: d_s.n_u], [0.0]])
-        w = _resample(d_s.x, vfull, d_f)
+        w = _resample(d_s.x, vfull, d_f, _phase_warp(params, est, d_s.h, d_f.h))
         if d_f.free_shift:
             w[-1] = vec[-1] if d_s.free_shift else 0.0
         lam_ray = float(np.sum(w * d_f.hessp(r_f["y"], w)) / np.sum(w * w) / d_f.h)
@@ -345,7 +454,8 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     observed = None
     if options.get("observed_order"):
         d_q = Discretisation(params, L, _intervals(L, h_fine / 2), problem)
-        r_q = _minimise(d_q, _resample(d_f.x, u_f, d_q), method, False, options)
+        r_q = _minimise(d_q, _resample(d_f.x, u_f, d_q, _phase_warp(params, est, d_f.h, d_q.h)), method, False,
+                        options)
         e1, e2, e3 = r_c["energy"], r_f["energy"], r_q["energy"]
         observed = math.log2(abs(e1 - e2) / abs(e2 - e3)) if e2 != e3 else math.inf
 
@@ -354,7 +464,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
                 iterations={"start": best["iterations"], "coarse": r_c["iterations"], "reported": r_f["iterations"]},
                 gradient_norm=r_f["gradient_norm"], newton_step=r_f.get("newton_step"),
                 lambda_min=lam_min, lambda_min_grid_points=lam_grid, lambda_min_rayleigh=lam_ray,
-                starts=start_info, ended_elsewhere=elsewhere, best_start=best_name, far_end_ratio=far,
+                starts=start_info, ended_elsewhere=elsewhere, unfinished_starts=unfinished, best_start=best_name, far_end_ratio=far,
                 domain_doublings=doublings, fit_window=qf["fit_window"], n_peaks=qf["n_peaks"],
                 levels=levels_info, observed_order=observed)
     return Solution(params=params, method=method, x=d_f.x, u=u_f, v=d_f.v(r_f["y"]), energy=qf["energy"],

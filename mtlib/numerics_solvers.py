@@ -123,11 +123,25 @@ def newton_minimise(d: Discretisation, y0, *, gtol=1e-9, xtol=1e-10, maxiter=100
                     accepted = True
                     break
                 t *= 0.5
+            if accepted and t == 1.0 and mu == 0.0:
+                # Long rods have one soft collective mode (the envelope's decay length) whose
+                # curvature changes by factors of several between iterates: the Newton step then
+                # over- or undershoots along it by O(1), and halving alone converges only linearly.
+                # One extra energy on the parabola through E(0), E'(0) and E(1) fixes most of it;
+                # in the quadratic regime t* ≈ 1 and the full step is kept.
+                curv = Et - E - slope
+                t_star = -slope / (2 * curv) if curv > 0 else 2.0
+                if not 0.8 <= t_star <= 1.25:
+                    t_star = min(max(t_star, 0.2), 3.0)
+                    y_star = y + t_star * s
+                    E_star = d.energy(y_star)
+                    if np.isfinite(E_star) and E_star < Et:
+                        t, yt, Et = t_star, y_star, E_star
             if accepted:
                 y = yt
                 E, g = d.energy_and_gradient(y)
                 step = float(np.max(np.abs(s))) if (t == 1.0 and mu == 0.0) else np.inf
-                mu = 0.0 if t == 1.0 else max(mu, 1e-3)
+                mu = 0.0 if (t == 1.0 or mu == 0.0) else max(mu, 1e-3)
                 if t == 1.0 and mu:
                     mu = mu / 10 if mu > 1e-6 else 0.0
                 break
@@ -179,13 +193,42 @@ def lower_bound_eigenvalue(d: Discretisation, y) -> float:
     return wpp - p_max**2 / 4
 
 
+def _certified_shift(d: Discretisation, y, gap=1e-3):
+    """A shift σ = −gap, certified to lie below λ_min(H/h), or None.
+
+    H = H_B + Jᵀ(h²SᵀMS)J with M > 0, so H ⪰ H_B, and a successful banded Cholesky factorisation
+    of H_B − σhI (O(N)) proves λ_min(H/h) > σ. At a buckled minimum H_B is itself positive
+    definite (its λ_min is within a few per cent of H's), so the certificate usually holds; it
+    matters on long rods, where the soft modes crowd near λ_min ≈ 1/Λ² and shift-invert about
+    the rigorous but distant ``lower_bound_eigenvalue`` converges slowly (≈ 3000 solves at
+    ε = 1e-4 against ≈ 60 about −1e-3).
+    """
+    from scipy.linalg import cholesky_banded
+
+    if d.free_shift:  # the axial translation's own row is not in H_B
+        return None
+    H = d._local_hessian(y).tocsr() / d.h
+    n = H.shape[0]
+    ab = np.zeros((3, n))
+    for k in range(3):
+        ab[2 - k, k:] = H.diagonal(k)
+    ab[2] += gap
+    try:
+        cholesky_banded(ab, lower=False, check_finite=False)
+    except np.linalg.LinAlgError:
+        return None
+    return -gap
+
+
 def smallest_eigenvalue(d: Discretisation, y, *, return_vector=False, tol=1e-6):
     """λ_min of H/h at y (per unit length, so comparable between grids); optionally its eigenvector.
 
     Shift-invert Lanczos (ARPACK) around σ below ``lower_bound_eigenvalue``: the eigenvalue
     nearest σ is then the smallest. Each application of the inverse is one banded solve.
     """
-    sigma = lower_bound_eigenvalue(d, y) - 0.1
+    sigma = _certified_shift(d, y)
+    if sigma is None:
+        sigma = lower_bound_eigenvalue(d, y) - 0.1
     solve = d.factor(y, shift=-sigma)
     n = d.size
     op = spla.LinearOperator((n, n), matvec=lambda s: d.hessp(y, s) / d.h, dtype=float)
