@@ -220,3 +220,29 @@ def axial_force(x, v, phi, eps):
         raise ValueError("x and v must be 1-d arrays of the same length")
     inc = 0.5 * (v[1:] + v[:-1]) * np.diff(x)
     return phi - eps * np.concatenate([[0.0], np.cumsum(inc)])
+
+
+def force_decay(x, v, phi, eps, fractions=(math.exp(-5.0), math.exp(-1.0))):
+    """Far value F∞ of the axial force and the decay length of F − F∞ (fit of log(F − F∞)).
+
+    F∞ is F at the far end of the domain (there v ≈ 0, so F has stopped changing). The fit uses the
+    stretch where the excess force lies between ``fractions`` of its value at the load.
+    Returns dict(far_force, force_decay_length, fit_window).
+
+    >>> import numpy as np
+    >>> x = np.linspace(0, 200, 20001)
+    >>> r = force_decay(x, 0.1 * np.exp(-x / 5), phi=2.5, eps=1.0)
+    >>> round(r["far_force"], 6), round(r["force_decay_length"], 4)
+    (2.0, 5.0)
+    """
+    F = axial_force(x, v, phi, eps)
+    far = float(F[-1])
+    excess = F - far
+    if not excess[0] > 0:
+        return dict(far_force=far, force_decay_length=0.0, fit_window=(math.nan, math.nan))
+    sel = (excess <= fractions[1] * excess[0]) & (excess >= fractions[0] * excess[0])
+    if sel.sum() < 3:
+        raise ValueError("the excess force is not resolved: fewer than 3 grid points in the fit window")
+    slope, _ = np.polyfit(np.asarray(x)[sel], np.log(excess[sel]), 1)
+    xs = np.asarray(x)[sel]
+    return dict(far_force=far, force_decay_length=float(-1.0 / slope), fit_window=(float(xs[0]), float(xs[-1])))
