@@ -198,6 +198,17 @@ def _intervals(length, spacing):
     return max(8, int(math.ceil(length / spacing)))
 
 
+@lru_cache(maxsize=256)
+def _onset_of(params_at_zero_load: Params, length: float, intervals: int, problem: str) -> float:
+    return onset_load(Discretisation(params_at_zero_load, length, intervals, problem))
+
+
+def _cached_onset(params: Params, length, intervals, problem) -> float:
+    """``onset_load`` of a grid, cached: it does not depend on φ (H(φ) = A − φK at u = 0), so a load
+    sweep or a continuation on one scene computes it once."""
+    return _onset_of(replace(params, phi=0.0), float(length), int(intervals), problem)
+
+
 def discrete_onset(params: Params, length: float, spacing: float, problem="one_end") -> float:
     """The onset load of the straight rod on the grid (length, spacing): see ``onset_load``."""
     return onset_load(Discretisation(params, length, _intervals(length, spacing), problem))
@@ -332,8 +343,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
         raise ValueError(f"the grid would have {L / h_fine:.3g} points; allowed: at most 2e7 (raise tol or spacing)")
 
     # --- onset: the straight rod below it
-    d_coarse0 = Discretisation(params, L, _intervals(L, h_coarse), problem)
-    onset = onset_load(d_coarse0)
+    onset = _cached_onset(params, L, _intervals(L, h_coarse), problem)
     if params.phi <= onset:
         d_f = Discretisation(params, L, _intervals(L, h_fine), problem)
         return _straight(params, d_f, tol, method, t0, onset, est, scene, problem)
