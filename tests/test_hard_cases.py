@@ -1,7 +1,7 @@
 """Hard cases of the full numerics: each converges (residual and stability reported) or refuses clearly.
 
-Costs are recorded in benchmarks/RESULTS.md ("Full numerics: hard cases"); ε = 1e-5 (≈ 20 s) is a
-benchmark (benchmarks/solver_benchmark.py --hard), not a test.
+Costs are recorded in benchmarks/RESULTS.md (Full numerics, "Hard cases"); ε = 1e-5 (≈ 17 s) is
+too slow for a test and is only measured there.
 """
 import math
 
