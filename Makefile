@@ -1,9 +1,9 @@
 # Two commands a newcomer needs: `make reproduce` and `make test`. Each builds .venv from
 # environment.txt when it is missing or older than environment.txt / pyproject.toml.
 PYTHON ?= python3
-# OpenBLAS worker threads only slow down the small array operations of the solvers (measured 2-10x)
+# OpenBLAS worker threads only slow down the small array operations of the solvers (measured 2-10x).
+# MPLBACKEND is deliberately left alone: notebooks must run with the inline backend they were saved with.
 export OPENBLAS_NUM_THREADS ?= 1
-export MPLBACKEND ?= Agg
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.mtlib-installed
