@@ -4,6 +4,7 @@ PYTHON ?= python3
 # OpenBLAS worker threads only slow down the small array operations of the solvers (measured 2-10x).
 # MPLBACKEND is deliberately left alone: notebooks must run with the inline backend they were saved with.
 export OPENBLAS_NUM_THREADS ?= 1
+unexport MPLBACKEND
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.mtlib-installed
