@@ -3,11 +3,11 @@
 Two workloads: the variational solver (cheap points, a few ms: the executor's overhead shows) and the
 full Newton numerics (expensive points, ~1 s: the parallel speed-up shows). Each executor is started
 and warmed first (every worker solves one point, so its kernels are built from the derivation
-cache), then the sweep is timed into a fresh directory; median of ``--repeats`` runs. Start-up is
+cache), then the sweep is timed into a fresh directory; best of ``--repeats`` runs. Start-up is
 reported separately. Prints a Markdown table; ``--write`` puts it into benchmarks/RESULTS.md under
 "Sweep throughput" (that section only).
 
-    .venv/bin/python benchmarks/sweep_throughput.py [--repeats 3] [--write]
+    .venv/bin/python benchmarks/sweep_throughput.py [--repeats 5] [--write]
 """
 from __future__ import annotations
 
@@ -21,7 +21,6 @@ import argparse  # noqa: E402
 import concurrent.futures as cf  # noqa: E402
 import platform  # noqa: E402
 import re  # noqa: E402
-import statistics  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -34,7 +33,8 @@ WORKLOADS = {
     "variational": dict(grid={"eps": [0.002, 0.003, 0.005, 0.01, 0.02, 0.03, 0.05, 0.1],
                               "eta": [0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0]},
                         fixed={"phi": 2.5}, method="variational", warm_axis="eta", chunk_size=4),
-    "newton": dict(grid={"eps": [0.02, 0.05, 0.1], "eta": [1.0, 2.0, 4.0]}, fixed={"phi": 2.5}, method="newton"),
+    "newton": dict(grid={"eps": [0.01, 0.02, 0.05, 0.1], "eta": [1.0, 2.0, 4.0, 8.0]}, fixed={"phi": 2.5},
+                   method="newton"),
 }
 
 
@@ -57,7 +57,8 @@ def _time_sweep(spec: SweepSpec, run_kwargs: dict, repeats: int) -> tuple[float,
             recs = sweep.run(spec, d, progress=False, **run_kwargs)
             walls.append(time.perf_counter() - t0)
             assert all(r["status"] == "ok" for r in recs), [r.get("error") for r in recs if r["status"] != "ok"]
-    return statistics.median(walls), len(recs)
+    # the fastest run: on a shared machine, the one least disturbed by other work (as timeit does)
+    return min(walls), len(recs)
 
 
 def measure(name: str, repeats: int) -> list[dict]:
@@ -93,16 +94,17 @@ def measure(name: str, repeats: int) -> list[dict]:
     return rows
 
 
-def markdown(rows: list[dict], repeats: int, load: float) -> str:
+def markdown(rows: list[dict], repeats: int, load: tuple) -> str:
     lines = [
         "## Sweep throughput",
         "",
         "`benchmarks/sweep_throughput.py`: `mtlib.sweep.run` on one grid, records written to a fresh directory;",
         "each executor started and warmed first (start-up column: start + every worker solving one point),",
-        f"then the sweep timed, median of {repeats} runs. Variational: 8 warm-started chains × 12 points",
-        "(chunks of 4); Newton: 9 independent points (full discretised energy). "
+        f"then the sweep timed, best of {repeats} runs. Variational: 8 warm-started chains × 12 points",
+        "(chunks of 4); Newton: 16 independent points (full discretised energy). "
         f"{platform.machine()}, Python {platform.python_version()}, {os.cpu_count()} CPUs, one BLAS thread a process;",
-        f"1-minute load average before the run {load:.1f} (other work on the machine skews the ratios).",
+        f"1-minute load average before/after the run {load[0]:.1f}/{load[1]:.1f} (other work on the machine",
+        "skews the ratios; with 2 CPUs, anything above ~0 takes a worker's core).",
         "",
         "| workload | executor | points | start-up (s) | sweep (s) | points/s | speed-up vs serial |",
         "|---|---|---|---|---|---|---|",
@@ -110,6 +112,13 @@ def markdown(rows: list[dict], repeats: int, load: float) -> str:
     for r in rows:
         lines.append(f"| {r['workload']} | {r['executor']} | {r['points']} | {r['startup_s']:.2f} | {r['wall_s']:.2f} | "
                      f"{r['points_per_s']:.1f} | {r['speedup']:.2f} |")
+    lines += [
+        "",
+        "How to read it: the ceiling on 2 CPUs is 2×. Processes fork from the driver, which has its kernels",
+        "already, so they start in well under a second; Dask workers are fresh processes that import mtlib",
+        "and load the kernels from the derivation cache (seconds), and each task costs a scheduler round trip",
+        "(~ms), which is what the cheap variational points pay. Dask is for more machines, not for one.",
+    ]
     return "\n".join(lines) + "\n"
 
 
@@ -123,13 +132,13 @@ def write_section(text: str, path: Path) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--workloads", default="variational,newton")
     ap.add_argument("--write", action="store_true", help="update benchmarks/RESULTS.md")
     args = ap.parse_args()
     load = os.getloadavg()[0]
     rows = [r for name in args.workloads.split(",") for r in measure(name, args.repeats)]
-    text = markdown(rows, args.repeats, load)
+    text = markdown(rows, args.repeats, (load, os.getloadavg()[0]))
     print(text)
     if args.write:
         write_section(text, Path(__file__).with_name("RESULTS.md"))

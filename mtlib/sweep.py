@@ -22,10 +22,9 @@ Lambdified kernels do not pickle, so workers receive plain parameter dicts and c
 :func:`mtlib.solve` themselves; their kernels come from the on-disk derivation cache. On a real
 cluster every worker needs mtlib installed and, to skip the one-off derivation (~7 s), the cache
 (``MTLIB_CACHE_DIR``) on a shared path. Results come back to the driver, which alone writes the
-records, so the workers need no shared filesystem for them. Measured on 2 CPUs
-(benchmarks/RESULTS.md): for ~1 s points both 2 processes and 2 Dask workers give ≈ 2× the serial
-throughput; for ~5 ms points processes give ≈ 1.8× and Dask's per-task overhead makes it slower
-than serial: use Dask when one machine is not enough, not for cheap sweeps on one machine.
+records, so the workers need no shared filesystem for them. On one machine local processes are the
+faster choice (they fork with the driver's kernels and cost no scheduler round trip per task; about
+2× on 2 CPUs, benchmarks/RESULTS.md); a Dask cluster pays off when one machine is not enough.
 
 >>> import tempfile
 >>> spec = SweepSpec(grid={"eta": [1.0, 2.0, 4.0]}, fixed={"phi": 2.5, "eps": 0.01},
