@@ -15,6 +15,7 @@ METHODS = {
     "variational": ("mtlib.variational", "solve_variational"),
     "asymptotic": ("mtlib.variational", "solve_asymptotic"),
     "envelope": ("mtlib.envelope", "solve_envelope"),
+    "auto": ("mtlib.auto", "solve_auto"),
 }
 
 
