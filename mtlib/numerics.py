@@ -104,12 +104,18 @@ def choose_scene(params: Params, tol: float, *, max_length=2e4) -> dict:
 
     >>> sc = choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-4)
     >>> round(sc["length"], 1), sc["spacing"]
-    (138.7, 0.025)
+    (146.8, 0.025)
     """
     if not (0 < tol < 1):
         raise ValueError(f"parameter tol={tol!r} is out of range; allowed: 0 < tol < 1")
     est = asymptotic_estimates(params)
     lam = est["Lambda"]
+    # Near the onset the decay length is set by the distance to it, not by ε/η: the envelope's
+    # curvature term A'² against (φ−2)A²/4 gives a length ~2/√(φ−2), which outgrows √(12η/ε) for
+    # φ − 2 ≲ ε/(3η). A domain sized from √(12η/ε) alone is then too short, and its own (L-dependent)
+    # onset sits close enough to φ to change the answer; 8/(φ−2) keeps a factor √2 in hand.
+    if params.phi > 2 and math.isfinite(lam):
+        lam = math.sqrt(lam**2 + 8.0 / (params.phi - 2.0))
     wavelength = 2 * math.pi
     length = min(lam * math.log(10 / tol) + 2 * wavelength, max_length) if math.isfinite(lam) else max_length
     coarse = min(START_SPACING, 5 * math.sqrt(tol))
@@ -410,12 +416,15 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     qf = analysis.analyse(d_f.x, u_f)
     window = qf["fit_window"]
     qf["energy"] = r_f["energy"]
-    converged = bool(best["converged"] and r_c["converged"] and r_f["converged"] and (far <= tol or length is not None))
+    # The start and coarse grids only carry the state to the reported grid, which is minimised to its
+    # own small gradient norm: convergence is judged there (and by the stability check below). An
+    # intermediate grid that stopped at its iteration cap is still reported in the message.
+    converged = bool(r_f["converged"] and (far <= tol or length is not None))
     msgs = [f"reported grid: {r_f['message']}"]
     if not best["converged"]:
-        msgs.append(f"start grid: {best['message']}")
+        msgs.append(f"start grid (intermediate): {best['message']}")
     if not r_c["converged"]:
-        msgs.append(f"coarse grid: {r_c['message']}")
+        msgs.append(f"coarse grid (intermediate): {r_c['message']}")
     if far > tol:
         why = "the given length is kept" if length is not None else "max_length reached"
         msgs.append(f"far end not quiet: |u| there is {far:.1e} of the amplitude at L={L:.4g} ({why})")

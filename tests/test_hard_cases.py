@@ -33,16 +33,17 @@ def near_onset(onset):
     return {d: solve_full(Params(phi=onset + d, eps=0.01, eta=1.0), tol=1e-4) for d in (1e-2, 1e-3, 1e-4)}
 
 
-def test_just_above_onset_converges_and_the_domain_grows(near_onset):
+def test_just_above_onset_converges_and_the_domain_follows(near_onset):
     for d, s in near_onset.items():
         assert s.converged, (d, s.message)
         assert s.info["state"] == "buckled"
         _sound(s)
     lam = [near_onset[d].decay_length for d in (1e-2, 1e-3, 1e-4)]
     L = [near_onset[d].domain_length for d in (1e-2, 1e-3, 1e-4)]
-    # the decay length diverges as φ → onset⁺ and the scene follows it (domain doublings)
+    # the decay length diverges as φ → onset⁺ and the scene follows it: the domain is sized from the
+    # distance to the onset (choose_scene) and grown if still loud, so the far end is quiet
     assert lam[0] < lam[1] < lam[2] and L[0] < L[1] < L[2]
-    assert near_onset[1e-4].info["domain_doublings"] >= 2
+    assert all(s.info["far_end_ratio"] <= 1e-4 for s in near_onset.values())
 
 
 def test_near_onset_the_amplitude_vanishes_faster_than_the_square_root_law(near_onset):
@@ -52,9 +53,8 @@ def test_near_onset_the_amplitude_vanishes_faster_than_the_square_root_law(near_
     assert math.log10(a[1e-2] / a[1e-3]) > 0.6 and math.log10(a[1e-3] / a[1e-4]) > 0.6
 
 
-@pytest.mark.xfail(strict=True, reason="known: within 1e-4 of the onset the answer depends on the path of domain "
-                   "doublings (the onset and the stability check are those of the first scene, not of the grown "
-                   "domain); tol=1e-3 then converges silently to a different state (amplitude 4.4e-4 vs 1.57e-3)")
+# formerly a silent wrong answer: a scene sized from √(12η/ε) alone was too short near the onset,
+# and the answer then depended on the path of domain doublings
 def test_near_onset_answer_does_not_depend_on_tol(onset, near_onset):
     loose = solve_full(Params(phi=onset + 1e-4, eps=0.01, eta=1.0), tol=1e-3)
     if loose.converged:
