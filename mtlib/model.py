@@ -52,6 +52,12 @@ WORK_COEFFICIENT = -phi
 MEDIA = {
     "quartic": (FOUNDATION + NONLINEARITY, ("eta",)),
     "stiffening": (us**2 / 4 * (1 / sp.Abs(u / us + 1) + 1 / sp.Abs(u / us - 1) - 2), ("us",)),
+    # Fung-type exponential stiffening (soft tissue, biopolymer gels): the restoring force
+    # sinh(√(6η)u)/√(6η) grows exponentially; scaled so that its small-u form is the quartic one with η
+    "exponential": ((sp.cosh(sp.sqrt(6 * eta) * u) - 1) / (6 * eta), ("eta",)),
+    # a yielding medium: the restoring force u/(1 + u²/us²) peaks at |u| = us and then falls
+    # (bonds that rupture); its u⁴ coefficient is negative, η_eff = −1/us²
+    "softening": (us**2 / 2 * sp.log(1 + u**2 / us**2), ("us",)),
 }
 
 
