@@ -1,0 +1,105 @@
+"""An interactive explorer: sliders for φ, ε, η and the medium that re-solve and redraw.
+
+``draw(...)`` solves one problem and draws the profile, the force along the rod and the decay
+length against ε/η on given axes; ``explorer(...)`` wraps it in ipywidgets sliders. The
+variational and envelope methods answer in milliseconds, fast enough to feel live; the full
+numerics ("newton") takes a fraction of a second to a few seconds.
+
+>>> import matplotlib
+>>> matplotlib.use("Agg")
+>>> fig, sol = draw(phi=2.5, eps=0.01, eta=1.0, method="variational")
+>>> sol.method, round(sol.decay_length, 2)
+('variational', 31.72)
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import analysis
+from .api import solve
+
+#: methods offered by the explorer, fastest first
+METHODS = ("variational", "envelope", "asymptotic", "newton")
+MEDIA = ("quartic", "stiffening")
+
+
+def draw(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method="variational", fig=None):
+    """Solve and draw three panels: u(x) with its envelope, the force F(x), Λ against ε/η.
+
+    Returns (figure, Solution). Bad parameters raise ValueError as everywhere in mtlib.
+    """
+    import matplotlib.pyplot as plt
+
+    kwargs = dict(phi=phi, eps=eps, method=method)
+    kwargs.update(dict(eta=eta) if medium == "quartic" else dict(medium=medium, us=us))
+    sol = solve(**kwargs)
+    if fig is None:
+        fig = plt.figure(figsize=(10, 6.5))
+    fig.clear()
+    ax_u, ax_f, ax_l = fig.add_subplot(2, 2, (1, 2)), fig.add_subplot(2, 2, 3), fig.add_subplot(2, 2, 4)
+    title = f"{method}: φ={phi:g}, ε={eps:g}, " + (f"η={eta:g}" if medium == "quartic" else f"{medium}, us={us:g}")
+    if sol.info.get("state") == "straight":
+        ax_u.set_title(title + " — straight rod (below onset)")
+        for ax in (ax_u, ax_f, ax_l):
+            ax.axhline(0, color="k", lw=0.8)
+        return fig, sol
+    xmax = min(sol.domain_length, 6 * sol.decay_length)
+    ax_u.plot(sol.x, sol.u, lw=0.9)
+    env = sol.envelope_prefactor * np.exp(-sol.x / sol.decay_length)
+    ax_u.plot(sol.x, env, "k", lw=0.7)
+    ax_u.plot(sol.x, -env, "k", lw=0.7)
+    ax_u.set_xlim(0, xmax)
+    ax_u.set_xlabel(r"$x/\ell_0$")
+    ax_u.set_ylabel("$u$")
+    ax_u.set_title(f"{title}  —  max|u| = {sol.amplitude:.3g}, Λ = {sol.decay_length:.3g}", fontsize=10)
+    force = analysis.axial_force(sol.x, sol.v, phi, eps)
+    ax_f.plot(sol.x, force, color="C3")
+    ax_f.axhline(2, color="k", lw=0.6, ls=":")
+    ax_f.set_xlim(0, xmax)
+    ax_f.set_xlabel(r"$x/\ell_0$")
+    ax_f.set_ylabel(r"force $F/f_0$")
+    eta_eff = sol.params.eta_effective
+    r = np.geomspace(1e-4, 0.3, 50)
+    ax_l.loglog(r, np.sqrt(12 / r), "k--", lw=0.8, label=r"$\sqrt{12\eta/\varepsilon}$")
+    ax_l.loglog([eps / eta_eff], [sol.decay_length], "o", color="C0", label="this solution")
+    ax_l.set_xlabel(r"$\varepsilon/\eta_{\rm eff}$")
+    ax_l.set_ylabel(r"decay length $\Lambda$")
+    ax_l.legend(fontsize=8)
+    fig.tight_layout()
+    return fig, sol
+
+
+def explorer(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method="variational"):
+    """ipywidgets sliders around :func:`draw` (log sliders for ε and η); returns the widget."""
+    import ipywidgets as w
+    import matplotlib.pyplot as plt
+
+    out = w.Output()
+    state = {"fig": None}
+    controls = dict(
+        phi=w.FloatSlider(value=phi, min=1.5, max=5.0, step=0.01, description="φ", continuous_update=False),
+        eps=w.FloatLogSlider(value=eps, base=10, min=-4, max=-0.5, step=0.05, description="ε", continuous_update=False),
+        eta=w.FloatLogSlider(value=eta, base=10, min=-0.5, max=2.5, step=0.05, description="η", continuous_update=False),
+        medium=w.Dropdown(options=MEDIA, value=medium, description="medium"),
+        us=w.FloatSlider(value=us, min=0.8, max=3.0, step=0.05, description="us", continuous_update=False),
+        method=w.Dropdown(options=METHODS, value=method, description="method"),
+    )
+    message = w.HTML()
+
+    def redraw(_=None):
+        with out:
+            out.clear_output(wait=True)
+            try:
+                fig, sol = draw(fig=state["fig"], **{k: c.value for k, c in controls.items()})
+                state["fig"] = fig
+                message.value = f"{sol.method}: {sol.wall_time_s * 1e3:.0f} ms; {sol.message[:120]}"
+                plt.show()
+            except ValueError as exc:  # bad combinations are explained, not raised into the UI
+                message.value = f"<b>cannot solve:</b> {exc}"
+
+    for c in controls.values():
+        c.observe(redraw, names="value")
+    redraw()
+    return w.VBox([w.HBox([controls["phi"], controls["eps"], controls["eta"]]),
+                   w.HBox([controls["medium"], controls["us"], controls["method"]]), message, out])
+
