@@ -236,10 +236,11 @@ def solve(phi, eps, eta=None, medium="quartic", us=None, geometric=False, method
             found.message = (f"{found.message}; the cold solve left |u| < {limit:g} (max|u| = {amp:.4g}): "
                              f"reached by continuation in the load over {len(trail)} solves")
             return found
+        reached = max((p for p, where in trail if where == "inside"), default=None)
         raise StrainLimitError(
             f"load phi={params.phi} could not be carried inside |u| < {limit:g} (medium {params.medium!r}): the "
-            f"solver's state has max|u| = {amp:.4g}, and continuation from lower loads ({trail}) did not reach "
-            f"phi inside the range", sol)
+            f"solver's state has max|u| = {amp:.4g}, and continuation over {len(trail)} loads reached only "
+            f"phi={reached if reached is None else round(reached, 4)} inside the range", sol)
     raise StrainLimitError(
         f"load phi={params.phi} is not carried inside |u| < {limit:g} by method {method!r} (max|u| = {amp:.4g}): "
         "it sees the medium only through its small-u expansion; use method='newton'", sol)
