@@ -106,6 +106,8 @@ class Kernels:
     work: float
     uses: tuple
     has_coupling: bool
+    #: |u| at which the medium's energy is singular (None: none); the discrete energy is +∞ there
+    strain_limit: float | None = None
 
 
 @lru_cache(maxsize=32)
@@ -149,7 +151,14 @@ def build_kernels(params: Params) -> Kernels:
         work=float(M.WORK_COEFFICIENT.subs(subs)),
         uses=uses,
         has_coupling=v_expr != 0,
+        strain_limit=_strain_limit(params),
     )
+
+
+def _strain_limit(params: Params):
+    from .media import strain_limit
+
+    return strain_limit(params)
 
 
 class Discretisation:
@@ -240,9 +249,18 @@ class Discretisation:
         return np.concatenate([y, [0.0]]) if self.free_shift else y.copy()
 
     # ---------------------------------------------------------------- energy and gradient
+    def _beyond_strain_limit(self, ui) -> bool:
+        # A medium singular at |u| = us (strain stiffening) is, in the paper's |…| form, finite and
+        # falling beyond it: a step across the singularity would look like a descent. The energy is
+        # +∞ there, so every line search (Newton's, CG's, L-BFGS's) keeps its iterates inside.
+        lim = self.k.strain_limit
+        return lim is not None and ui.size > 0 and float(np.max(np.abs(ui))) >= lim
+
     def energy(self, y) -> float:
-        """The discrete energy E_h(y)."""
+        """The discrete energy E_h(y) (+∞ at or beyond the medium's strain limit)."""
         ui, c = self.split(y)
+        if self._beyond_strain_limit(ui):
+            return np.inf
         fu, fx, fxx = self._fields(ui)
         hw = self.h * self.omega
         e = np.sum(hw * self.k.local(fu, fx, fxx)[0])
@@ -276,8 +294,10 @@ class Discretisation:
         return d, g, g1, g2, v, lam, dEdc, m
 
     def energy_and_gradient(self, y):
-        """(E_h, ∇E_h) — O(N), the nonlocal coupling through cumulative sums."""
+        """(E_h, ∇E_h) — O(N), the nonlocal coupling through cumulative sums (+∞, 0 beyond the strain limit)."""
         ui, c = self.split(y)
+        if self._beyond_strain_limit(ui):
+            return np.inf, np.zeros(self.size)
         fields = self._fields(ui)
         hw = self.h * self.omega
         e = np.sum(hw * self.k.local(*fields)[0])

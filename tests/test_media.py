@@ -94,13 +94,12 @@ def test_stiffening_amplitude_approaches_us_from_below():
     assert (US - amps[2]) < 0.5 * (US - amps[0])
 
 
-@pytest.mark.xfail(strict=True, reason="solver gap: the cold full solve at phi=8, us=1.4 accepts a Newton step "
-                   "across |u| = us (the |.| form of W is finite and far lower beyond it): the screening start "
-                   "'ansatz_long' ends with max|u| ~ 43 (31 us) and wins on energy; at phi=12, 20 such states even "
-                   "come back converged=True. mtlib.media.solve works around it by continuation")
-def test_plain_solve_keeps_stiffening_inside():
-    s = mtlib.solve(phi=8.0, eps=0.01, medium="stiffening", us=US, tol=1e-3)
-    assert np.max(np.abs(s.u)) < US
+# formerly a solver gap (a Newton step across |u| = us looked like a descent): the discrete energy is
+# now +∞ at and beyond the strain limit
+@pytest.mark.parametrize("phi", [8.0, 20.0])
+def test_plain_solve_keeps_stiffening_inside(phi):
+    s = mtlib.solve(phi=phi, eps=0.01, medium="stiffening", us=US, tol=1e-3)
+    assert s.converged and np.max(np.abs(s.u)) < US and np.all(np.isfinite(s.u))
 
 
 def test_stiffening_at_a_high_load_is_inside_or_refused_clearly():
