@@ -9,7 +9,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.mtlib-installed
 
-.PHONY: reproduce test lab bench clean venv
+.PHONY: reproduce test lab bench clean venv notebooks
 
 venv: $(STAMP)
 
@@ -22,6 +22,10 @@ $(STAMP): environment.txt pyproject.toml
 
 reproduce: $(STAMP)
 	$(BIN)/mtlib reproduce
+
+# re-execute every notebook and store its outputs (after a change that moves a printed number)
+notebooks: $(STAMP)
+	$(BIN)/mtlib reproduce --save
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -92,7 +92,7 @@ def _cmd_reproduce(args) -> int:
     from .reproduce import reproduce
 
     t0 = time.perf_counter()
-    made = reproduce(pattern=args.only)
+    made = reproduce(pattern=args.only, save=args.save)
     print(f"reproduced {len(made['notebooks'])} notebooks in {time.perf_counter() - t0:.1f} s")
     print(f"figures: {made['figures']}\nresults: {made['results']}")
     return 0
@@ -146,6 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("reproduce", help="execute every notebook: write figures/ and results/")
     r.add_argument("--only", default="*", help="glob of notebooks to run (default: all)")
+    r.add_argument("--save", action="store_true", help="write the new outputs back into the notebooks")
     r.set_defaults(func=_cmd_reproduce)
     return parser
 

@@ -1,4 +1,9 @@
-"""``make reproduce``: execute every notebook in reading order; they write figures/ and results/."""
+"""``make reproduce``: execute every notebook in reading order; they write figures/ and results/.
+
+With ``save=True`` (``mtlib reproduce --save``, ``make notebooks``) the executed notebooks are written
+back with their new outputs — what nbval then compares against — without the per-cell execution
+timestamps, so that a re-run changes only outputs that really changed.
+"""
 from __future__ import annotations
 
 import fnmatch
@@ -7,17 +12,25 @@ import time
 from .paths import ROOT, output_dir
 
 
-def reproduce(pattern: str = "*") -> dict:
-    """Execute notebooks/<pattern>.ipynb in place order (not saved back); return what was made."""
+def reproduce(pattern: str = "*", save: bool = False) -> dict:
+    """Execute notebooks/<pattern>.ipynb in name order; return what was made (and the run times)."""
     import nbformat
     from nbclient import NotebookClient
 
     notebooks = sorted(p for p in (ROOT / "notebooks").glob("*.ipynb") if fnmatch.fnmatch(p.stem, pattern))
+    if not notebooks:
+        raise ValueError(f"no notebook matches {pattern!r} in {ROOT / 'notebooks'}")
+    times = {}
     for path in notebooks:
         t0 = time.perf_counter()
         nb = nbformat.read(path, as_version=4)
         NotebookClient(nb, timeout=600, kernel_name="python3",
                        resources={"metadata": {"path": str(path.parent)}}).execute()
-        print(f"  {path.name}: {time.perf_counter() - t0:.1f} s", flush=True)
-    return {"notebooks": [p.name for p in notebooks], "figures": str(output_dir("figures")),
+        times[path.name] = time.perf_counter() - t0
+        if save:
+            for cell in nb.cells:
+                cell.metadata.pop("execution", None)
+            nbformat.write(nb, path)
+        print(f"  {path.name}: {times[path.name]:.1f} s", flush=True)
+    return {"notebooks": [p.name for p in notebooks], "times": times, "figures": str(output_dir("figures")),
             "results": str(output_dir("results"))}
