@@ -33,8 +33,13 @@ test: $(STAMP)
 lab: $(STAMP)
 	$(BIN)/jupyter lab notebooks/
 
+# every benchmark, each (re)writing its own section of benchmarks/RESULTS.md (~15 min)
 bench: $(STAMP)
-	for b in benchmarks/*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+	$(BIN)/python benchmarks/derivation_timing.py
+	$(BIN)/python benchmarks/solver_benchmark.py
+	$(BIN)/python benchmarks/envelope_benchmark.py --write
+	$(BIN)/python benchmarks/speed_vs_error.py --study --write
+	$(BIN)/python benchmarks/sweep_throughput.py --write
 
 clean:
 	rm -rf figures results .mtlib-cache build *.egg-info

@@ -11,12 +11,13 @@ import argparse
 import json
 import os
 import platform
-import re
 import statistics
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+from results_md import write_section
 
 RESULTS = Path(__file__).resolve().parent / "RESULTS.md"
 SECTION = "## Derivation timing"
@@ -55,7 +56,7 @@ def measure(repeat: int) -> dict:
             "warm": {k: med(warm, k) for k in ("import", "derive")}, "repeat": repeat}
 
 
-def write_section(res: dict) -> str:
+def record(res: dict) -> str:
     c, w = res["cold"], res["warm"]
     text = (
         f"{SECTION}\n\n"
@@ -69,11 +70,7 @@ def write_section(res: dict) -> str:
         f"| cold (empty) | {c['import']:.2f} | {c['derive']:.2f} | {c['import'] + c['derive']:.2f} | < 10 s |\n"
         f"| warm (on disk) | {w['import']:.2f} | {w['derive']:.3f} | {w['import'] + w['derive']:.2f} | < 0.5 s |\n"
     )
-    old = RESULTS.read_text() if RESULTS.exists() else "# Benchmark results\n"
-    # replace only our section: from its heading to the next "## " heading (or the end)
-    pattern = re.compile(rf"^{re.escape(SECTION)}\n.*?(?=^## |\Z)", re.S | re.M)
-    new = pattern.sub(text + "\n", old) if pattern.search(old) else old.rstrip("\n") + "\n\n" + text
-    RESULTS.write_text(new)
+    write_section(text)
     return text
 
 
@@ -83,7 +80,7 @@ def main() -> int:
     args = ap.parse_args()
     if args.repeat < 1:
         raise SystemExit("--repeat must be >= 1")
-    print(write_section(measure(args.repeat)))
+    print(record(measure(args.repeat)))
     return 0
 
 

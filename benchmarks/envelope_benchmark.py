@@ -18,9 +18,9 @@ import platform
 import statistics
 import sys
 import time
-from pathlib import Path
 
 import mtlib
+from results_md import write_section
 
 REFERENCE_TOL = 1e-6
 FIELDS = ("amplitude", "decay_length", "energy")
@@ -135,17 +135,6 @@ size of the solve (for the envelope: slow-scale nodes). {platform.machine()}, Py
 {reading(rows)}"""
 
 
-def write(text: str, path: Path) -> None:
-    old = path.read_text() if path.exists() else "# Benchmark results\n"
-    if SECTION in old:
-        start = old.index(SECTION)
-        nxt = old.find("\n## ", start + len(SECTION))
-        new = old[:start] + text.rstrip() + "\n" + (old[nxt:] if nxt >= 0 else "")
-    else:
-        new = old.rstrip() + "\n\n" + text.rstrip() + "\n"
-    path.write_text(new)
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
@@ -155,7 +144,7 @@ def main(argv=None):
     text = section(rows, a.repeat)
     print(text)
     if a.write:
-        write(text, Path(__file__).resolve().parent / "RESULTS.md")
+        write_section(text)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,6 @@ import sys
 import time
 import tracemalloc
 
-import numpy as np
 from scipy.interpolate import CubicSpline
 
 from mtlib import analysis

@@ -31,7 +31,6 @@ import statistics
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
 
 import numpy as np
 
@@ -40,6 +39,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import mtlib  # noqa: E402
 from mtlib.auto import CANDIDATES, FIELDS  # noqa: E402
 from mtlib.paths import ROOT, output_dir  # noqa: E402
+from results_md import write_section  # noqa: E402
 
 #: the measurement grid: δ = φ − 2 from near threshold to φ = 4, r = ε/η over the paper's range
 #: (ε/η = 1e-5 at ε = 0.001, η = 100 is left out: its reference needs ~1e7 grid points; auto falls back there)
@@ -380,17 +380,6 @@ Reading it (numbers from this run):
 """
 
 
-def write(text: str, path: Path) -> None:
-    old = path.read_text() if path.exists() else "# Benchmark results\n"
-    if SECTION in old:
-        start = old.index(SECTION)
-        nxt = old.find("\n## ", start + len(SECTION))
-        new = old[:start] + text.rstrip() + "\n" + (old[nxt:] if nxt >= 0 else "")
-    else:
-        new = old.rstrip() + "\n\n" + text.rstrip() + "\n"
-    path.write_text(new)
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--models", action="store_true", help="measure the error models, write mtlib/error_models.json")
@@ -419,7 +408,7 @@ def main(argv=None):
         text = section(rows, auto.load_models(), a.repeat)
         print(text)
         if a.write:
-            write(text, Path(__file__).resolve().parent / "RESULTS.md")
+            write_section(text)
 
 
 if __name__ == "__main__":

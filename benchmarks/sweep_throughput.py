@@ -20,13 +20,12 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import argparse  # noqa: E402
 import concurrent.futures as cf  # noqa: E402
 import platform  # noqa: E402
-import re  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
-from pathlib import Path  # noqa: E402
 
 from mtlib import sweep  # noqa: E402
 from mtlib.sweep import SweepSpec  # noqa: E402
+from results_md import write_section  # noqa: E402
 
 WORKLOADS = {
     # 8 chains of 12 warm-started points: enough independent chains to keep 2 workers busy
@@ -122,14 +121,6 @@ def markdown(rows: list[dict], repeats: int, load: tuple) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_section(text: str, path: Path) -> None:
-    """Replace (or append) the "## Sweep throughput" section of RESULTS.md, leaving the others alone."""
-    old = path.read_text() if path.exists() else "# Benchmark results\n"
-    pattern = re.compile(r"^## Sweep throughput\n.*?(?=^## |\Z)", re.S | re.M)
-    new = pattern.sub(lambda _: text + "\n", old) if pattern.search(old) else old.rstrip("\n") + "\n\n" + text
-    path.write_text(new)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
@@ -141,7 +132,7 @@ def main() -> None:
     text = markdown(rows, args.repeats, (load, os.getloadavg()[0]))
     print(text)
     if args.write:
-        write_section(text, Path(__file__).with_name("RESULTS.md"))
+        write_section(text)
 
 
 if __name__ == "__main__":  # the guard matters: Dask and process pools re-import this file in workers

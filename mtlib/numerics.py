@@ -387,7 +387,6 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     elsewhere = [s["name"] for s in start_info if not s["same_state"] and s["converged"]]
     unfinished = [s["name"] for s in start_info[1:] if not s["converged"] and s["name"] != best_name]
     lam_min, lam_grid = best["lambda_min"], d_s.N + 1
-    lam_vec = None
 
     # --- grid sequencing to the coarse and reported grids; grow the domain if the far end is loud
     doublings = 0
