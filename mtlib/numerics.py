@@ -45,7 +45,8 @@ from scipy.interpolate import CubicSpline
 from . import analysis
 from .model import Params
 from .numerics_discrete import PROBLEMS, Discretisation
-from .numerics_solvers import newton_minimise, onset_load, scipy_minimise, smallest_eigenvalue
+from .numerics_solvers import (certify_positive_definite, newton_minimise, onset_load, scipy_minimise,
+                               smallest_eigenvalue)
 from .result import Solution
 
 __all__ = ["solve_full", "choose_scene", "asymptotic_estimates", "onset_load", "discrete_onset",
@@ -310,7 +311,8 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     onset_minus_phi_c, problem, scene, iterations (per level), gradient_norm, newton_step,
     lambda_min (smallest eigenvalue of H/h on the stability grid), lambda_min_grid_points,
     lambda_min_rayleigh (Rayleigh quotient of that eigenvector on the reported grid: an upper
-    bound of its λ_min), starts (name, energy, converged, lambda_min, same_state), ended_elsewhere
+    bound of its λ_min), stable_certified (True: the Hessian on the reported grid is proven positive
+    definite by a banded Cholesky factorisation; False: lambda_min is then that grid's own), starts (name, energy, converged, lambda_min, same_state), ended_elsewhere
     (names of starts that ended in another state), far_end_ratio, domain_doublings, fit_window,
     levels (quantities on the coarse / reported / doubled-domain grids), observed_order (from the
     energies of the three grids h, h/2, h/4 when ``observed_order=True``).
@@ -446,6 +448,12 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     except Exception as exc:  # pragma: no cover - reported, not hidden
         lam_ray = math.nan
         msgs.append(f"stability check failed: {exc}")
+    # --- stability on the reported grid itself: an O(N) certificate (banded Cholesky of H_B ⪯ H);
+    # where it cannot prove it, the smallest eigenvalue there (shift-invert, a few banded solves)
+    certified = certify_positive_definite(d_f, r_f["y"])
+    if not certified:
+        lam_f = smallest_eigenvalue(d_f, r_f["y"])
+        lam_min, lam_grid = lam_f, d_f.N + 1
     if lam_min is not None and lam_min < -1e-8:
         converged = False
         msgs.append(f"the state found is unstable (smallest Hessian eigenvalue {lam_min:.2e})")
@@ -482,6 +490,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
                 iterations={"start": best["iterations"], "coarse": r_c["iterations"], "reported": r_f["iterations"]},
                 gradient_norm=r_f["gradient_norm"], newton_step=r_f.get("newton_step"),
                 lambda_min=lam_min, lambda_min_grid_points=lam_grid, lambda_min_rayleigh=lam_ray,
+                stable_certified=certified,
                 starts=start_info, ended_elsewhere=elsewhere, unfinished_starts=unfinished, best_start=best_name, far_end_ratio=far,
                 domain_doublings=doublings, fit_window=qf["fit_window"], n_peaks=qf["n_peaks"],
                 levels=levels_info, observed_order=observed)

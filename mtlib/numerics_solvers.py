@@ -220,6 +220,16 @@ def _certified_shift(d: Discretisation, y, gap=1e-3):
     return -gap
 
 
+def certify_positive_definite(d: Discretisation, y) -> bool:
+    """True if the Hessian at y is proven positive definite (a strict local minimum): O(N).
+
+    H ⪰ H_B (the coupling's rank structure only adds a positive semi-definite part, see
+    ``_certified_shift``), so a successful banded Cholesky factorisation of H_B proves H ≻ 0. False
+    means "not proven" (H_B may be indefinite while H is not): then compute ``smallest_eigenvalue``.
+    """
+    return _certified_shift(d, y, gap=0.0) is not None
+
+
 def smallest_eigenvalue(d: Discretisation, y, *, return_vector=False, tol=1e-6):
     """λ_min of H/h at y (per unit length, so comparable between grids); optionally its eigenvector.
 

@@ -220,3 +220,15 @@ def test_cg_and_lbfgs_reach_the_same_minimum_on_a_small_grid():
     for method in ("cg", "lbfgs"):
         r = scipy_minimise(d, y0, method=method, gtol=1e-6, maxiter=50000, check_stability=False)
         assert r["energy"] == pytest.approx(rn["energy"], abs=1e-8)
+
+
+def test_stability_is_certified_on_the_reported_grid_and_the_certificate_can_fail():
+    from mtlib.numerics_solvers import certify_positive_definite
+
+    s = mtlib.solve(phi=2.5, eps=0.01, eta=1.0)
+    assert s.info["stable_certified"] and s.info["lambda_min"] > 0
+    # the straight rod above the onset is a saddle: the certificate must not hold there
+    d = Discretisation(Params(phi=2.5, eps=0.01, eta=1.0), 100.0, 1000)
+    assert not certify_positive_definite(d, np.zeros(d.size))
+    below = Discretisation(Params(phi=1.5, eps=0.01, eta=1.0), 100.0, 1000)
+    assert certify_positive_definite(below, np.zeros(below.size))
