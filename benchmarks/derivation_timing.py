@@ -17,7 +17,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from results_md import write_section
+from common import write_section
 
 RESULTS = Path(__file__).resolve().parent / "RESULTS.md"
 SECTION = "## Derivation timing"

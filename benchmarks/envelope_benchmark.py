@@ -15,26 +15,15 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import statistics
 import sys
-import time
 
 import mtlib
-from results_md import write_section
+from common import timed, write_section
 
 REFERENCE_TOL = 1e-6
 FIELDS = ("amplitude", "decay_length", "energy")
 RUNS = (("newton", 1e-4), ("variational", 1e-4), ("envelope", 1e-4), ("envelope", 1e-2))
 SECTION = "## Envelope model"
-
-
-def timed(method, tol, repeat, **kw):
-    times, r = [], None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        r = mtlib.solve(method=method, tol=tol, **kw)
-        times.append(time.perf_counter() - t0)
-    return r, statistics.median(times)
 
 
 def run(repeat: int):

@@ -39,7 +39,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import mtlib  # noqa: E402
 from mtlib.auto import CANDIDATES, FIELDS  # noqa: E402
 from mtlib.paths import ROOT, output_dir  # noqa: E402
-from results_md import write_section  # noqa: E402
+from common import timed, write_section  # noqa: E402
 
 #: the measurement grid: δ = φ − 2 from near threshold to φ = 4, r = ε/η over the paper's range
 #: (ε/η = 1e-5 at ε = 0.001, η = 100 is left out: its reference needs ~1e7 grid points; auto falls back there)
@@ -66,15 +66,6 @@ def rel_errors(r, ref) -> dict:
         else:
             out[k] = abs(q - q0) / abs(q0)
     return out
-
-
-def timed(method, tol, repeat, **kw):
-    times, r = [], None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        r = mtlib.solve(method=method, tol=tol, **kw)
-        times.append(time.perf_counter() - t0)
-    return r, statistics.median(times)
 
 
 def measure(kw: dict, names, ref_tol: float, repeat: int = 1) -> dict:

@@ -25,7 +25,7 @@ import time  # noqa: E402
 
 from mtlib import sweep  # noqa: E402
 from mtlib.sweep import SweepSpec  # noqa: E402
-from results_md import write_section  # noqa: E402
+from common import write_section  # noqa: E402
 
 WORKLOADS = {
     # 8 chains of 12 warm-started points: enough independent chains to keep 2 workers busy

@@ -16,6 +16,17 @@ class _Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
+def _report(data: dict, as_json: bool, sep: str = ":") -> int:
+    """One JSON object (``--json``) or one aligned ``key: value`` line per entry."""
+    if as_json:
+        print(json.dumps(data))
+    else:
+        width = max((len(k) for k in data), default=0)
+        for k, val in data.items():
+            print(f"{k:>{width}}{sep} {val}")
+    return 0
+
+
 def _fail(message: str) -> int:
     sys.stderr.write(f"mtlib: error: {message}\n")
     return 2
@@ -26,25 +37,14 @@ def _cmd_solve(args) -> int:
 
     res = solve(phi=args.phi, eps=args.eps, eta=args.eta, medium=args.medium, us=args.us,
                 geometric=args.geometric, method=args.method, tol=args.tol)
-    summary = res.summary()
-    if args.json:
-        print(json.dumps(summary))
-    else:
-        for k, val in summary.items():
-            print(f"{k:>20}: {val}")
-    return 0
+    return _report(res.summary(), args.json)
 
 
 def _cmd_derive(args) -> int:
     from .symbolic import asymptotic_results
 
     results = {k: str(v) for k, v in asymptotic_results().items()}
-    if args.json:
-        print(json.dumps(results))
-    else:
-        for k, val in results.items():
-            print(f"{k:>14} = {val}")
-    return 0
+    return _report(results, args.json, sep=" =")
 
 
 #: how ``mtlib units`` prints each quantity: key -> (label, scale, unit)
@@ -80,12 +80,7 @@ def _cmd_sweep(args) -> int:
 
     summary = run_spec(args.spec, out=args.out, workers=args.workers, scheduler=args.scheduler,
                        progress=not args.no_progress, overrides=args.set)
-    if args.json:
-        print(json.dumps(summary))
-    else:
-        for k, val in summary.items():
-            print(f"{k:>12}: {val}")
-    return 0
+    return _report(summary, args.json)
 
 
 def _cmd_reproduce(args) -> int:

@@ -1,10 +1,13 @@
-"""Write one "## ..." section of benchmarks/RESULTS.md, leaving every other section as it is.
+"""What the benchmark scripts share: timing a solve, and writing their own section of RESULTS.md.
 
-Each benchmark script owns one section; ``text`` starts with its heading line.
+Each benchmark script owns one "## ..." section of benchmarks/RESULTS.md and leaves the others as
+they are.
 """
 from __future__ import annotations
 
 import re
+import statistics
+import time
 from pathlib import Path
 
 RESULTS = Path(__file__).resolve().with_name("RESULTS.md")
@@ -20,3 +23,15 @@ def write_section(text: str, path: Path = RESULTS) -> None:
     body = text.rstrip("\n") + "\n\n"
     new = pattern.sub(lambda _: body, old) if pattern.search(old) else old.rstrip("\n") + "\n\n" + body
     path.write_text(new.rstrip("\n") + "\n")
+
+
+def timed(method, tol, repeat, **kw):
+    """(Solution, median wall time of ``repeat`` calls of mtlib.solve)."""
+    import mtlib
+
+    times, r = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        r = mtlib.solve(method=method, tol=tol, **kw)
+        times.append(time.perf_counter() - t0)
+    return r, statistics.median(times)
