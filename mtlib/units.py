@@ -172,17 +172,23 @@ def medium_scales(kappa, G, a=DEFAULT_CUTOFF, *, xtol: float = 1e-14) -> MediumS
                         fc=2 * f0, log_ratio=s, iterations=int(info.iterations))
 
 
+def _tube(youngs_modulus, radius, inner_radius):
+    """Validated (E, r, r_i) of a (possibly hollow) rod."""
+    E = _positive("youngs_modulus", youngs_modulus, unit="Pa")
+    r = _positive("radius", radius, unit="m")
+    ri = _positive("inner_radius", inner_radius, allow_zero=True, unit="m")
+    if ri >= r:
+        raise ValueError(f"parameter inner_radius={ri:g} m is out of range; allowed: 0 <= inner_radius < radius={r:g} m")
+    return E, r, ri
+
+
 def rod_stretch_modulus(youngs_modulus, radius, inner_radius=0.0) -> float:
     """μ = E·A [N] of a rod of Young's modulus E [Pa], cross-section A = π(r² − r_i²) [m²].
 
     >>> round(rod_stretch_modulus(1e9, 10e-9) * 1e7, 4)
     3.1416
     """
-    E = _positive("youngs_modulus", youngs_modulus, unit="Pa")
-    r = _positive("radius", radius, unit="m")
-    ri = _positive("inner_radius", inner_radius, allow_zero=True, unit="m")
-    if ri >= r:
-        raise ValueError(f"parameter inner_radius={ri:g} m is out of range; allowed: 0 <= inner_radius < radius={r:g} m")
+    E, r, ri = _tube(youngs_modulus, radius, inner_radius)
     return E * math.pi * (r**2 - ri**2)
 
 
@@ -192,11 +198,7 @@ def rod_bending_rigidity(youngs_modulus, radius, inner_radius=0.0) -> float:
     >>> round(rod_bending_rigidity(1e9, 12.5e-9, 7.5e-9) * 1e23, 2)   # a hollow microtubule
     1.67
     """
-    E = _positive("youngs_modulus", youngs_modulus, unit="Pa")
-    r = _positive("radius", radius, unit="m")
-    ri = _positive("inner_radius", inner_radius, allow_zero=True, unit="m")
-    if ri >= r:
-        raise ValueError(f"parameter inner_radius={ri:g} m is out of range; allowed: 0 <= inner_radius < radius={r:g} m")
+    E, r, ri = _tube(youngs_modulus, radius, inner_radius)
     return E * math.pi * (r**4 - ri**4) / 4
 
 
