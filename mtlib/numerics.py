@@ -88,7 +88,9 @@ def asymptotic_estimates(params: Params) -> dict:
     f = _asymptotic_functions()
     eta = params.eta_effective
     if eta <= 0:
-        raise ValueError(f"the medium's quartic coefficient is {eta}; the asymptotic scene needs it > 0")
+        raise ValueError(f"medium {params.medium!r} softens (effective eta = {eta:g} <= 0): the buckling is subcritical "
+                         "and the small-slope model has no bounded buckled state to size a scene for; use a medium "
+                         "that stiffens (effective eta > 0), see mtlib.media.describe")
     if params.geometric and f["eta_geometric"] is not None:
         eta = float(f["eta_geometric"](params.phi, max(params.eps, 1e-300), eta))
     if params.eps == 0:
