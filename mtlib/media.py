@@ -26,7 +26,6 @@ decides beyond its kernels:
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 import sympy as sp
@@ -158,59 +157,16 @@ def _refuse_softening(params: Params):
         "allowed: a medium with effective eta > 0")
 
 
-def _continue_inside(params, method, tol, options, limit):
-    """Approach params.phi by continuation from a load whose cold solve stays inside |u| < limit.
-
-    Returns (solution or None, trail), trail = [(phi, 'inside' | 'outside'), ...].
-    """
-    from .numerics import solve_full
-
-    trail, solves = [], 0
-    refine = options.pop("refine", True)
-    base = None
-    excess = params.phi - 2.0
-    for k in range(1, 7):  # a carried load below: halve the excess over the linear threshold
-        trial = 2.0 + excess / 2**k
-        s = solve_full(replace(params, phi=trial), tol=tol, method=method, refine=False, **options)
-        solves += 1
-        ok = _inside(s, limit)
-        trail.append((trial, "inside" if ok else "outside"))
-        if ok:
-            base = s
-            break
-    if base is None:
-        return None, trail
-    step = (params.phi - base.params.phi) / 4
-    min_step = step / 64
-    while solves < MAX_CONTINUATION_SOLVES:
-        target = min(params.phi, base.params.phi + step)
-        last = target >= params.phi
-        s = solve_full(replace(params, phi=target), tol=tol, method=method, initial=(base.x, base.u),
-                       warm_only=True, refine=refine and last, **options)
-        solves += 1
-        ok = _inside(s, limit) and s.info.get("state") == "buckled"
-        trail.append((target, "inside" if ok else "outside"))
-        if ok and last:
-            return s, trail
-        if ok:
-            base, step = s, step * 1.5
-        else:
-            step /= 2
-            if step < min_step:
-                break
-    return None, trail
-
-
 def solve(phi, eps, eta=None, medium="quartic", us=None, geometric=False, method="newton", tol=1e-4, **options):
     """``mtlib.solve`` with the medium's checks: never a state outside the medium's strain limit.
 
     Same arguments and result as :func:`mtlib.solve`. Additionally:
 
     - a softening medium (η_eff <= 0) raises ValueError saying why (subcritical buckling);
-    - with a singular strain (|u| < limit), a full-numerics state outside the limit is replaced by
-      the one reached by continuation in the load (``info['continuation_trail']`` lists the loads
-      tried); if none is found, or for the asymptotic/envelope methods whose amplitude exceeds the
-      limit, ``StrainLimitError`` is raised naming the load, the amplitude and the limit.
+    - with a singular strain, a state outside |u| < limit raises ``StrainLimitError`` naming the load,
+      the amplitude and the limit. The full numerics cannot produce one (their discrete energy is +∞
+      at and beyond the limit, so no line search crosses it); the asymptotic and envelope methods see
+      the medium only through η_eff and can.
 
     >>> s = solve(phi=8.0, eps=0.01, medium="stiffening", us=1.4, tol=1e-3)
     >>> s.converged, s.amplitude < 1.4, s.info["strain_limit"]
@@ -229,18 +185,8 @@ def solve(phi, eps, eta=None, medium="quartic", us=None, geometric=False, method
     if _inside(sol, limit):
         return sol
     amp = float(np.max(np.abs(sol.u))) if np.all(np.isfinite(sol.u)) else math.nan
-    if method in FULL_METHODS and options.get("initial") is None:
-        found, trail = _continue_inside(params, method, tol, dict(options), limit)
-        if found is not None:
-            found.info.update(strain_limit=limit, continuation_trail=trail)
-            found.message = (f"{found.message}; the cold solve left |u| < {limit:g} (max|u| = {amp:.4g}): "
-                             f"reached by continuation in the load over {len(trail)} solves")
-            return found
-        reached = max((p for p, where in trail if where == "inside"), default=None)
-        raise StrainLimitError(
-            f"load phi={params.phi} could not be carried inside |u| < {limit:g} (medium {params.medium!r}): the "
-            f"solver's state has max|u| = {amp:.4g}, and continuation over {len(trail)} loads reached only "
-            f"phi={reached if reached is None else round(reached, 4)} inside the range", sol)
+    hint = ("it sees the medium only through its small-u expansion; use method='newton'" if method not in FULL_METHODS
+            else "lower the load")
     raise StrainLimitError(
         f"load phi={params.phi} is not carried inside |u| < {limit:g} by method {method!r} (max|u| = {amp:.4g}): "
-        "it sees the medium only through its small-u expansion; use method='newton'", sol)
+        f"{hint}", sol)

@@ -102,15 +102,10 @@ def test_plain_solve_keeps_stiffening_inside(phi):
     assert s.converged and np.max(np.abs(s.u)) < US and np.all(np.isfinite(s.u))
 
 
-def test_stiffening_at_a_high_load_is_inside_or_refused_clearly():
-    # φ = 20: continuation may or may not reach it inside; either way no state beyond us is returned
-    try:
-        s = media.solve(phi=20.0, eps=0.01, medium="stiffening", us=US, tol=1e-3)
-    except media.StrainLimitError as exc:
-        assert "could not be carried inside |u| < 1.4" in str(exc)
-        assert exc.solution is not None and np.max(np.abs(exc.solution.u)) >= US
-    else:
-        assert np.all(np.isfinite(s.u)) and np.max(np.abs(s.u)) < US
+def test_stiffening_at_a_high_load_stays_inside():
+    # φ = 20 pushes max|u| to 0.97 us: the energy's barrier at us keeps every iterate inside
+    s = media.solve(phi=20.0, eps=0.01, medium="stiffening", us=US, tol=1e-3)
+    assert s.converged and np.all(np.isfinite(s.u)) and 0.95 * US < np.max(np.abs(s.u)) < US
 
 
 def test_asymptotic_amplitude_beyond_the_strain_limit_is_refused():
