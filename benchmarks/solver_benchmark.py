@@ -97,10 +97,36 @@ def scaling(sizes, h=0.05):
     return out
 
 
+def continuation_table(phis=(2.1, 2.3, 2.5, 2.7, 2.9, 3.1, 3.3, 3.5, 3.7, 4.0), repeat=3):
+    """A load sweep by continuation (mtlib.continuation.branch) against cold solves, same answers."""
+    import statistics
+
+    import mtlib
+    from mtlib.continuation import branch
+
+    print("### Continuation in φ against cold solves (10 loads φ = 2.1 … 4.0, η = 1, tol = 1e-4, median of "
+          f"{repeat})\n")
+    print("| ε | branch (s) | 10 cold solves (s) | cold / branch | largest energy difference |")
+    print("|---|---|---|---|---|")
+    for eps in (0.1, 0.01, 0.001):
+        tb, tc = [], []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            b = branch(list(phis), eps=eps, eta=1.0)
+            tb.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            c = [mtlib.solve(phi=p, eps=eps, eta=1.0) for p in phis]
+            tc.append(time.perf_counter() - t0)
+        diff = max(abs(x.energy - y.energy) for x, y in zip(b, c))
+        mb, mc = statistics.median(tb), statistics.median(tc)
+        print(f"| {eps} | {mb:.2f} | {mc:.2f} | {mc / mb:.2f} | {diff:.0e} |")
+    print()
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller sizes and time limits (a smoke run)")
-    ap.add_argument("--part", choices=("all", "accuracy", "scaling"), default="all")
+    ap.add_argument("--part", choices=("all", "accuracy", "scaling", "continuation"), default="all")
     args = ap.parse_args(argv)
     time_limit = 5.0 if args.quick else 12.0
     spacings = (0.2, 0.1, 0.05, 0.025)
@@ -108,7 +134,9 @@ def main(argv=None):
     print("## Full numerics\n")
     print("Machine: this container (2 cores); one run each, wall-clock seconds. "
           f"Baselines (scipy CG = the paper's method, L-BFGS) are stopped after {time_limit:g} s per solve.\n")
-    for eps in ((0.1, 0.01) if args.part != "scaling" else ()):
+    if args.part == "continuation":
+        return continuation_table()
+    for eps in ((0.1, 0.01) if args.part in ("all", "accuracy") else ()):
         L, rows = accuracy_table(eps, spacings, time_limit, 0.005)
         print(f"### Time to accuracy: ε = {eps}, η = 1, φ = 2.5 (domain L = {L:.1f}, same grid and start for all)\n")
         print("| h | N | method | time (s) | rel. err amplitude | rel. err decay length | converged |")
