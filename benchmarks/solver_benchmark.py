@@ -104,22 +104,24 @@ def continuation_table(phis=(2.1, 2.3, 2.5, 2.7, 2.9, 3.1, 3.3, 3.5, 3.7, 4.0), 
     import mtlib
     from mtlib.continuation import branch
 
-    print("### Continuation in φ against cold solves (10 loads φ = 2.1 … 4.0, η = 1, tol = 1e-4, median of "
-          f"{repeat})\n")
+    print("### Continuation in φ against cold solves (10 loads φ = 2.1 … 4.0 unless said, η = 1, tol = 1e-4, "
+          f"median of {repeat})\n")
     print("| ε | branch (s) | 10 cold solves (s) | cold / branch | largest energy difference |")
     print("|---|---|---|---|---|")
-    for eps in (0.1, 0.01, 0.001):
+    fig2 = (2.02, 2.05, 2.1, 2.2, 2.35, 2.5, 2.75, 3.0, 3.5, 4.0)  # the load sweep of Fig. 2 (notebook 03)
+    cases = ((0.1, 0.1, phis), (0.01, 0.01, phis), (0.001, 0.001, phis), ("0.1, Fig. 2 loads 2.02 … 4.0", 0.1, fig2))
+    for label, e, loads in cases:
         tb, tc = [], []
         for _ in range(repeat):
             t0 = time.perf_counter()
-            b = branch(list(phis), eps=eps, eta=1.0)
+            b = branch(list(loads), eps=e, eta=1.0)
             tb.append(time.perf_counter() - t0)
             t0 = time.perf_counter()
-            c = [mtlib.solve(phi=p, eps=eps, eta=1.0) for p in phis]
+            c = [mtlib.solve(phi=p, eps=e, eta=1.0) for p in loads]
             tc.append(time.perf_counter() - t0)
         diff = max(abs(x.energy - y.energy) for x, y in zip(b, c))
         mb, mc = statistics.median(tb), statistics.median(tc)
-        print(f"| {eps} | {mb:.2f} | {mc:.2f} | {mc / mb:.2f} | {diff:.0e} |")
+        print(f"| {label} | {mb:.2f} | {mc:.2f} | {mc / mb:.2f} | {diff:.0e} |")
     print()
 
 
