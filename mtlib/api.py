@@ -7,7 +7,8 @@ from .model import Params
 
 #: method name -> (module, function); each function is f(params, *, tol, **options) -> Solution.
 #: "newton", "cg" and "lbfgs" are the full discretised energy (the paper's numerics: "cg");
-#: "variational" minimises the exact ansatz energy; "asymptotic" evaluates the closed formulas.
+#: "variational" minimises the exact ansatz energy; "asymptotic" evaluates the closed formulas;
+#: "envelope" solves the reduced amplitude equation; "auto" picks the cheapest that meets tol.
 METHODS = {
     "newton": ("mtlib.numerics", "solve_full"),
     "cg": ("mtlib.numerics", "solve_full"),
@@ -30,10 +31,7 @@ def solve(phi, eps, eta=None, medium="quartic", us=None, geometric=False, method
     if not (isinstance(tol, (int, float)) and 0 < tol < 1):
         raise ValueError(f"parameter tol={tol!r} is out of range; allowed: 0 < tol < 1")
     module, name = METHODS[method]
-    try:
-        func = getattr(importlib.import_module(module), name)
-    except (ImportError, AttributeError):
-        raise NotImplementedError(f"method {method!r} is not available yet ({module}.{name} is missing)") from None
+    func = getattr(importlib.import_module(module), name)  # imported on first use: keeps `import mtlib` light
     if module == "mtlib.numerics":
         options["method"] = method
     return func(params, tol=tol, **options)
