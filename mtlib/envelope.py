@@ -475,10 +475,10 @@ def _effective_eta(params: Params):
     if params.geometric:
         import sympy as sp
 
-        from . import model, symbolic
+        from . import symbolic
 
         expr = symbolic.asymptotic_results()["eta_geometric"]
-        eta_geo = float(expr.subs({model.eta: eta, model.eps: params.eps, model.phi: params.phi}))
+        eta_geo = symbolic.asymptotic_eta(params)
         notes.append(f"geometric shortening enters as eta -> {sp.sstr(expr)} = {eta_geo:.6g} (its leading "
                      "effect near threshold)")
         eta = eta_geo

@@ -88,14 +88,9 @@ def strain_limit(params: Params) -> float | None:
 
 def _eta_for_asymptotics(params: Params) -> float:
     """η_eff of the medium, with the geometric correction η → η + φc/2 when ``geometric``."""
-    eta = params.eta_effective
-    if params.geometric:
-        from .symbolic import asymptotic_results
+    from .symbolic import asymptotic_eta
 
-        geo = asymptotic_results()["eta_geometric"]
-        eps = max(params.eps, 1e-300)
-        eta = float(geo.subs({M.eta: eta, M.eps: eps, M.phi: params.phi}))
-    return eta
+    return asymptotic_eta(params)
 
 
 def supported_methods(params: Params) -> list[str]:

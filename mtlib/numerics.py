@@ -63,7 +63,7 @@ SCREENING_BUDGET = {"newton": 25, "cg": 20000, "lbfgs": 20000}
 
 @lru_cache(maxsize=1)
 def _asymptotic_functions():
-    """Lambdified asymptotic formulas of ``mtlib.symbolic`` (Λ, ψ, φc and the geometric η)."""
+    """Lambdified asymptotic formulas of ``mtlib.symbolic`` (Λ, ψ, φc)."""
     import sympy as sp
 
     from . import model as M
@@ -71,12 +71,12 @@ def _asymptotic_functions():
 
     res = asymptotic_results()
     args = (M.phi, M.eps, M.eta)
-    out = {k: sp.lambdify(args, res[k], modules="math") for k in ("Lambda", "psi", "phi_c")}
-    out["eta_geometric"] = sp.lambdify(args, res["eta_geometric"], modules="math") if "eta_geometric" in res else None
-    return out
+    return {k: sp.lambdify(args, res[k], modules="math") for k in ("Lambda", "psi", "phi_c")}
 
 
 def asymptotic_estimates(params: Params) -> dict:
+    from .symbolic import asymptotic_eta
+
     """The asymptotic Λ, ψ and φc for ``params`` (η: the medium's effective quartic coefficient).
 
     ψ is NaN below the asymptotic threshold; Λ is infinite for ε = 0.
@@ -91,8 +91,7 @@ def asymptotic_estimates(params: Params) -> dict:
         raise ValueError(f"medium {params.medium!r} softens (effective eta = {eta:g} <= 0): the buckling is subcritical "
                          "and the small-slope model has no bounded buckled state to size a scene for; use a medium "
                          "that stiffens (effective eta > 0), see mtlib.media.describe")
-    if params.geometric and f["eta_geometric"] is not None:
-        eta = float(f["eta_geometric"](params.phi, max(params.eps, 1e-300), eta))
+    eta = asymptotic_eta(params)
     if params.eps == 0:
         lam, phic = math.inf, 2.0
     else:

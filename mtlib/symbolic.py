@@ -620,6 +620,25 @@ def stiffening_identity() -> dict[str, sp.Expr]:
     return dict(_memory_cached("stiffening_identity", (W,), compute))
 
 
+@lru_cache(maxsize=1)
+def _eta_geometric_function():
+    return sp.lambdify((phi, eps, eta), asymptotic_results()["eta_geometric"], modules="math")
+
+
+def asymptotic_eta(params) -> float:
+    """The η the asymptotic formulas take for ``params`` (a :class:`mtlib.model.Params`).
+
+    The medium enters through its effective η (the u⁴ coefficient of W at u = 0); with
+    ``geometric=True`` that η becomes ``eta_geometric`` = η + φc/2 (:func:`asymptotic_results`).
+
+    >>> from mtlib.model import Params
+    >>> round(asymptotic_eta(Params(phi=2.5, eps=0.01, eta=1.0, geometric=True)), 6)  # 1 + 1 + ε/(6η)
+    2.001667
+    """
+    value = params.eta_effective
+    return float(_eta_geometric_function()(params.phi, params.eps, value)) if params.geometric else value
+
+
 def effective_eta(W) -> sp.Expr:
     """η of the quartic model W ≈ ½u² + (η/4)u⁴ that matches a medium W(u) at small u.
 

@@ -181,18 +181,15 @@ def solve_variational(params: Params, *, tol: float = 1e-4, points_per_wavelengt
                              points_per_wavelength, info, t0)
 
 
-@lru_cache(maxsize=4)
-def _asymptotic_kernels(geometric: bool):
+@lru_cache(maxsize=1)
+def _asymptotic_kernels():
     import sympy as sp
 
     from . import model, symbolic
 
     res = symbolic.asymptotic_results()
-    exprs = [res["Lambda"], res["psi"], res["phi_c"]]
-    if geometric:  # the geometric shortening acts, near threshold, as η → η + φc/2
-        exprs = [e.subs(model.eta, res["eta_geometric"]) for e in exprs]
     args = (model.phi, model.eps, model.eta)
-    fns = [sp.lambdify(args, e, "numpy") for e in exprs]
+    fns = [sp.lambdify(args, res[k], "numpy") for k in ("Lambda", "psi", "phi_c")]
     corr = symbolic.first_order_corrections()
     first = [sp.lambdify(args, corr[k], "numpy") for k in ("Lambda", "psi", "q")]
     return fns, first
@@ -212,12 +209,15 @@ def solve_asymptotic(params: Params, *, tol: float = 1e-4, points_per_wavelength
     if not eta > 0:
         raise ValueError(f"medium {params.medium!r} has effective eta={eta} <= 0 (it softens): the asymptotic "
                          "formulas need eta > 0; use method='newton'")
-    (lam_fn, psi_fn, pc_fn), first = _asymptotic_kernels(params.geometric)
-    phi_c = float(pc_fn(params.phi, params.eps, eta))
+    from .symbolic import asymptotic_eta
+
+    eta_asym = asymptotic_eta(params)  # the geometric shortening acts, near threshold, as η → η + φc/2
+    (lam_fn, psi_fn, pc_fn), first = _asymptotic_kernels()
+    phi_c = float(pc_fn(params.phi, params.eps, eta_asym))
     if params.phi <= phi_c:
         return _straight(params, "asymptotic", t0, phi_c,
                          f"phi={params.phi} <= phi_c={phi_c:.6g}: below the asymptotic threshold the rod is straight")
-    lam, psi, q = float(lam_fn(params.phi, params.eps, eta)), float(psi_fn(params.phi, params.eps, eta)), 1.0
+    lam, psi, q = float(lam_fn(params.phi, params.eps, eta_asym)), float(psi_fn(params.phi, params.eps, eta_asym)), 1.0
     # the leading-order energy at its minimum: E = a2 ψ² + a4 ψ⁴ evaluated with the exact coefficients
     from .kernels import ansatz_coefficient_kernels
 
@@ -228,7 +228,7 @@ def solve_asymptotic(params: Params, *, tol: float = 1e-4, points_per_wavelength
         lam1, psi1, q1 = (float(f(params.phi, params.eps, eta)) for f in first)
         extra = {"decay_length": abs(lam1 - lam), "wavenumber": abs(q1 - q),
                  "amplitude": abs(psi1 - psi), "envelope_prefactor": abs(psi1 - psi)}
-    info = {"psi": psi, "Lambda": lam, "q": q, "phi_c": phi_c, "eta_used": eta}
+    info = {"psi": psi, "Lambda": lam, "q": q, "phi_c": phi_c, "eta_used": eta_asym}
     return _sampled_solution(params, "asymptotic", psi, lam, q, energy, tol, points_per_wavelength, info, t0,
                              extra_error=extra,
                              message="error_estimate includes the truncation error (first-order corrections)")
