@@ -1,7 +1,8 @@
 # Two commands a newcomer needs: `make reproduce` and `make test`. Each builds .venv from
 # environment.txt when it is missing or older than environment.txt / pyproject.toml.
 PYTHON ?= python3
-# OpenBLAS worker threads only slow down the small array operations of the solvers (measured 2-10x).
+# OpenBLAS worker threads only slow down the solvers' small array operations (benchmarks/RESULTS.md:
+# a typical solve 0.14 s with one thread, 0.19 s with two).
 # MPLBACKEND is deliberately left alone: notebooks must run with the inline backend they were saved with.
 export OPENBLAS_NUM_THREADS ?= 1
 unexport MPLBACKEND
