@@ -25,7 +25,8 @@ SECTION = "## Derivation timing"
 _CHILD = r"""
 import json, time
 t0 = time.perf_counter()
-from mtlib import symbolic as S, symbolic_envelope as SE
+from mtlib import symbolic as S
+from mtlib.symbolic import envelope as SE
 t_import = time.perf_counter() - t0
 t1 = time.perf_counter()
 S.exact_energy(); S.exact_energy(geometric=True); S.energy_coefficients()

@@ -24,9 +24,9 @@ from scipy.interpolate import CubicSpline
 
 from mtlib import analysis
 from mtlib.model import Params
-from mtlib.numerics import asymptotic_estimates, choose_scene
-from mtlib.numerics_discrete import Discretisation
-from mtlib.numerics_solvers import newton_minimise, scipy_minimise
+from mtlib.methods.full.scene import asymptotic_estimates, choose_scene
+from mtlib.methods.full.discretisation import Discretisation
+from mtlib.methods.full.minimise import newton_minimise, scipy_minimise
 
 TARGETS = (1e-2, 1e-3, 1e-4)
 
@@ -36,7 +36,7 @@ def run(method, d, y0, time_limit):
     if method == "newton":
         r = newton_minimise(d, y0, check_stability=False)
     else:
-        r = scipy_minimise(d, y0, method=method, gtol=1e-8, maxiter=10**7, time_limit=time_limit,
+        r = scipy_minimise(d, y0, algorithm={"cg": "CG", "lbfgs": "L-BFGS-B"}[method], gtol=1e-8, maxiter=10**7, time_limit=time_limit,
                            check_stability=False)
     return r, time.perf_counter() - t
 
@@ -102,7 +102,7 @@ def continuation_table(phis=(2.1, 2.3, 2.5, 2.7, 2.9, 3.1, 3.3, 3.5, 3.7, 4.0), 
     import statistics
 
     import mtlib
-    from mtlib.continuation import branch
+    from mtlib.workflows.continuation import branch
 
     print("### Continuation in φ against cold solves (10 loads φ = 2.1 … 4.0 unless said, η = 1, tol = 1e-4, "
           f"median of {repeat})\n")

@@ -2,7 +2,7 @@
 
 Two jobs, one script:
 
-``--models``  measures every candidate of :data:`mtlib.auto.CANDIDATES` (asymptotic, variational, envelope,
+``--models``  measures every candidate of :data:`mtlib.auto.candidates()` (asymptotic, variational, envelope,
               newton at a few tol) against converged full numerics on a grid in the two parameters the quartic
               model depends on — δ = φ − 2 and r = ε/η (the scaling symmetry: at fixed ε/η the amplitude goes
               like η^(−1/2), the energy like 1/η, the decay length not at all, so relative errors depend on
@@ -37,7 +37,7 @@ import numpy as np
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import mtlib  # noqa: E402
-from mtlib.auto import CANDIDATES, FIELDS  # noqa: E402
+from mtlib.methods.auto import FIELDS, candidates  # noqa: E402
 from mtlib.paths import ROOT, output_dir  # noqa: E402
 from common import timed, write_section  # noqa: E402
 
@@ -80,7 +80,7 @@ def measure(kw: dict, names, ref_tol: float, repeat: int = 1) -> dict:
                                                     for k in FIELDS}},
            "candidates": {}}
     for name in names:
-        method, tol = CANDIDATES[name] if name in CANDIDATES else (name, None)
+        method, tol = candidates()[name] if name in candidates() else (name, None)
         try:
             # cheap methods: median of 3 (single ms timings are mostly noise); the rest once
             r, t = timed(method, tol, 1, **kw)
@@ -113,7 +113,7 @@ def _cached(key: str, fn, *args):
 def _model_point(args):
     delta, r = args
     kw = dict(phi=2.0 + delta, eps=r, eta=1.0)
-    rec = _cached(f"model_d{delta:.6g}_r{r:.6g}", measure, kw, list(CANDIDATES), reference_tol(r))
+    rec = _cached(f"model_d{delta:.6g}_r{r:.6g}", measure, kw, list(candidates()), reference_tol(r))
     print(f"δ={delta:.4g} r={r:.3g} ref {rec['reference']['time_s']:.1f}s  " + "  ".join(
         f"{n}:{max((e if e is not None else math.inf) for e in c['rel_error'].values()):.1e}"
         if "rel_error" in c else f"{n}:refused" for n, c in rec["candidates"].items()), flush=True)
@@ -155,7 +155,7 @@ def _power_fit(deltas, ratios, tab):
 
 
 def build_models(workers: int) -> dict:
-    from mtlib import auto
+    from mtlib.methods import auto
 
     grid = [(d, r) for r in RATIOS for d in DELTAS]
     held = [(math.sqrt(DELTAS[j] * DELTAS[j + 1]), math.sqrt(RATIOS[i] * RATIOS[i + 1]))
@@ -181,7 +181,7 @@ def build_models(workers: int) -> dict:
               "fields": list(FIELDS),
               "axes": {"delta": list(DELTAS), "eps_over_eta": list(RATIOS)},
               "candidates": {}}
-    for name, (method, tol) in CANDIDATES.items():
+    for name, (method, tol) in candidates().items():
         errs = {f: _table(records, DELTAS, RATIOS, name, f) for f in FIELDS}
         models["candidates"][name] = {"method": method, "tol": tol, "rel_error": errs,
                                       "time_s": _table(records, DELTAS, RATIOS, name, "time_s"),
@@ -196,7 +196,7 @@ def build_models(workers: int) -> dict:
     held_rows = []
     for p in held:
         rec = records[p]
-        for name in CANDIDATES:
+        for name in candidates():
             c = rec["candidates"][name]
             pred = auto.predict(models, name, p[0], p[1], safety=1.0)
             for f in FIELDS:
@@ -204,7 +204,7 @@ def build_models(workers: int) -> dict:
                 held_rows.append({"delta": p[0], "eps_over_eta": p[1], "candidate": name, "field": f,
                                   "measured": meas, "predicted": pred["errors"][f]})
     models["held_out"] = held_rows
-    for name in CANDIDATES:
+    for name in candidates():
         ratios = [h["measured"] / h["predicted"] for h in held_rows if h["candidate"] == name
                   and h["measured"] is not None and h["predicted"] not in (None, math.inf) and h["predicted"] > 0]
         worst = max(ratios) if ratios else 1.0
@@ -234,7 +234,7 @@ def study(repeat: int) -> list:
     rows = []
     for kw in STUDY_SETS:
         r = kw["eps"] / kw["eta"]
-        rec = measure(kw, list(CANDIDATES), reference_tol(r), repeat)
+        rec = measure(kw, list(candidates()), reference_tol(r), repeat)
         ref_kw = dict(kw)
         rec["auto"] = {}
         for tol in AUTO_TOLS:
@@ -280,7 +280,7 @@ def study_tables(rows) -> tuple[str, str, list]:
                   "auto time / its time | auto time / cheapest predicted to meet tol |",
                   "|---|---|---|---|---|---|---|---|---|---|"]
     ratios, ratios_safe = [], []
-    from mtlib import auto
+    from mtlib.methods import auto
     from mtlib.model import Params
 
     for kw, rec in rows:
@@ -341,7 +341,7 @@ def section(rows, models, repeat) -> str:
 on the grid δ = φ − 2 ∈ {{{", ".join(f"{d:g}" for d in DELTAS)}}} × ε/η ∈ {{{", ".join(f"{x:g}" for x in RATIOS)}}}
 (η = 1; by the scaling symmetry the relative errors depend on φ and ε/η only). Between grid points auto interpolates the
 measured errors bilinearly in (log δ, log ε/η, log error) and multiplies by a safety factor set from the
-{len(models['held_out']) // (len(FIELDS) * len(CANDIDATES))} held-out cell centres (1.25 × the worst under-prediction there, at least 1.25): {safety}.
+{len(models['held_out']) // (len(FIELDS) * len(candidates()))} held-out cell centres (1.25 × the worst under-prediction there, at least 1.25): {safety}.
 Power-law fits of the measured errors, for reading (auto does not use them): {" — ".join(fits)}.
 
 **Study** (`--study`): parameter sets as a user gives them (ε, η unscaled); times are medians of {repeat} warm runs
@@ -386,7 +386,7 @@ def main(argv=None):
         path.write_text(json.dumps(models, indent=1) + "\n")
         print("wrote", path)
     if a.study:
-        from mtlib import auto
+        from mtlib.methods import auto
 
         saved = output_dir("results") / CACHE / "study.json"
         if a.saved:

@@ -23,8 +23,8 @@ import platform  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 
-from mtlib import sweep  # noqa: E402
-from mtlib.sweep import SweepSpec  # noqa: E402
+from mtlib.workflows import sweep  # noqa: E402
+from mtlib.workflows.sweep import SweepSpec  # noqa: E402
 from common import write_section  # noqa: E402
 
 WORKLOADS = {

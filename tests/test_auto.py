@@ -6,7 +6,7 @@ import math
 import pytest
 
 import mtlib
-from mtlib import auto
+from mtlib.methods import auto
 from mtlib.model import Params
 
 #: a held-out point: not on the models' grid in δ = φ − 2 (0.15) nor in ε/η (0.006), and ε, η not 1
@@ -25,7 +25,7 @@ def worst_rel_error(sol, ref, fields=auto.FIELDS):
 def test_models_file_is_measured_and_covers_the_paper_range():
     m = auto.load_models()
     assert m["generated_by"].startswith("benchmarks/speed_vs_error.py")
-    assert set(m["candidates"]) == set(auto.CANDIDATES)
+    assert set(m["candidates"]) == set(auto.candidates())
     assert m["axes"]["eps_over_eta"][0] <= 1e-4 and m["axes"]["eps_over_eta"][-1] >= 0.1
     assert m["axes"]["delta"][0] <= 0.05 and m["axes"]["delta"][-1] >= 2.0
     for name, c in m["candidates"].items():
@@ -39,7 +39,7 @@ def test_stored_errors_are_reproduced_by_a_fresh_measurement():
     i_r, i_d = m["axes"]["eps_over_eta"].index(0.1), m["axes"]["delta"].index(0.5)
     ref = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, method="newton", tol=1e-6)
     for name in ("asymptotic", "variational", "envelope@1e-2"):
-        method, tol = auto.CANDIDATES[name]
+        method, tol = auto.candidates()[name]
         s = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, method=method, tol=tol)
         for f in auto.FIELDS:
             stored = m["candidates"][name]["rel_error"][f][i_r][i_d]
@@ -74,7 +74,7 @@ def test_intermediate_tol_is_met_on_the_held_out_point(reference):
 def test_reports_its_reasoning_and_the_pick_is_the_cheapest_predicted_to_meet_tol():
     r = mtlib.solve(method="auto", tol=1e-2, phi=2.6, eps=0.005, eta=2.0)
     a = r.info["auto"]
-    assert set(a["predicted"]) == set(auto.CANDIDATES)
+    assert set(a["predicted"]) == set(auto.candidates())
     assert a["picked"] in a["reason"] and "1e-2" in a["reason"].replace("0.01", "1e-2")
     p = a["predicted"][a["picked"]]
     assert p["meets"] and p["worst"] <= 1e-2
@@ -118,7 +118,7 @@ def test_tol_beyond_every_model_falls_back_to_newton_at_that_tol():
     r = mtlib.solve(method="auto", tol=1e-7, phi=2.5, eps=0.1, eta=1.0)
     a = r.info["auto"]
     assert a["fallback"] and "no measured candidate" in a["reason"]
-    assert r.info["scene"]["spacing"] == pytest.approx(mtlib.numerics.choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-7)["spacing"])
+    assert r.info["scene"]["spacing"] == pytest.approx(mtlib.methods.full.scene.choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-7)["spacing"])
 
 
 @pytest.mark.parametrize("tol", [0, -1e-3, 1.0, 2.0, float("nan"), "0.01", None, True])

@@ -4,7 +4,7 @@ import sys
 
 import pytest
 
-from mtlib.cli import main
+from mtlib.interfaces.cli import main
 
 
 @pytest.mark.parametrize("argv, word", [
@@ -27,6 +27,6 @@ def test_bad_input_exits_2_with_one_line(argv, word, capsys):
 
 
 def test_console_script_is_installed():
-    out = subprocess.run([sys.executable, "-m", "mtlib.cli", "solve", "--phi", "-2", "--eps", "0.1", "--eta", "1"],
+    out = subprocess.run([sys.executable, "-m", "mtlib", "solve", "--phi", "-2", "--eps", "0.1", "--eta", "1"],
                          capture_output=True, text=True)
     assert out.returncode == 2 and "phi" in out.stderr and out.stdout == ""

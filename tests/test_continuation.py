@@ -2,11 +2,11 @@
 import numpy as np
 import pytest
 
-from mtlib.continuation import branch
+from mtlib.workflows.continuation import branch
 from mtlib.model import Params
-from mtlib.numerics import solve_full
-from mtlib.numerics_discrete import Discretisation
-from mtlib.numerics_solvers import smallest_eigenvalue
+from mtlib.methods.full.solve import solve_full
+from mtlib.methods.full.discretisation import Discretisation
+from mtlib.methods.full.stability import smallest_eigenvalue
 
 
 @pytest.fixture(scope="module")

@@ -7,10 +7,11 @@ import pytest
 import sympy as sp
 
 import mtlib
-from mtlib import model, symbolic, symbolic_envelope as se
-from mtlib.envelope import EnvelopeProblem, envelope_grid, envelope_onset, solve_envelope
+from mtlib import model, symbolic
+from mtlib.symbolic import envelope as se
+from mtlib.methods.envelope import EnvelopeProblem, envelope_grid, envelope_onset, solve_envelope
 from mtlib.model import Params
-from mtlib.result import SCALAR_FIELDS
+from mtlib.methods.solution import SCALAR_FIELDS
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import mtlib
-from mtlib.numerics import adiabatic_profile, solve_full
+from mtlib.methods.full.scene import adiabatic_profile
+from mtlib.methods.full.solve import solve_full
 from mtlib.model import Params
 
 

@@ -8,11 +8,11 @@ import pytest
 import sympy as sp
 
 import mtlib
-from mtlib import media, symbolic
+from mtlib import symbolic
 from mtlib import model as M
 from mtlib.model import Params
-from mtlib.numerics_discrete import Discretisation, build_kernels
-from mtlib.numerics_solvers import newton_minimise
+from mtlib.methods.full.discretisation import Discretisation, build_kernels
+from mtlib.methods.full.minimise import newton_minimise
 
 USER = "u**2/2 + eta*u**4/4 + u**6/6"
 
@@ -65,13 +65,17 @@ def test_effective_eta_of_the_builtin_and_user_media():
     assert sp.simplify(symbolic.effective_eta(USER) - M.eta) == 0
 
 
+def _strain_limit(p):
+    return p.medium_type.strain_limit(p)
+
+
 def test_strain_limit():
-    assert media.strain_limit(Params(phi=3, eps=0.01, medium="stiffening", us=1.4)) == 1.4
+    assert _strain_limit(Params(phi=3, eps=0.01, medium="stiffening", us=1.4)) == 1.4
     rational = Params(phi=3, eps=0.01, medium="u**2/(2*(1 - u**2/us**2))", us=0.8)
-    assert media.strain_limit(rational) == pytest.approx(0.8)
+    assert _strain_limit(rational) == pytest.approx(0.8)
     for p in (Params(phi=3, eps=0.01, eta=1.0), Params(phi=3, eps=0.01, medium="exponential", eta=1.0),
               Params(phi=3, eps=0.01, medium="softening", us=1.0)):
-        assert media.strain_limit(p) is None
+        assert _strain_limit(p) is None
 
 
 # ------------------------------------------------------------------ strain stiffening near us
@@ -80,7 +84,7 @@ US = 1.4
 
 @pytest.mark.parametrize("phi", [3.5, 8.0, 12.0])
 def test_stiffening_states_stay_inside_the_strain_limit(phi):
-    s = media.solve(phi=phi, eps=0.01, medium="stiffening", us=US, tol=1e-3)
+    s = mtlib.solve(phi=phi, eps=0.01, medium="stiffening", us=US, tol=1e-3)
     assert s.converged, s.message
     assert np.all(np.isfinite(s.u)) and np.all(np.isfinite(s.v))
     assert np.max(np.abs(s.u)) < US
@@ -88,7 +92,7 @@ def test_stiffening_states_stay_inside_the_strain_limit(phi):
 
 
 def test_stiffening_amplitude_approaches_us_from_below():
-    amps = [media.solve(phi=phi, eps=0.01, medium="stiffening", us=US, tol=1e-3).amplitude for phi in (3.5, 6.0, 10.0)]
+    amps = [mtlib.solve(phi=phi, eps=0.01, medium="stiffening", us=US, tol=1e-3).amplitude for phi in (3.5, 6.0, 10.0)]
     assert amps[0] < amps[1] < amps[2] < US
     # stiffening saturates: the gap to us shrinks faster than the load's growth would give a quartic medium
     assert (US - amps[2]) < 0.5 * (US - amps[0])
@@ -104,24 +108,24 @@ def test_plain_solve_keeps_stiffening_inside(phi):
 
 def test_stiffening_at_a_high_load_stays_inside():
     # φ = 20 pushes max|u| to 0.97 us: the energy's barrier at us keeps every iterate inside
-    s = media.solve(phi=20.0, eps=0.01, medium="stiffening", us=US, tol=1e-3)
+    s = mtlib.solve(phi=20.0, eps=0.01, medium="stiffening", us=US, tol=1e-3)
     assert s.converged and np.all(np.isfinite(s.u)) and 0.95 * US < np.max(np.abs(s.u)) < US
 
 
 def test_asymptotic_amplitude_beyond_the_strain_limit_is_refused():
     # ψ = √(4(φ−φc)/(3η_eff)) = 2.8 > us at φ = 8: the small-u expansion has no business there
-    with pytest.raises(media.StrainLimitError, match="not carried inside"):
-        media.solve(phi=8.0, eps=0.01, medium="stiffening", us=US, method="asymptotic")
-    ok = media.solve(phi=2.5, eps=0.01, medium="stiffening", us=US, method="asymptotic")
+    with pytest.raises(mtlib.StrainLimitError, match="not carried inside"):
+        mtlib.solve(phi=8.0, eps=0.01, medium="stiffening", us=US, method="asymptotic")
+    ok = mtlib.solve(phi=2.5, eps=0.01, medium="stiffening", us=US, method="asymptotic")
     assert ok.amplitude < US
 
 
 # ------------------------------------------------------------------ softening
 def test_softening_medium_is_refused_with_the_reason():
     p = Params(phi=2.5, eps=0.01, medium="softening", us=1.0)
-    assert media.describe(p)["kind"] == "softening" and media.supported_methods(p) == []
+    assert mtlib.describe(p)["kind"] == "softening" and mtlib.describe(p)["methods"] == []
     with pytest.raises(ValueError, match="softens.*subcritical"):
-        media.solve(phi=2.5, eps=0.01, medium="softening", us=1.0)
+        mtlib.solve(phi=2.5, eps=0.01, medium="softening", us=1.0)
     with pytest.raises(ValueError):  # the plain solver refuses too (its scene needs eta_eff > 0)
         mtlib.solve(phi=2.5, eps=0.01, medium="softening", us=1.0)
 
@@ -139,8 +143,8 @@ def test_softening_has_only_large_amplitude_states_even_below_onset():
 def test_geometric_correction_can_rescue_a_weakly_softening_medium():
     # η_eff = −1/us² = −0.25; with the geometric shortening η_eff + φc/2 ≈ 0.75 > 0
     p = Params(phi=2.5, eps=0.01, medium="softening", us=2.0, geometric=True)
-    assert media.describe(p)["eta_asymptotic"] > 0
-    assert "newton" in media.supported_methods(p)
+    assert mtlib.describe(p)["eta_asymptotic"] > 0
+    assert "newton" in mtlib.describe(p)["methods"]
 
 
 # ------------------------------------------------------------------ exponential stiffening
@@ -195,7 +199,7 @@ def test_user_medium_asymptotic_and_envelope_see_eta_effective(user_newton):
     a = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, medium=USER, method="asymptotic")
     q = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, method="asymptotic")
     assert a.info["eta_used"] == 1.0 and a.amplitude == pytest.approx(q.amplitude, rel=1e-12)
-    d = media.describe(Params(phi=2.5, eps=0.1, eta=1.0, medium=USER))
+    d = mtlib.describe(Params(phi=2.5, eps=0.1, eta=1.0, medium=USER))
     assert d["Lambda"] == pytest.approx(math.sqrt(12 / 0.1), rel=1e-12)
     assert d["methods"] == ["newton", "cg", "lbfgs", "asymptotic", "envelope"]
     e = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, medium=USER, method="envelope", tol=1e-3)
@@ -204,7 +208,7 @@ def test_user_medium_asymptotic_and_envelope_see_eta_effective(user_newton):
 
 
 def test_user_medium_from_the_command_line(user_newton, capsys):
-    from mtlib.cli import main
+    from mtlib.interfaces.cli import main
 
     assert main(["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--medium", USER, "--tol", "1e-3", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -213,7 +217,7 @@ def test_user_medium_from_the_command_line(user_newton, capsys):
 
 
 def test_bad_user_medium_is_a_one_line_error(capsys):
-    from mtlib.cli import main
+    from mtlib.interfaces.cli import main
 
     assert main(["solve", "--phi", "2.5", "--eps", "0.1", "--medium", "u**2 + u**4"]) == 2
     err = capsys.readouterr().err

@@ -53,7 +53,7 @@ def test_stiffening_small_u_is_quartic_with_eta_2_over_us2():
     p = Params(phi=3.5, eps=0.01, medium="stiffening", us=1.4)
     assert p.eta_effective == pytest.approx(2 / 1.4**2, rel=1e-12)
     # inside |u| < us the paper's |…| form is ½u²/(1 − u²/us²), which diverges at |u| = us
-    w = sp.lambdify(u, MEDIA["stiffening"][0].subs(sp.Symbol("u_s", positive=True), 1.4))
+    w = sp.lambdify(u, MEDIA["stiffening"].expression.subs(sp.Symbol("u_s", positive=True), 1.4))
     for val in (-1.3, -0.5, 0.1, 0.9, 1.39):
         assert w(val) == pytest.approx(0.5 * val**2 / (1 - val**2 / 1.4**2), rel=1e-12)
 
@@ -62,4 +62,4 @@ def test_terms_come_from_the_model():
     p = Params(phi=2.5, eps=0.1, eta=1.0)
     assert set(model_terms(p)) == {"bending", "foundation", "nonlinearity", "coupling"}
     assert shortening_density(Params(phi=1, eps=0.1, eta=1, geometric=True)) != shortening_density(p)
-    assert parse_medium("quartic") == MEDIA["quartic"][0]
+    assert parse_medium("quartic") == MEDIA["quartic"].expression

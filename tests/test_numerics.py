@@ -10,9 +10,11 @@ import pytest
 
 import mtlib
 from mtlib.model import Params
-from mtlib.numerics import asymptotic_estimates, choose_scene, solve_full
-from mtlib.numerics_discrete import Discretisation, build_kernels
-from mtlib.numerics_solvers import newton_minimise, onset_load, scipy_minimise, smallest_eigenvalue
+from mtlib.methods.full.scene import asymptotic_estimates, choose_scene
+from mtlib.methods.full.solve import solve_full
+from mtlib.methods.full.discretisation import Discretisation, build_kernels
+from mtlib.methods.full.minimise import newton_minimise, scipy_minimise
+from mtlib.methods.full.stability import onset_load, smallest_eigenvalue
 
 CASES = [
     Params(phi=2.5, eps=0.1, eta=1.0),
@@ -178,7 +180,7 @@ def test_iteration_cap_is_reported_honestly():
     assert not s.converged
     assert "iteration cap 2 reached" in s.message
     d = Discretisation(Params(phi=2.5, eps=0.1, eta=1.0), 60.0, 600)
-    r = scipy_minimise(d, d.initial_guess(0.6, 11.0), method="cg", maxiter=20, check_stability=False)
+    r = scipy_minimise(d, d.initial_guess(0.6, 11.0), algorithm="CG", maxiter=20, check_stability=False)
     assert not r["converged"] and "gradient norm" in r["message"]
 
 
@@ -204,7 +206,7 @@ def test_solve_and_cli_json_carry_the_design_fields():
         assert hasattr(s, k)
     assert s.x.size == s.u.size == s.v.size == s.grid_points
     assert s.v[0] == pytest.approx(np.max(s.v))  # v(x) = ∫_x^L g decreases from the load
-    out = subprocess.run([sys.executable, "-m", "mtlib.cli", "solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1",
+    out = subprocess.run([sys.executable, "-m", "mtlib", "solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1",
                           "--tol", "1e-3", "--json"], capture_output=True, text=True, check=True)
     data = json.loads(out.stdout)
     assert data["converged"] is True and data["method"] == "newton"
@@ -218,12 +220,12 @@ def test_cg_and_lbfgs_reach_the_same_minimum_on_a_small_grid():
     y0 = d.initial_guess(0.66, 11.0)
     rn = newton_minimise(d, y0)
     for method in ("cg", "lbfgs"):
-        r = scipy_minimise(d, y0, method=method, gtol=1e-6, maxiter=50000, check_stability=False)
+        r = scipy_minimise(d, y0, algorithm={"cg": "CG", "lbfgs": "L-BFGS-B"}[method], gtol=1e-6, maxiter=50000, check_stability=False)
         assert r["energy"] == pytest.approx(rn["energy"], abs=1e-8)
 
 
 def test_stability_is_certified_on_the_reported_grid_and_the_certificate_can_fail():
-    from mtlib.numerics_solvers import certify_positive_definite
+    from mtlib.methods.full.stability import certify_positive_definite
 
     s = mtlib.solve(phi=2.5, eps=0.01, eta=1.0)
     assert s.info["stable_certified"] and s.info["lambda_min"] > 0

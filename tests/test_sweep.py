@@ -8,9 +8,9 @@ import time
 
 import pytest
 
-from mtlib import sweep
-from mtlib.cli import main
-from mtlib.sweep import SweepSpec
+from mtlib.workflows import sweep
+from mtlib.interfaces.cli import main
+from mtlib.workflows.sweep import SweepSpec
 
 GRID = {"eps": [0.003, 0.01, 0.03, 0.1], "eta": [0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 100.0, 150.0, 200.0, 300.0]}
 SPEC = dict(grid=GRID, fixed={"phi": 2.5}, method="variational", warm_axis="eta", chunk_size=3)
@@ -110,13 +110,13 @@ def test_progress_bar_goes_to_stderr(tmp_path, capfd):
 
 _SLOW_SWEEP = textwrap.dedent("""
     import json, sys, time
-    import mtlib.api as api
+    import mtlib.methods.registry as api
     solve = api.solve
     def slow_solve(*args, **kwargs):   # slow enough that the parent can kill the sweep mid-way
         time.sleep(0.04)
         return solve(*args, **kwargs)
     api.solve = slow_solve
-    from mtlib.sweep import SweepSpec, run
+    from mtlib.workflows.sweep import SweepSpec, run
     run(SweepSpec(**json.loads(sys.argv[1])), sys.argv[2], progress=False)
 """)
 

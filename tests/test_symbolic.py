@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from mtlib import kernels, model, symbolic as S
+from mtlib import cache, model, symbolic as S
+from mtlib.symbolic import kernels
 from mtlib.model import eps, eta, phi, u, u_x, u_xx, us, v, x
 
 RNG = random.Random(20240601)
@@ -200,19 +201,19 @@ def test_disk_cache_reuses_and_keys_by_input(tmp_path, monkeypatch):
     monkeypatch.setenv("MTLIB_CACHE_DIR", str(tmp_path))
     calls = []
     compute = lambda: calls.append(1) or sp.Symbol("r")  # noqa: E731
-    assert kernels.disk_cached("t", (u**2,), compute) == sp.Symbol("r")
-    assert kernels.disk_cached("t", (u**2,), compute) == sp.Symbol("r")
+    assert cache.disk_cached("t", (u**2,), compute) == sp.Symbol("r")
+    assert cache.disk_cached("t", (u**2,), compute) == sp.Symbol("r")
     assert len(calls) == 1
-    kernels.disk_cached("t", (u**3,), compute)
+    cache.disk_cached("t", (u**3,), compute)
     assert len(calls) == 2 and len(list(tmp_path.glob("*.pkl"))) == 2
     next(tmp_path.glob("*.pkl")).write_bytes(b"corrupt")
-    kernels.disk_cached("t", (u**2,), compute)
-    kernels.disk_cached("t", (u**3,), compute)
+    cache.disk_cached("t", (u**2,), compute)
+    cache.disk_cached("t", (u**3,), compute)
     assert len(calls) == 3  # the corrupt file is recomputed, the other is reused
 
 
 def test_envelope_energy_and_its_exponential_solution():
-    from mtlib import symbolic_envelope as SE
+    from mtlib.symbolic import envelope as SE
 
     F = SE.envelope_energy()
     A, X = SE.A(SE.X), SE.X
@@ -225,7 +226,7 @@ def test_envelope_energy_and_its_exponential_solution():
 
 
 def test_envelope_energy_matches_exact_ansatz_energy_to_second_order():
-    from mtlib import symbolic_envelope as SE
+    from mtlib.symbolic import envelope as SE
 
     F = sp.lambdify((S.psi, S.Lambda, phi, eps, eta), SE.envelope_energy_of_exponential())
     energy, _ = kernels.ansatz_energy_kernel()

@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from mtlib import units
-from mtlib.cli import main
+from mtlib.interfaces.cli import main
 
 KAPPA, G = 2e-23, 1e3
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import mtlib
-from mtlib.kernels import ansatz_energy_kernel
-from mtlib.result import SCALAR_FIELDS
+from mtlib.symbolic.kernels import ansatz_energy_kernel
+from mtlib.methods.solution import SCALAR_FIELDS
 
 
 @pytest.mark.parametrize("phi, eps, eta", [(2.5, 0.1, 1.0), (2.5, 0.01, 1.0), (2.2, 0.001, 10.0), (4.0, 0.05, 0.5)])
@@ -81,7 +81,7 @@ def test_bad_input_is_refused_clearly(kwargs, word):
 
 
 def test_cli_json_prints_one_object_with_the_design_fields():
-    out = subprocess.run([sys.executable, "-m", "mtlib.cli", "solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1",
+    out = subprocess.run([sys.executable, "-m", "mtlib", "solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1",
                           "--method", "variational", "--json"], capture_output=True, text=True, check=True)
     data = json.loads(out.stdout)
     assert out.stdout.count("\n") == 1

@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import sympy as sp
 
-from . import model
-from .kernels import disk_cached
-from .model import eps, eta, phi, u, u_x, u_xx, v, x
+from .. import model
+from ..cache import disk_cached
+from ..model import eps, eta, phi, u, u_x, u_xx, v, x
 
 X = sp.Symbol("X", nonnegative=True)
 A = sp.Function("A")
@@ -188,7 +188,7 @@ def _of_exponential() -> sp.Expr:
     g = F["shortening_mean"].subs(A(X), Aexp.subs(X, s))
     Vx = sp.integrate(g, (s, X, sp.oo))
     total = sp.integrate(sp.expand(local + F["coupling"].subs(V(X), Vx)), (X, 0, sp.oo))
-    from .symbolic import Lambda, psi
+    from .ansatz_energy import Lambda, psi
 
     return sp.expand(total).subs({_psi: psi, _Lam: Lambda})
 

@@ -26,6 +26,8 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
+from .profile import axial_force  # the one definition of the force along the rod
+
 #: default cut-off a: the order of a microtubule's radius (outer radius ≈ 12.5 nm); the paper's
 #: own compressibility estimate uses a radius of 10 nm. λ depends on a only as ln(λ/a)^¼.
 DEFAULT_CUTOFF = 10e-9
@@ -279,6 +281,4 @@ def compressive_force_profile(solution):
     >>> round(float(N[0]), 3), round(float(N[-1]), 2)
     (2.5, 2.0)
     """
-    from .analysis import axial_force  # the one definition of the force along the rod
-
     return solution.x, axial_force(solution.x, solution.v, solution.params.phi, solution.params.eps)

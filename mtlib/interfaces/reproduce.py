@@ -9,7 +9,7 @@ from __future__ import annotations
 import fnmatch
 import time
 
-from .paths import ROOT, output_dir
+from ..paths import ROOT, output_dir
 
 
 def reproduce(pattern: str = "*", save: bool = False) -> dict:

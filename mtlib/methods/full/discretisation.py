@@ -18,7 +18,7 @@ energy is exactly a function of the discrete v; every piece is second order in h
 Two problems (``problem=``):
 
 - ``"one_end"``: the load at x = 0 only, v(L) = 0 (c = 0). L must be long enough that the
-  deformation has decayed (see ``mtlib.numerics.choose_scene``).
+  deformation has decayed (see :func:`.scene.choose_scene`).
 - ``"symmetric"``: the paper's set-up, loads at x = 0 and x = L. The work is then
   −φ v(0) + φ v(L) = c_w (v_0 − v_N) again, but the rigid axial translation c = v(L) is free;
   it is an extra unknown (its optimum makes Σ ω F_v'(v) = 0, i.e. mean v = 0 for ε v²/2).
@@ -58,8 +58,8 @@ from scipy.linalg import lapack
 
 import sympy as sp
 
-from . import model as M
-from .model import Params
+from ... import model as M
+from ...model import Params
 
 PROBLEMS = ("one_end", "symmetric")
 _LOCAL_SYMBOLS = (M.u, M.u_x, M.u_xx)
@@ -156,9 +156,7 @@ def build_kernels(params: Params) -> Kernels:
 
 
 def _strain_limit(params: Params):
-    from .media import strain_limit
-
-    return strain_limit(params)
+    return params.medium_type.strain_limit(params)
 
 
 class Discretisation:

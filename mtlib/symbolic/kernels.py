@@ -1,13 +1,8 @@
-"""Numeric kernels from the symbolic derivations, and the on-disk derivation cache.
+"""Numeric kernels of the variational ansatz: ``lambdify(..., cse=True)`` of the exact ansatz energy.
 
-Two things live here:
-
-* ``disk_cached`` — memoise a derivation on disk in :func:`mtlib.paths.cache_dir`, keyed by a
-  hash of ``srepr`` of its SymPy inputs and of the source of the deriving modules, so a cold
-  derivation is paid once per machine (and again only when the model or the code changes).
-* ``ansatz_energy_kernel`` / ``ansatz_coefficient_kernels`` — ``lambdify(..., cse=True)`` of the
-  exact ansatz energy E(ψ, Λ, q) of :mod:`mtlib.symbolic`, its gradient, and of the coefficients
-  of E = a2 ψ² + a4 ψ⁴, for the variational solver.
+``ansatz_energy_kernel`` / ``ansatz_coefficient_kernels`` lambdify the exact ansatz energy E(ψ, Λ, q) of
+:mod:`mtlib.symbolic.ansatz_energy`, its gradient, and the coefficients of E = a2 ψ² + a4 ψ⁴, for the variational
+solver; ``minimise_ansatz`` is the reference minimum that checks the asymptotic formulas.
 
 Nothing heavy happens at import time: SymPy work starts only when a kernel is asked for.
 
@@ -19,92 +14,11 @@ Nothing heavy happens at import time: SymPy work starts only when a kernel is as
 """
 from __future__ import annotations
 
-import hashlib
-import os
-import pickle
-import tempfile
 from functools import lru_cache
-from pathlib import Path
-
-from . import paths
-
-#: bump to invalidate every cached derivation (in addition to the automatic source hash)
-CACHE_VERSION = "1"
-
-_SOURCE_MODULES = ("symbolic.py", "symbolic_envelope.py", "kernels.py")
-
-
-@lru_cache(maxsize=1)
-def _source_fingerprint() -> str:
-    """Hash of the deriving code: editing it invalidates the cache (stale results are worse than slow)."""
-    h = hashlib.sha256(CACHE_VERSION.encode())
-    here = Path(__file__).resolve().parent
-    for name in _SOURCE_MODULES:
-        path = here / name
-        if path.exists():
-            h.update(path.read_bytes())
-    return h.hexdigest()[:16]
-
-
-def cache_key(name: str, inputs) -> str:
-    """The cache key of derivation ``name`` applied to ``inputs`` (SymPy objects, strings, numbers).
-
-    >>> import sympy as sp
-    >>> cache_key("demo", (sp.Symbol("x"),)) == cache_key("demo", (sp.Symbol("x"),))
-    True
-    >>> cache_key("demo", (sp.Symbol("x"),)) == cache_key("demo", (sp.Symbol("y"),))
-    False
-    """
-    import sympy as sp
-
-    h = hashlib.sha256()
-    h.update(name.encode())
-    h.update(_source_fingerprint().encode())
-    h.update(sp.srepr(inputs).encode())
-    return f"{name}-{h.hexdigest()[:24]}"
-
-
-def disk_cached(name: str, inputs, compute):
-    """``compute()``, memoised in ``cache_dir()/<key>.pkl``; the key hashes ``srepr(inputs)``.
-
-    A corrupt or unreadable cache file is recomputed (and rewritten), never trusted. Files are
-    written atomically so notebooks and tests running at the same time never read half a file.
-    Set ``MTLIB_NO_CACHE=1`` to bypass the cache (e.g. to time a cold derivation).
-    """
-    if os.environ.get("MTLIB_NO_CACHE"):
-        return compute()
-    path = paths.cache_dir() / f"{cache_key(name, inputs)}.pkl"
-    if path.exists():
-        try:
-            with open(path, "rb") as fh:
-                return pickle.load(fh)
-        except Exception:  # noqa: BLE001  (any unpickling problem means: recompute)
-            pass
-    value = compute()
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".pkl")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            pickle.dump(value, fh, protocol=pickle.HIGHEST_PROTOCOL)
-        os.replace(tmp, path)
-    except Exception:  # noqa: BLE001  (unpicklable or unwritable: the value is still good, just not cached)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return value
-
-
-def clear_cache() -> int:
-    """Delete every cached derivation; return how many files were removed."""
-    n = 0
-    for path in paths.cache_dir().glob("*.pkl"):
-        path.unlink(missing_ok=True)
-        n += 1
-    return n
-
-
-# --- kernels ----------------------------------------------------------------------------------
 
 def _arguments(medium: str):
-    from . import model, symbolic
+    from .. import model
+    from . import ansatz_energy as symbolic
 
     names = ("phi", "eps") + tuple(n for n in model.medium_parameters(medium) if n not in ("phi", "eps"))
     return names, [model.PARAMETER_SYMBOLS[n] for n in names], symbolic
@@ -194,7 +108,8 @@ def minimise_ansatz(phi: float, eps: float, eta: float, *, guess=None, medium: s
     k = ansatz_coefficient_kernels(medium, geometric)
     pars = (phi, eps, eta) + tuple(extra)
     if guess is None:
-        from . import model, symbolic
+        from .. import model
+        from . import ansatz_energy as symbolic
 
         fo = symbolic.first_order_corrections()
         subs = {model.phi: phi, model.eps: eps, model.eta: eta}

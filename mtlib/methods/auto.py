@@ -25,7 +25,7 @@ Outside the measured range (δ, ε/η), for another medium, the geometric nonlin
 solver option (``problem=``, ``spacing=``, ...), and when no candidate is predicted to meet ``tol``, auto
 runs ``newton`` at ``tol`` itself (its refinement estimate is then the error it carries) and says so.
 
-**Result.** The :class:`~mtlib.result.Solution` of the method that ran, with ``method`` its real name
+**Result.** The :class:`~mtlib.methods.solution.Solution` of the method that ran, with ``method`` its real name
 ("variational", "newton", ...: the numbers are that method's), ``info["auto"]`` holding ``picked`` (the
 candidate, e.g. "newton@1e-3"), ``reason``, ``predicted`` (every candidate's predicted errors, worst error,
 time, and whether it meets ``tol``), ``tried``, ``fallback`` (True when the models did not decide) and the
@@ -48,20 +48,31 @@ import time
 from functools import lru_cache
 from pathlib import Path
 
-from .model import Params
+from ..model import Params, check_tol
+from . import registry
 
-__all__ = ["solve_auto", "predict", "predict_all", "load_models", "CANDIDATES", "FIELDS", "MODELS_PATH"]
+__all__ = ["solve_auto", "predict", "predict_all", "load_models", "candidates", "FIELDS", "MODELS_PATH"]
 
-#: the candidates, cheapest first in typical cost: name -> (method, the tol it is run with)
-CANDIDATES = {
-    "asymptotic": ("asymptotic", 1e-4),
-    "variational": ("variational", 1e-4),
-    "envelope@1e-2": ("envelope", 1e-2),
-    "envelope@1e-4": ("envelope", 1e-4),
-    "newton@1e-2": ("newton", 1e-2),
-    "newton@1e-3": ("newton", 1e-3),
-    "newton@1e-4": ("newton", 1e-4),
-}
+NAME = "auto"
+
+
+def _tol_text(tol: float) -> str:
+    mantissa, exponent = f"{tol:.0e}".split("e")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def candidates() -> dict:
+    """The candidates, from the registry (every method's ``auto_tols``): name -> (method, the tol it is run
+    with). A method with one tolerance is named by itself, one with several as ``method@tol``
+    (``newton@1e-3``); each needs its measured model in ``error_models.json`` to be considered. They are
+    listed in the models file's order (cheapest first), unmeasured ones last."""
+    out = {}
+    for m in registry.methods():
+        for tol in m.auto_tols:
+            out[m.name if len(m.auto_tols) == 1 else f"{m.name}@{_tol_text(tol)}"] = (m.name, tol)
+    order = list(load_models()["candidates"])
+    return dict(sorted(out.items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else len(order)))
+
 #: the fields whose relative errors the models hold (the default of ``fields=``)
 FIELDS = ("amplitude", "decay_length", "energy")
 MODELS_PATH = Path(__file__).with_name("error_models.json")
@@ -164,11 +175,6 @@ def predict_all(params: Params, *, tol: float, fields=FIELDS, models=None) -> di
     return out
 
 
-def _check_tol(tol):
-    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not (0 < tol < 1):
-        raise ValueError(f"parameter tol={tol!r} is out of range; allowed: 0 < tol < 1")
-
-
 def _relative_estimate(sol, fields) -> float:
     out = 0.0
     for f in fields:
@@ -178,15 +184,13 @@ def _relative_estimate(sol, fields) -> float:
     return out
 
 
-def _run(method: str, params: Params, tol: float, options: dict):
-    from .api import METHODS
-    import importlib
+def _fallback() -> str:
+    """The method auto runs when the models do not decide: the first of the full numerics."""
+    return next(m.name for m in registry.methods() if m.family == "full")
 
-    module, func = METHODS[method]
-    fn = getattr(importlib.import_module(module), func)
-    if module == "mtlib.numerics":
-        options = dict(options, method=method)
-    return fn(params, tol=tol, **options)
+
+def _run(method: str, params: Params, tol: float, options: dict):
+    return registry.run(method, params, tol=tol, **options)
 
 
 def solve_auto(params: Params, *, tol: float = 1e-4, fields=FIELDS, models=None, **options):
@@ -197,7 +201,7 @@ def solve_auto(params: Params, *, tol: float = 1e-4, fields=FIELDS, models=None,
     (and make auto fall back to it: the models hold each method's defaults). See the module docstring.
     """
     t0 = time.perf_counter()
-    _check_tol(tol)
+    check_tol(tol)
     fields = tuple(fields)
     if not fields or any(f not in FIELDS for f in fields):
         raise ValueError(f"parameter fields={fields!r} is out of range; allowed: a non-empty subset of {list(FIELDS)}")
@@ -212,7 +216,7 @@ def solve_auto(params: Params, *, tol: float = 1e-4, fields=FIELDS, models=None,
     if why_not is None:
         meeting = sorted((p["time_s"], name) for name, p in predicted.items() if p["meets"])
         for _, name in meeting:
-            method, run_tol = CANDIDATES[name]
+            method, run_tol = candidates()[name]
             try:
                 s = _run(method, params, run_tol, {})
             except (ValueError, RuntimeError) as exc:
@@ -224,7 +228,7 @@ def solve_auto(params: Params, *, tol: float = 1e-4, fields=FIELDS, models=None,
             elif s.info.get("state", "buckled") != "buckled":
                 # the measured range is all above the onset: the reference is buckled there
                 problem = f"found the {s.info.get('state')} state, while the measured range is buckled"
-            elif method == "newton" and _relative_estimate(s, fields) > tol:
+            elif registry.get(method).family == "full" and _relative_estimate(s, fields) > tol:
                 problem = f"its own refinement estimate {_relative_estimate(s, fields):.2g} exceeds tol"
             if problem:
                 tried.append({"candidate": name, "rejected": problem})
@@ -247,9 +251,9 @@ def solve_auto(params: Params, *, tol: float = 1e-4, fields=FIELDS, models=None,
                        if not tried else "every candidate predicted to meet tol was rejected after running")
     fallback = sol is None
     if fallback:
-        sol = _run("newton", params, tol, options)
-        picked = "newton"
-        reason = f"fallback to newton at tol {tol:g} (its refinement estimate is the error it carries): {why_not}"
+        picked = _fallback()
+        sol = _run(picked, params, tol, options)
+        reason = f"fallback to {picked} at tol {tol:g} (its refinement estimate is the error it carries): {why_not}"
     own = dict(sol.error_estimate)
     if not fallback:
         # every number carries its error: the measured model error where it exceeds the method's own estimate
@@ -265,3 +269,8 @@ def solve_auto(params: Params, *, tol: float = 1e-4, fields=FIELDS, models=None,
     sol.message = f"auto: {reason}" + (f"; {sol.message}" if sol.message else "")
     sol.wall_time_s = time.perf_counter() - t0
     return sol
+
+
+registry.register(registry.Method(
+    name=NAME, rank=90, family="meta", run=solve_auto,
+    summary="the cheapest method predicted by measured error models to meet tol (falls back to the full numerics)"))

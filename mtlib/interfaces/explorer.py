@@ -15,29 +15,36 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import analysis
-from .api import solve
+from .. import analysis
+from ..methods import registry
+from ..model import parse
 
-#: methods offered by the explorer, fastest first
-METHODS = ("variational", "envelope", "asymptotic", "newton")
+#: media offered by the explorer
 MEDIA = ("quartic", "stiffening")
 
 
-def draw(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method="variational", fig=None):
+def offered_methods() -> list[str]:
+    """The methods in the menu: the interactive ones (milliseconds) first, then the full numerics."""
+    ms = registry.methods()
+    return [m.name for m in ms if m.interactive] + [m.name for m in ms if m.family == "full"][:1]
+
+
+def draw(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None, fig=None):
     """Solve and draw three panels: u(x) with its envelope, the force F(x), Λ against ε/η.
 
     Returns (figure, Solution). Bad parameters raise ValueError as everywhere in mtlib.
     """
     import matplotlib.pyplot as plt
 
-    kwargs = dict(phi=phi, eps=eps, method=method)
-    kwargs.update(dict(eta=eta) if medium == "quartic" else dict(medium=medium, us=us))
-    sol = solve(**kwargs)
+    method = method or offered_methods()[0]
+    needs = parse(medium).parameters
+    given = {k: val for k, val in (("eta", eta), ("us", us)) if k in needs}
+    sol = registry.solve(phi=phi, eps=eps, medium=medium, method=method, **given)
     if fig is None:
         fig = plt.figure(figsize=(10, 6.5))
     fig.clear()
     ax_u, ax_f, ax_l = fig.add_subplot(2, 2, (1, 2)), fig.add_subplot(2, 2, 3), fig.add_subplot(2, 2, 4)
-    title = f"{method}: φ={phi:g}, ε={eps:g}, " + (f"η={eta:g}" if medium == "quartic" else f"{medium}, us={us:g}")
+    title = f"{method}: φ={phi:g}, ε={eps:g}, " + (f"η={eta:g}" if "eta" in needs else f"{medium}, us={us:g}")
     if sol.info.get("state") == "straight":
         ax_u.set_title(title + " — straight rod (below onset)")
         for ax in (ax_u, ax_f, ax_l):
@@ -69,7 +76,7 @@ def draw(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method="variation
     return fig, sol
 
 
-def explorer(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method="variational"):
+def explorer(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None):
     """ipywidgets sliders around :func:`draw` (log sliders for ε and η); returns the widget."""
     import ipywidgets as w
     import matplotlib.pyplot as plt
@@ -82,7 +89,7 @@ def explorer(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method="varia
         eta=w.FloatLogSlider(value=eta, base=10, min=-0.5, max=2.5, step=0.05, description="η", continuous_update=False),
         medium=w.Dropdown(options=MEDIA, value=medium, description="medium"),
         us=w.FloatSlider(value=us, min=0.8, max=3.0, step=0.05, description="us", continuous_update=False),
-        method=w.Dropdown(options=METHODS, value=method, description="method"),
+        method=w.Dropdown(options=offered_methods(), value=method or offered_methods()[0], description="method"),
     )
     message = w.HTML()
 

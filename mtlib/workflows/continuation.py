@@ -1,12 +1,12 @@
 """Continuation in the load φ: follow the buckled branch upward with warm starts.
 
-``branch(phis, eps, eta=None, ...) -> Branch`` (a list of :class:`mtlib.result.Solution`, one per
-load, in increasing φ) solves the full numerics (:func:`mtlib.numerics.solve_full`) along a load
+``branch(phis, eps, eta=None, ...) -> Branch`` (a list of :class:`mtlib.methods.solution.Solution`, one per
+load, in increasing φ) solves the full numerics (:func:`mtlib.methods.full.solve.solve_full`) along a load
 sweep:
 
 - **Threshold.** The straight rod u ≡ 0 has the Hessian H(φ) = A − φK (the coupling and the medium's
   nonlinearity vanish there), so its smallest eigenvalue crosses zero exactly at the smallest
-  generalised eigenvalue φ_onset of A s = φ K s (``mtlib.numerics_solvers.onset_load``), computed
+  generalised eigenvalue φ_onset of A s = φ K s (:func:`mtlib.methods.full.stability.onset_load`), computed
   once per scene (it does not depend on φ). Loads at or below it are the straight state.
 - **Warm starts.** The first buckled load is a cold solve (several starts). Each further load starts
   from a prediction: the previous solution (first step) or the secant through the previous two
@@ -33,9 +33,9 @@ import time
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from .model import Params
-from .numerics import solve_full
-from .result import Solution
+from ..methods.full.solve import solve_full
+from ..methods.solution import Solution
+from ..model import Params
 
 __all__ = ["branch", "Branch"]
 
@@ -82,7 +82,7 @@ def _predict(history, phi, onset):
 def branch(phis, eps, eta=None, medium="quartic", us=None, geometric=False, tol=1e-4, **options) -> Branch:
     """Follow the buckled state through the loads ``phis`` (sorted upward) with warm starts.
 
-    ``options`` go to :func:`mtlib.numerics.solve_full` (``problem``, ``refine``, ``maxiter``, ...).
+    ``options`` go to :func:`mtlib.methods.full.solve.solve_full` (``problem``, ``refine``, ``maxiter``, ...).
     A point whose warm start does not converge is re-solved cold (all starts), so the branch never
     silently carries a failed point; ``info['continuation']['predictor']`` then reads
     "cold (warm start failed: …)".
@@ -103,7 +103,7 @@ def branch(phis, eps, eta=None, medium="quartic", us=None, geometric=False, tol=
             initial, predictor = _predict(history, phi, onset)
             s = solve_full(params, tol=tol, initial=initial, warm_only=True, **options)
             if not (s.converged and s.info.get("state") == "buckled"):
-                why = s.message.split(";")[0] if not s.converged else f"ended {s.info.get('state')}"
+                why = f"{s.status}: {s.message[:100]}" if not s.converged else f"ended {s.info.get('state')}"
                 predictor = f"cold (warm start failed: {why})"
                 s = solve_full(params, tol=tol, **options)
         else:

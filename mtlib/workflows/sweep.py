@@ -54,10 +54,13 @@ from pathlib import Path
 #: the parameters of mtlib.solve a sweep point may set (everything else is a solver option)
 POINT_PARAMETERS = ("phi", "eps", "eta", "medium", "us", "geometric", "tol")
 
-#: method -> function(previous record) -> extra keyword arguments for the next point of a chain
-WARM_STARTS = {
-    "variational": lambda rec: {"guess": (rec["result"]["info"]["Lambda"], rec["result"]["info"]["q"])},
-}
+def _warm_start(method: str):
+    """function(previous record) -> extra keyword arguments for the next point of a chain, or None (the
+    method's own ``warm_start`` from the registry)."""
+    from ..methods import registry
+
+    warm = registry.get(method).warm_start
+    return None if warm is None else (lambda rec: warm(rec["result"]["info"]))
 
 RECORD_VERSION = 1
 
@@ -82,15 +85,17 @@ class SweepSpec:
 
     grid: dict
     fixed: dict = field(default_factory=dict)
-    method: str = "variational"
+    method: str | None = None
     options: dict = field(default_factory=dict)
     warm_axis: str | None = None
     chunk_size: int = 4
     name: str = "sweep"
 
     def __post_init__(self):
-        from .api import METHODS
+        from ..methods import registry
 
+        if self.method is None:  # the cheapest interactive method: a sweep of thousands of points stays quick
+            self.method = next(m.name for m in registry.methods() if m.interactive)
         if not isinstance(self.grid, dict) or not self.grid:
             raise ValueError(f"sweep grid={self.grid!r} must be a non-empty mapping axis -> values")
         self.grid = {k: _axis_values(k, v) for k, v in self.grid.items()}
@@ -102,8 +107,8 @@ class SweepSpec:
         both = set(self.grid) & set(self.fixed)
         if both:
             raise ValueError(f"sweep parameters {sorted(both)} are both on the grid and fixed; give each once")
-        if self.method not in METHODS:
-            raise ValueError(f"sweep method={self.method!r} is unknown; allowed: {sorted(METHODS)}")
+        if not isinstance(self.method, str) or self.method not in registry.names():
+            raise ValueError(f"sweep method={self.method!r} is unknown; allowed: {registry.names()}")
         if not isinstance(self.options, dict):
             raise ValueError(f"sweep options={self.options!r} must be a mapping")
         if self.warm_axis is not None and self.warm_axis not in self.grid:
@@ -123,7 +128,7 @@ class SweepSpec:
         Without warm starts (or for a method that has none) every point is its own chain.
         """
         pts = self.points()
-        if self.warm_axis is None or self.method not in WARM_STARTS:
+        if self.warm_axis is None or _warm_start(self.method) is None:
             return [[i] for i in range(len(pts))]
         others = [a for a in self.grid if a != self.warm_axis]
         groups: dict = {}
@@ -227,9 +232,9 @@ def solve_chain(method: str, points: list, options: dict, seed: dict | None = No
 
     Runs in the worker: it receives only plain data and imports mtlib there.
     """
-    from . import api
+    from ..methods import registry
 
-    warm = WARM_STARTS.get(method)
+    warm = _warm_start(method)
     prev = seed
     records = []
     for pt in points:
@@ -240,7 +245,7 @@ def solve_chain(method: str, points: list, options: dict, seed: dict | None = No
         rec = {"version": RECORD_VERSION, "key": pt["key"], "index": pt["index"], "method": method,
                "params": pt["params"], "options": options, "warm_start": "guess" in kwargs}
         try:
-            sol = api.solve(method=method, **kwargs)
+            sol = registry.solve(method=method, **kwargs)
             rec.update(status="ok", result=sol.summary())
         except Exception as exc:  # a point that cannot be solved is a result too (kept, not retried)
             rec.update(status="error", error=f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}")
@@ -419,7 +424,7 @@ def parse_override(text: str) -> tuple[str, object]:
 def run_spec(path, *, out=None, workers=None, scheduler=None, progress=True, overrides=()) -> dict:
     """Run the JSON spec file ``path`` (the ``mtlib sweep`` command); return a JSON-ready summary
     and write results.csv beside the records."""
-    from .paths import output_dir
+    from ..paths import output_dir
 
     path = Path(path)
     try:

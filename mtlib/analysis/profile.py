@@ -33,6 +33,9 @@ import math
 
 import numpy as np
 
+__all__ = ["DEFAULT_WINDOW", "MIN_PEAKS", "peaks", "amplitude", "fit_window", "envelope_fit", "decay_length",
+           "envelope_prefactor", "wavenumber", "analyse", "local_decay_length", "axial_force", "force_decay"]
+
 #: the envelope fit window, as fractions of the amplitude: crests with e^{-4} A <= |u| <= e^{-1} A
 DEFAULT_WINDOW = (math.exp(-4.0), math.exp(-1.0))
 #: fewest crests for a fit (fewer: the decay length and wavenumber are reported as NaN)

@@ -52,9 +52,12 @@ import numpy as np
 import scipy.sparse as sparse
 import scipy.sparse.linalg as spla
 
-from . import analysis
-from .model import Params
-from .result import Solution
+from .. import analysis
+from ..model import Params, check_tol
+from . import registry
+from .conditions import coupled, first, stiffening
+from .solution import ERROR_FIELDS as _FIELDS
+from .solution import Solution, refinement_error
 
 __all__ = ["solve_envelope", "envelope_grid", "EnvelopeProblem", "envelope_onset"]
 
@@ -62,7 +65,10 @@ __all__ = ["solve_envelope", "envelope_grid", "EnvelopeProblem", "envelope_onset
 NODES_PER_SCALE = 4
 #: sampling of the reconstructed u = A sin x (points per wavelength 2π)
 POINTS_PER_WAVELENGTH = 64
-_FIELDS = ("amplitude", "envelope_prefactor", "decay_length", "wavenumber", "energy")
+NAME = "envelope"
+#: the envelope's refinement estimate keeps the whole coarse–reported difference (3× Richardson's point
+#: estimate for its second order): a margin for the stretched grid, whose error constant varies along the rod
+REFINEMENT_SAFETY = 3.0
 
 
 # --- kernels from the symbolic envelope energy ------------------------------------------------------------
@@ -71,8 +77,8 @@ def _kernels():
     """Lambdified D, C, G and their derivatives; the plateau A(0), Λ; the carrier u(x), u'(x) of A."""
     import sympy as sp
 
-    from . import model
-    from . import symbolic_envelope as se
+    from .. import model
+    from ..symbolic import envelope as se
 
     F = se.envelope_energy()
     if sp.simplify(F["boundary"]) != 0:
@@ -115,7 +121,7 @@ def _call(f, shape, *args):
 def _shortening_kernel(geometric: bool):
     import sympy as sp
 
-    from . import model
+    from .. import model
 
     g = model.SHORTENING_GEOMETRIC if geometric else model.SHORTENING
     return sp.lambdify(model.u_x, g, "numpy")
@@ -133,8 +139,8 @@ def envelope_onset() -> float:
     """
     import sympy as sp
 
-    from . import model
-    from . import symbolic_envelope as se
+    from .. import model
+    from ..symbolic import envelope as se
 
     a = sp.Symbol("a", real=True)
     Af = se.A(se.X)
@@ -450,20 +456,15 @@ def _quantities(prob, A, ppw, geometric, window=None):
 
 
 def _straight(params, t0, onset, message, info=None):
-    x = np.linspace(0.0, 2 * math.pi, 3)
-    zeros = np.zeros_like(x)
-    return Solution(params=params, method="envelope", x=x, u=zeros, v=zeros.copy(), energy=0.0, amplitude=0.0,
-                    envelope_prefactor=0.0, decay_length=math.nan, wavenumber=math.nan, converged=True,
-                    error_estimate={k: 0.0 for k in _FIELDS}, grid_points=x.size, domain_length=float(x[-1]),
-                    wall_time_s=time.perf_counter() - t0, message=message,
-                    info=dict(info or {}, state="straight", onset=onset))
+    return Solution.straight(params, NAME, np.linspace(0.0, 2 * math.pi, 3), onset_load=onset, message=message,
+                             info=info, started=t0)
 
 
 def _effective_eta(params: Params):
     """η of the envelope energy for these params, and a note on what was substituted (or a ValueError)."""
     notes = []
-    if params.medium == "quartic":
-        eta = float(params.eta)
+    if params.medium_type.is_polynomial(4):  # W is its own quartic expansion: nothing is approximated
+        eta = params.eta_effective
     else:
         try:
             eta = params.eta_effective
@@ -475,7 +476,7 @@ def _effective_eta(params: Params):
     if params.geometric:
         import sympy as sp
 
-        from . import symbolic
+        from .. import symbolic
 
         expr = symbolic.asymptotic_results()["eta_geometric"]
         eta_geo = symbolic.asymptotic_eta(params)
@@ -520,11 +521,10 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
     if options:
         raise ValueError(f"unknown option(s) {sorted(options)} for method 'envelope'; allowed: nodes_per_scale, "
                          "length, points_per_wavelength, refine, guess")
-    if not isinstance(tol, (int, float)) or not (0 < tol < 1):
-        raise ValueError(f"parameter tol={tol!r} is out of range; allowed: 0 < tol < 1")
-    if params.eps == 0:
-        raise ValueError("parameter eps=0.0 is out of range for method 'envelope': without longitudinal coupling "
-                         "the envelope does not decay (Λ → ∞); allowed: eps > 0")
+    check_tol(tol)
+    reason = coupled(params, NAME)
+    if reason:
+        raise ValueError(reason)
     if nodes_per_scale is not None and not (isinstance(nodes_per_scale, int) and nodes_per_scale >= 2):
         raise ValueError(f"parameter nodes_per_scale={nodes_per_scale!r} is out of range; allowed: an integer >= 2")
     if length is not None and not (isinstance(length, (int, float)) and math.isfinite(length) and length > 0):
@@ -562,7 +562,8 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
         converged = converged and it_L["converged"]
         levels["coarse"] = dict(nodes=prob_c.M + 1, length=L, **_pick(res_c))
         levels["doubled_domain"] = dict(nodes=prob_L.M + 1, length=2 * L, **_pick(res_L))
-        err = {k: abs(res[k] - res_c[k]) + abs(res_L[k] - res_c[k]) for k in _FIELDS}
+        err = {k: refinement_error(res[k], res_c[k], order=2, safety=REFINEMENT_SAFETY) + abs(res_L[k] - res_c[k])
+               for k in _FIELDS}
 
     lam_min = prob.smallest_eigenvalue(A)
     # the model's own leading truncation: a real envelope keeps q = 1, while the local load
@@ -578,18 +579,22 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
         msg += f"; NOT a minimum (lambda_min = {lam_min:.3g})"
     if note:
         msg += "; " + note
-    info = {"state": state, "onset": onset, "eta_used": eta, "xi": xi, "Lambda_exponential": lam,
+    info = {"state": state, "onset_load": onset, "eta_used": eta, "xi": xi, "Lambda_exponential": lam,
             "A0_exponential": a0, "nodes_per_scale": 2 * n, "levels": levels, "iterations": it["iterations"],
             "gradient_norm": it["gradient_norm"], "lambda_min": lam_min, "X": prob.X, "A": A,
             "slope_at_load": float((A[1] - A[0]) / prob.h[0]), "fit_window": res["fit_window"],
             "n_peaks": res["n_peaks"], "sample_points": int(x.size),
             "model_error": {"energy": shift_gain}}
-    return Solution(params=params, method="envelope", x=x, u=u, v=v, energy=res["energy"],
-                    amplitude=res["amplitude"], envelope_prefactor=res["envelope_prefactor"],
-                    decay_length=res["decay_length"], wavenumber=res["wavenumber"],
-                    converged=bool(converged and stable), error_estimate=err, grid_points=prob.M + 1,
-                    domain_length=L, wall_time_s=time.perf_counter() - t0, message=msg, info=info)
+    return Solution.from_profile(params, NAME, x, u, v, energy=res["energy"], measured=res, error_estimate=err,
+                                 converged=bool(converged and stable), message=msg, info=info,
+                                 grid_points=prob.M + 1, domain_length=L, started=t0)
 
 
 def _pick(res):
     return {k: res[k] for k in _FIELDS}
+
+
+registry.register(registry.Method(
+    name=NAME, rank=5, family="reduced", run=solve_envelope, interactive=True, auto_tols=(1e-2, 1e-4),
+    summary="the reduced envelope model on the slow scale, u = A(x) sin x (15–80 ms)",
+    supports=lambda p: first(stiffening(p), coupled(p, NAME))))

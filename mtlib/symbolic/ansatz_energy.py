@@ -7,14 +7,14 @@ and ∫_0^∞ e^{−s x} dx = 1/s. The nested v(x) = ∫_x^∞ g(u') dy is such 
 divided by its own rate), so the coupling term (ε/2)∫v² is exact in closed form — no quadrature and
 no ``integrate()`` on trig products. :func:`ansatz_integral` does this for any polynomial density.
 
-The main results (cached on disk, see :mod:`mtlib.kernels`):
+The main results (cached on disk, see :mod:`mtlib.cache`):
 
 * :func:`exact_energy` — E(ψ, Λ, q; φ, ε, η) in closed form; :func:`energy_coefficients` — a2, a4.
 * :func:`leading_order_energy`, :func:`leading_order_minimum` — the paper's asymptotics.
 * :func:`threshold` — φc(Λ, q), the load where the ψ² coefficient of E changes sign.
 * :func:`asymptotic_results` — Λ, ψ, φc, η_geometric as expressions in the model's symbols.
 * :func:`first_order_corrections` — one order beyond the paper.
-* :func:`geometric_correction`, :func:`effective_eta`, :func:`stiffening_identity`.
+* :func:`geometric_correction`, :func:`stiffening_identity` (and :func:`mtlib.model.effective_eta`).
 
 >>> r = asymptotic_results()
 >>> r["Lambda"]
@@ -26,9 +26,9 @@ from functools import lru_cache
 
 import sympy as sp
 
-from . import model
-from .kernels import disk_cached
-from .model import eps, eta, phi, u, u_x, u_xx, v, x
+from .. import model
+from ..cache import disk_cached
+from ..model import eps, eta, phi, u, u_x, u_xx, v, x
 
 # --- the ansatz parameters ---------------------------------------------------------------------
 psi = sp.Symbol("psi", real=True)
@@ -41,7 +41,7 @@ __all__ = [
     "psi", "Lambda", "q", "ansatz", "ansatz_integral", "ansatz_boundary_value", "energy_terms",
     "exact_energy", "energy_coefficients", "threshold", "threshold_series", "leading_order_energy",
     "leading_order_minimum", "asymptotic_results", "first_order_corrections", "geometric_correction",
-    "effective_eta", "stiffening_identity", "shortening_expansion", "ansatz_shortening_profile",
+    "stiffening_identity", "asymptotic_eta", "shortening_expansion", "ansatz_shortening_profile",
 ]
 
 
@@ -262,16 +262,13 @@ def _model_densities(medium: str, geometric: bool):
     """(densities name -> expression, shortening) from the model, as a Params-free description."""
     if not isinstance(medium, str):
         raise ValueError(f"medium={medium!r} must be a string: a name in {sorted(model.MEDIA)} or an expression in u")
-    if medium == "quartic":
-        terms = {"bending": model.BENDING, "foundation": model.FOUNDATION,
-                 "nonlinearity": model.NONLINEARITY, "coupling": model.COUPLING}
-    else:
-        terms = {"bending": model.BENDING, "medium": model.parse_medium(medium), "coupling": model.COUPLING}
-        if not terms["medium"].is_polynomial(u):
-            raise ValueError(
-                f"medium {medium!r} is not a polynomial in u, so the ansatz energy has no closed form; "
-                "use effective_eta() for its quartic approximation or a numerical integration of it"
-            )
+    m = model.parse(medium)
+    terms = {"bending": model.BENDING, **m.terms, "coupling": model.COUPLING}
+    if not m.expression.is_polynomial(u):
+        raise ValueError(
+            f"medium {medium!r} is not a polynomial in u, so the ansatz energy has no closed form; "
+            "use effective_eta() for its quartic approximation or a numerical integration of it"
+        )
     shortening = shortening_expansion(4) if geometric else model.SHORTENING
     return terms, shortening
 
@@ -587,19 +584,6 @@ def geometric_correction() -> dict[str, sp.Expr]:
                                                    model.COUPLING, model.NONLINEARITY), compute)
 
 
-# --- media -----------------------------------------------------------------------------------------
-
-def _remove_abs_near_zero(expr: sp.Expr) -> sp.Expr:
-    """Replace each |f(u)| by ±f(u) with the sign f has at u = 0 (valid on the interval around 0)."""
-    def repl(arg):
-        s = sp.sign(arg.subs(u, 0))
-        if s == 0 or not s.is_number:
-            raise ValueError(f"cannot remove |{arg}| near u = 0: its sign there is {s}")
-        return s * arg
-
-    return expr.replace(sp.Abs, repl)
-
-
 def stiffening_identity() -> dict[str, sp.Expr]:
     """The paper's strain-stiffening medium, rewritten for |u| < u_s and expanded at small u.
 
@@ -609,13 +593,13 @@ def stiffening_identity() -> dict[str, sp.Expr]:
     >>> stiffening_identity()["eta"]
     2/u_s**2
     """
-    W = model.MEDIA["stiffening"][0]
+    W = model.MEDIA["stiffening"].expression
 
     def compute():
         rational = u**2 / 2 / (1 - u**2 / model.us**2)
-        smooth = _remove_abs_near_zero(W)
+        smooth = model.remove_abs_near_zero(W)
         return {"rational": rational, "difference": sp.simplify(smooth - rational),
-                "series": sp.series(smooth, u, 0, 7).removeO(), "eta": effective_eta(W)}
+                "series": sp.series(smooth, u, 0, 7).removeO(), "eta": model.effective_eta(W)}
 
     return dict(_memory_cached("stiffening_identity", (W,), compute))
 
@@ -637,29 +621,3 @@ def asymptotic_eta(params) -> float:
     """
     value = params.eta_effective
     return float(_eta_geometric_function()(params.phi, params.eps, value)) if params.geometric else value
-
-
-def effective_eta(W) -> sp.Expr:
-    """η of the quartic model W ≈ ½u² + (η/4)u⁴ that matches a medium W(u) at small u.
-
-    ``W`` is a SymPy expression in ``u`` (or a medium name/text for model.parse_medium); absolute
-    values are resolved on the interval around u = 0. W must have W(0) = W'(0) = 0, W''(0) = 1.
-
-    >>> effective_eta("u**2/2 + 3*u**4 + u**6")
-    12
-    >>> effective_eta(model.MEDIA["stiffening"][0])
-    2/u_s**2
-    """
-    if isinstance(W, str):
-        W = model.parse_medium(W)
-    W = sp.sympify(W)
-    if u not in W.free_symbols:
-        raise ValueError(f"medium {W} must be an expression in u")
-    smooth = _remove_abs_near_zero(W)
-    ser = sp.series(smooth, u, 0, 5).removeO()
-    c0, c1, c2, c3 = (sp.simplify(ser.coeff(u, k)) for k in range(4))
-    if c0 != 0 or c1 != 0 or c2 != sp.Rational(1, 2):
-        raise ValueError(f"medium {W} must start as u**2/2 (W(0)=W'(0)=0, W''(0)=1); got {ser}")
-    if c3 != 0:
-        raise ValueError(f"medium {W} has a cubic term {c3}*u**3: it is not symmetric, no quartic η")
-    return sp.simplify(4 * ser.coeff(u, 4))

@@ -1,6 +1,7 @@
-"""Command line: ``mtlib solve | derive | units | sweep | reproduce`` (DESIGN.md §3).
+"""Command line: ``mtlib solve | derive | units | sweep | reproduce`` (also ``python -m mtlib``).
 
-Bad input prints one line on stderr and exits with status 2.
+Bad input prints one line on stderr and exits with status 2. The interface is described in
+``docs/architecture.md``; the physics in ``docs/physics.md``.
 """
 from __future__ import annotations
 
@@ -8,6 +9,8 @@ import argparse
 import json
 import sys
 import time
+
+from ..model import MEDIA
 
 
 class _Parser(argparse.ArgumentParser):
@@ -33,7 +36,7 @@ def _fail(message: str) -> int:
 
 
 def _cmd_solve(args) -> int:
-    from .api import solve
+    from ..methods.registry import solve
 
     res = solve(phi=args.phi, eps=args.eps, eta=args.eta, medium=args.medium, us=args.us,
                 geometric=args.geometric, method=args.method, tol=args.tol)
@@ -41,7 +44,7 @@ def _cmd_solve(args) -> int:
 
 
 def _cmd_derive(args) -> int:
-    from .symbolic import asymptotic_results
+    from ..symbolic import asymptotic_results
 
     results = {k: str(v) for k, v in asymptotic_results().items()}
     return _report(results, args.json, sep=" =")
@@ -59,7 +62,7 @@ _UNIT_ROWS = {
 
 
 def _cmd_units(args) -> int:
-    from .units import DEFAULT_CUTOFF, physical_problem
+    from ..analysis.units import DEFAULT_CUTOFF, physical_problem
 
     a = DEFAULT_CUTOFF if args.a is None else args.a
     p = physical_problem(args.kappa, args.G, a, alpha_par=args.alpha_par, attachment=args.attachment,
@@ -76,7 +79,7 @@ def _cmd_units(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from .sweep import run_spec
+    from ..workflows.sweep import run_spec
 
     summary = run_spec(args.spec, out=args.out, workers=args.workers, scheduler=args.scheduler,
                        progress=not args.no_progress, overrides=args.set)
@@ -97,14 +100,20 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="mtlib", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    s = sub.add_parser("solve", help="solve one problem (full numerics, variational or asymptotic)")
+    from ..methods import registry
+
+    s = sub.add_parser("solve", help="solve one problem with any registered method",
+                       epilog="methods:\n" + "\n".join(f"  {m.name:<12} {m.summary}" for m in registry.methods()),
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     s.add_argument("--phi", type=float, required=True, help="load f/f0 (>= 0)")
     s.add_argument("--eps", type=float, required=True, help="longitudinal coupling α∥/α⊥ (>= 0)")
     s.add_argument("--eta", type=float, default=None, help="quartic nonlinearity (> 0)")
-    s.add_argument("--medium", default="quartic", help="quartic | stiffening | a SymPy expression in u")
+    s.add_argument("--medium", default="quartic",
+                   help=f"{' | '.join(MEDIA)} | a SymPy expression in u (parameters eta, us)")
     s.add_argument("--us", type=float, default=None, help="strain-stiffening scale (> 0)")
     s.add_argument("--geometric", action="store_true", help="exact shortening √(1+u'²) − 1")
-    s.add_argument("--method", default="newton", help="newton | cg | lbfgs | variational | asymptotic")
+    s.add_argument("--method", default=registry.DEFAULT, choices=registry.names(), metavar="METHOD",
+                   help=f"{' | '.join(registry.names())} (default {registry.DEFAULT}; see below)")
     s.add_argument("--tol", type=float, default=1e-4, help="target relative accuracy")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.set_defaults(func=_cmd_solve)

@@ -13,47 +13,46 @@ import math
 
 import numpy as np
 
-from .api import solve
-
-#: how each method is drawn: the paper's convention (numerics filled, variational open, asymptotic dashed)
-STYLE = {
-    "newton": dict(marker="o", markersize=4.5, linestyle="none", label="numerics"),
-    "variational": dict(marker="o", markersize=9, linestyle="none", markerfacecolor="none", label="variational"),
-    "asymptotic": dict(linestyle="--", label="asymptotic"),
-}
+from ..methods import registry
 
 #: the fields a comparison table holds for each method
 FIELDS = ("amplitude", "decay_length", "wavenumber", "energy")
 
 
 def style(method: str, color=None, **overrides) -> dict:
-    """Matplotlib keyword arguments for a method's points or line (unknown methods: squares)."""
-    s = dict(STYLE.get(method, dict(marker="s", linestyle="none", label=method)), **overrides)
+    """Matplotlib keyword arguments for a method's points or line: its registered ``style`` (the paper's
+    convention: numerics filled, variational open, asymptotic dashed); squares for a method without one."""
+    own = registry.get(method).style if method in registry.names() else None
+    s = dict(own or dict(marker="s", linestyle="none", label=method), **overrides)
     if color is not None:
         s["color"] = color
     return s
 
 
-def sweep(points, methods=("newton", "variational", "asymptotic"), warm_start=True, **common):
+def sweep(points, methods, warm_start=True, **common):
     """Solve every point (a dict of parameters merged into ``common``) with every method.
 
-    Returns ``{method: [Solution, ...]}`` in the order of ``points``. With ``warm_start`` the
-    variational solver starts each point from the previous point's (Λ, q).
+    Returns ``{method: [Solution, ...]}`` in the order of ``points``. With ``warm_start`` a method that
+    has a registered ``warm_start`` (the variational one) starts each point from the previous point's state.
     """
     out = {m: [] for m in methods}
     for m in methods:
+        warm = registry.get(m).warm_start if warm_start else None
         prev = None
         for p in points:
             kwargs = dict(common, **p)
-            if m == "variational" and warm_start and prev is not None and prev.info.get("state") == "buckled":
-                kwargs["guess"] = (prev.info["Lambda"], prev.info["q"])
-            prev = solve(method=m, **kwargs)
+            if warm is not None and prev is not None and prev.info.get("state") == "buckled":
+                kwargs.update(warm(prev.info))
+            prev = registry.solve(method=m, **kwargs)
             out[m].append(prev)
     return out
 
 
-def table(points, results, reference="newton", fields=FIELDS) -> list[dict]:
-    """Rows of parameters, each method's fields, their error estimates and relative differences to ``reference``."""
+def table(points, results, reference=None, fields=FIELDS) -> list[dict]:
+    """Rows of parameters, each method's fields, their error estimates and relative differences to ``reference``
+    (default: the first of the full numerics among ``results``)."""
+    if reference is None:
+        reference = next((m for m in results if registry.get(m).family == "full"), None)
     rows = []
     for i, p in enumerate(points):
         row = dict(p)

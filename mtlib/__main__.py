@@ -1,0 +1,6 @@
+"""``python -m mtlib``: the same as the ``mtlib`` command."""
+import sys
+
+from .interfaces.cli import main
+
+sys.exit(main())

@@ -1,0 +1,1 @@
+"""The interfaces layer: the command line, the notebook explorer, ``make reproduce``."""

@@ -1,0 +1,77 @@
+"""The asymptotic method: the paper's closed formulas, sampled as a profile like every other method.
+
+``solve_asymptotic`` evaluates Λ = √(12η/ε), ψ = √(4(φ−φc)/(3η)), φc = 2 + 4/Λ², q = 1, as derived by
+SymPy (:func:`mtlib.symbolic.asymptotic_results`); the profile ψ e^{−x/Λ} sin x is sampled and measured
+as the variational one is (:func:`.variational.sampled_solution`).
+
+>>> from mtlib.model import Params
+>>> r = solve_asymptotic(Params(phi=2.5, eps=0.01, eta=1.0))
+>>> round(r.info["Lambda"], 3), r.info["q"]
+(34.641, 1.0)
+"""
+from __future__ import annotations
+
+import time
+from functools import lru_cache
+
+from ..model import Params
+from . import registry
+from .conditions import coupled, first, stiffening
+from .variational import POINTS_PER_WAVELENGTH, sampled_solution, straight_ansatz
+
+NAME = "asymptotic"
+
+
+@lru_cache(maxsize=1)
+def _asymptotic_kernels():
+    import sympy as sp
+
+    from .. import model, symbolic
+
+    res = symbolic.asymptotic_results()
+    args = (model.phi, model.eps, model.eta)
+    fns = [sp.lambdify(args, res[k], "numpy") for k in ("Lambda", "psi", "phi_c")]
+    corr = symbolic.first_order_corrections()
+    first = [sp.lambdify(args, corr[k], "numpy") for k in ("Lambda", "psi", "q")]
+    return fns, first
+
+
+def solve_asymptotic(params: Params, *, tol: float = 1e-4, points_per_wavelength: int = POINTS_PER_WAVELENGTH):
+    """The closed asymptotic formulas, sampled as a profile ψ e^{−x/Λ} sin x.
+
+    A medium other than the quartic one enters through its effective η (the u⁴ coefficient of its
+    small-u expansion). ``error_estimate`` includes the size of the first-order corrections
+    (``symbolic.first_order_corrections``): the truncation error of the formulas themselves, not a
+    rounding error — it is what separates them from the exact ansatz minimum.
+    """
+    from ..symbolic import asymptotic_eta
+    from ..symbolic.kernels import ansatz_coefficient_kernels
+
+    t0 = time.perf_counter()
+    eta = params.eta_effective
+
+    eta_asym = asymptotic_eta(params)  # the geometric shortening acts, near threshold, as η → η + φc/2
+    (lam_fn, psi_fn, pc_fn), first = _asymptotic_kernels()
+    phi_c = float(pc_fn(params.phi, params.eps, eta_asym))
+    if params.phi <= phi_c:
+        return straight_ansatz(params, NAME, t0, phi_c,
+                         f"phi={params.phi} <= phi_c={phi_c:.6g}: below the asymptotic threshold the rod is straight")
+    lam, psi, q = float(lam_fn(params.phi, params.eps, eta_asym)), float(psi_fn(params.phi, params.eps, eta_asym)), 1.0
+    # the leading-order energy at its minimum: E = a2 ψ² + a4 ψ⁴ evaluated with the exact coefficients
+    k = ansatz_coefficient_kernels("quartic", params.geometric)
+    energy = float(k["a2"](lam, q, params.phi, params.eps, eta) * psi**2 + k["a4"](lam, q, params.phi, params.eps, eta) * psi**4)
+    extra = {}
+    if not params.geometric:
+        lam1, psi1, q1 = (float(f(params.phi, params.eps, eta)) for f in first)
+        extra = {"decay_length": abs(lam1 - lam), "wavenumber": abs(q1 - q),
+                 "amplitude": abs(psi1 - psi), "envelope_prefactor": abs(psi1 - psi)}
+    info = {"psi": psi, "Lambda": lam, "q": q, "phi_c": phi_c, "eta_used": eta_asym}
+    return sampled_solution(params, NAME, psi, lam, q, energy, tol, points_per_wavelength, info, t0,
+                             extra_error=extra,
+                             message="error_estimate includes the truncation error (first-order corrections)")
+
+
+registry.register(registry.Method(
+    name=NAME, rank=4, family="reduced", run=solve_asymptotic, interactive=True, auto_tols=(1e-4,),
+    summary="the paper's closed formulas Λ = √(12η/ε), ψ = √(4(φ−φc)/(3η)), φc = 2 + 4/Λ² (~1 ms)",
+    supports=lambda p: first(stiffening(p), coupled(p, NAME)), style=dict(linestyle="--", label="asymptotic")))

@@ -1,0 +1,42 @@
+"""What a method needs of a problem: small predicates that return None (fine) or the reason it is not.
+
+Each registered method's ``supports`` combines these, so a refusal reads the same wherever it comes from.
+"""
+from __future__ import annotations
+
+from ..model import Params
+from ..symbolic import asymptotic_eta
+
+
+def stiffening(params: Params) -> str | None:
+    """The medium stiffens at small u (effective η > 0, with the geometric correction): the buckling is
+    supercritical, with a small-amplitude branch to start from and to size the scene by."""
+    eta = asymptotic_eta(params)
+    if eta > 0:
+        return None
+    geo = " (with the geometric correction η + φc/2)" if params.geometric else ""
+    return (f"medium {params.medium!r} softens: its effective eta{geo} is {eta:.4g} <= 0, so the buckling is "
+            "subcritical: no small-amplitude buckled branch psi ~ sqrt((phi - phi_c)/eta) exists, and the bounded "
+            "states of the discretised energy have max|u| >> 1 (outside the small-slope model); "
+            "allowed: a medium with effective eta > 0")
+
+
+def coupled(params: Params, method: str) -> str | None:
+    """ε > 0: without longitudinal coupling the buckled state does not decay (a method built on Λ needs it)."""
+    if params.eps > 0:
+        return None
+    return (f"parameter eps=0.0 is out of range for method {method!r}: without longitudinal coupling the "
+            "buckled state does not decay (Λ → ∞); allowed: eps > 0")
+
+
+def polynomial_up_to_quartic(params: Params, method: str) -> str | None:
+    """W is a polynomial of degree <= 4 in u (the ansatz energy is then a2 ψ² + a4 ψ⁴)."""
+    if params.medium_type.is_polynomial(4):
+        return None
+    return (f"method {method!r} needs a medium polynomial of degree <= 4 in u (the ansatz energy "
+            f"is then a2 ψ² + a4 ψ⁴); medium {params.medium!r} is not: use method='newton'")
+
+
+def first(*reasons) -> str | None:
+    """The first reason that is not None (checks in order of importance)."""
+    return next((r for r in reasons if r), None)

@@ -1,0 +1,221 @@
+"""The scene of one solve: domain length and grid from the expected decay length, the starts, and the
+transfer of a profile between grids (with the phase correction of the discrete wave).
+
+>>> from mtlib.model import Params
+>>> sc = choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-4)
+>>> round(sc["length"], 1), sc["spacing"]
+(146.8, 0.025)
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from functools import lru_cache
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from ...model import Params, check_tol
+from ...symbolic import asymptotic_eta
+from .discretisation import Discretisation
+from .stability import onset_load
+
+#: the grid of the starts and of the stability check
+START_SPACING = 0.2
+
+
+@lru_cache(maxsize=1)
+def _asymptotic_functions():
+    """Lambdified asymptotic formulas of ``mtlib.symbolic`` (Λ, ψ, φc)."""
+    import sympy as sp
+
+    from ... import model as M
+    from ...symbolic import asymptotic_results
+
+    res = asymptotic_results()
+    args = (M.phi, M.eps, M.eta)
+    return {k: sp.lambdify(args, res[k], modules="math") for k in ("Lambda", "psi", "phi_c")}
+
+
+def asymptotic_estimates(params: Params) -> dict:
+    """The asymptotic Λ, ψ and φc for ``params`` (η: the medium's effective quartic coefficient).
+
+    ψ is NaN below the asymptotic threshold; Λ is infinite for ε = 0.
+
+    >>> e = asymptotic_estimates(Params(phi=2.5, eps=0.01, eta=1.0))
+    >>> round(e["Lambda"], 3), round(e["phi_c"], 5)
+    (34.641, 2.00333)
+    """
+    f = _asymptotic_functions()
+    eta = params.eta_effective
+    if eta <= 0:
+        raise ValueError(f"medium {params.medium!r} softens (effective eta = {eta:g} <= 0): the buckling is subcritical "
+                         "and the small-slope model has no bounded buckled state to size a scene for; use a medium "
+                         "that stiffens (effective eta > 0), see mtlib.describe")
+    eta = asymptotic_eta(params)
+    if params.eps == 0:
+        lam, phic = math.inf, 2.0
+    else:
+        lam = float(f["Lambda"](params.phi, params.eps, eta))
+        phic = float(f["phi_c"](params.phi, params.eps, eta))
+    psi = math.sqrt(4 * (params.phi - phic) / (3 * eta)) if params.phi > phic else math.nan
+    return {"Lambda": lam, "psi": psi, "phi_c": phic, "eta": eta}
+
+
+def choose_scene(params: Params, tol: float, *, max_length=2e4) -> dict:
+    """Domain length and grid for ``params`` at relative accuracy ``tol`` (see the module docstring).
+
+    >>> sc = choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-4)
+    >>> round(sc["length"], 1), sc["spacing"]
+    (146.8, 0.025)
+    """
+    check_tol(tol)
+    est = asymptotic_estimates(params)
+    lam = est["Lambda"]
+    # Near the onset the decay length is set by the distance to it, not by ε/η: the envelope's
+    # curvature term A'² against (φ−2)A²/4 gives a length ~2/√(φ−2), which outgrows √(12η/ε) for
+    # φ − 2 ≲ ε/(3η). A domain sized from √(12η/ε) alone is then too short, and its own (L-dependent)
+    # onset sits close enough to φ to change the answer; 8/(φ−2) keeps a factor √2 in hand.
+    if params.phi > 2 and math.isfinite(lam):
+        lam = math.sqrt(lam**2 + 8.0 / (params.phi - 2.0))
+    wavelength = 2 * math.pi
+    length = min(lam * math.log(10 / tol) + 2 * wavelength, max_length) if math.isfinite(lam) else max_length
+    coarse = min(START_SPACING, 5 * math.sqrt(tol))
+    return {"length": float(length), "coarse_spacing": coarse, "spacing": coarse / 2,
+            "expected_decay_length": lam, "wavelength": wavelength, "max_length": max_length}
+
+
+def adiabatic_profile(x, phi, eps, eta, spacing=0.0, *, onset=2.0, stretch=1.0, amplitude_cap=None) -> dict:
+    """The buckled state in the local (adiabatic) approximation, sampled at ``x``: a start that has
+    the right phase over hundreds of wavelengths.
+
+    A wave A sin θ(x) under the local compression P(x) = φ − ε∫₀ˣ v has the energy per unit length
+    ¼A²(Q² + 1 − P Q) + (3/32)ηA⁴ (Q = q² in the continuum), so Q = P/2 and A² = (4/3η)(P²/4 − 1);
+    the mean shortening ⟨½u'²⟩ = ¼qA² then closes P'' = εP(P²/4 − 1)/(6η), whose solution decaying
+    to P = 2 is exact in closed form: (P−2)/(P+2) = r₀ e^{−x/ℓ}, r₀ = (φ−2)/(φ+2), ℓ = √(3η/ε)
+    (so A ∝ e^{−x/Λ}, Λ = 2ℓ = √(12η/ε), the paper's decay length, with A(0)² = 16r₀/(3η(1−r₀)²)).
+
+    Why this and not ψe^{−x/Λ} sin x: the local wavenumber runs from √(φ/2) at the load to 1 in the
+    tail, and on a grid of spacing h the discrete wave has (4/h²)sin²(qh/2) = Q instead of q² = Q:
+    a fixed q = 1 is out of phase by O(Λ) radians when Λ ≫ 1, which Newton can only unwind one
+    damped step at a time (the cause of the non-convergence at ε/η = 1e-4). ``spacing`` > 0 gives the
+    grid's own wavenumber; ``stretch`` multiplies ℓ (a longer-decaying start); ``onset`` is used just
+    above a discrete onset below 2 (r₀ from φ − onset then); ``amplitude_cap`` bounds A (a stiffening
+    medium's singular strain).
+
+    >>> a = adiabatic_profile(np.array([0.0, 10.0]), 2.5, 0.01, 1.0)
+    >>> round(float(a["A"][0]), 4), round(float(a["q"][0]), 4), round(a["decay_length"], 2)
+    (0.866, 1.118, 34.64)
+    """
+    x = np.asarray(x, dtype=float)
+    excess = max(phi - 2.0, phi - onset, 1e-8)
+    r0 = excess / (4.0 + excess)
+    ell = stretch * math.sqrt(3 * eta / eps) if eps > 0 else math.inf
+    r = r0 * np.exp(-x / ell)
+    P = 2 * (1 + r) / (1 - r)
+    A = np.sqrt(16 * r / (3 * eta)) / (1 - r)
+    if amplitude_cap is not None:
+        A = np.minimum(A, amplitude_cap)
+    Q = P / 2
+    if spacing > 0:
+        q = (2 / spacing) * np.arcsin(np.minimum(0.5 * spacing * np.sqrt(Q), 1.0))
+    else:
+        q = np.sqrt(Q)
+    theta = np.concatenate([[0.0], np.cumsum(0.5 * (q[1:] + q[:-1]) * np.diff(x))]) if x.size > 1 else 0 * x
+    return {"u": A * np.sin(theta), "A": A, "q": q, "theta": theta, "P": P, "decay_length": 2 * ell}
+
+
+def _adiabatic_start(d: Discretisation, params: Params, est: dict, onset: float, stretch=1.0):
+    """The adiabatic profile on d's grid as an optimisation vector (mirrored for the symmetric problem)."""
+    limit = params.medium_type.strain_limit(params)
+    cap = 0.8 * limit if limit is not None else None
+    prof = adiabatic_profile(d.x, params.phi, _eps_for_scene(params, est, d.length), est["eta"], d.h,
+                             onset=onset, stretch=stretch, amplitude_cap=cap)["u"]
+    if d.problem == "symmetric":
+        prof = prof + prof[::-1]
+    prof[[0, -1]] = 0.0
+    y = prof[1:-1]
+    return np.concatenate([y, [0.0]]) if d.free_shift else y.copy()
+
+
+def _eps_for_scene(params, est, length):
+    # without coupling (ε = 0) nothing sets a decay length: use one that fits the domain
+    return params.eps if params.eps > 0 else 12 * est["eta"] / (length / 4) ** 2
+
+
+def _phase_warp(params, est, h_from, h_to):
+    """A map X(x) with u_to(x) ≈ u_from(X(x)): the same phase on two grids whose discrete waves differ.
+
+    Each grid's wave obeys (4/h²)sin²(qh/2) = Q(x) (see ``adiabatic_profile``), so a profile copied
+    point by point between grids h and h/2 slips by O(h²)·L radians — many wavelengths on a long rod.
+    Q(x) from the adiabatic profile is enough: the ratio q_to/q_from depends on Q only weakly.
+    Returns None when the spacings agree (nothing to correct).
+    """
+    if abs(h_from - h_to) <= 1e-12 * h_to:
+        return None
+
+    def warp(x):
+        eps = _eps_for_scene(params, est, max(float(x[-1]), 1.0))
+        ratio = (adiabatic_profile(x, params.phi, eps, est["eta"], h_to)["q"]
+                 / adiabatic_profile(x, params.phi, eps, est["eta"], h_from)["q"])
+        return x[0] + np.concatenate([[0.0], np.cumsum(0.5 * (ratio[1:] + ratio[:-1]) * np.diff(x))])
+
+    return warp
+
+
+def _intervals(length, spacing):
+    return max(8, int(math.ceil(length / spacing)))
+
+
+@lru_cache(maxsize=256)
+def _onset_of(params_at_zero_load: Params, length: float, intervals: int, problem: str) -> float:
+    return onset_load(Discretisation(params_at_zero_load, length, intervals, problem))
+
+
+def _cached_onset(params: Params, length, intervals, problem) -> float:
+    """``onset_load`` of a grid, cached: it does not depend on φ (H(φ) = A − φK at u = 0), so a load
+    sweep or a continuation on one scene computes it once."""
+    return _onset_of(replace(params, phi=0.0), float(length), int(intervals), problem)
+
+
+def discrete_onset(params: Params, length: float, spacing: float, problem="one_end") -> float:
+    """The onset load of the straight rod on the grid (length, spacing): see ``onset_load``."""
+    return onset_load(Discretisation(params, length, _intervals(length, spacing), problem))
+
+
+def _resample(x_from, u_from, d: Discretisation, warp=None, *, from_both_ends=True):
+    """Interpolate a profile onto d's grid (zero beyond its end: the far field is quiet).
+
+    ``warp`` (from ``_phase_warp``) maps d's nodes to the points of the source profile that carry
+    the same phase; for the symmetric problem it is applied from each end towards the middle.
+    """
+    spline = CubicSpline(x_from, u_from, bc_type="natural")
+    xs = d.x
+    if warp is not None:
+        if d.problem == "symmetric" and from_both_ends:
+            half = d.x <= d.length / 2
+            xs = np.empty_like(d.x)
+            xs[half] = warp(d.x[half])
+            xs[~half] = x_from[-1] - warp((d.length - d.x[~half])[::-1])[::-1]
+        else:
+            xs = warp(d.x)
+    inside = (xs >= x_from[0]) & (xs <= x_from[-1])
+    u = np.where(inside, spline(np.clip(xs, x_from[0], x_from[-1])), 0.0)
+    y = u[1:-1]
+    return np.concatenate([y, [0.0]]) if d.free_shift else y
+
+
+def _extend(x_from, u_from, d: Discretisation, warp=None):
+    """Start for a longer domain: the one-end profile continued by zero; for the symmetric problem
+    the half at x = 0 placed at both ends with the original parity (mirror-symmetric or not)."""
+    if d.problem != "symmetric":
+        return _resample(x_from, u_from, d, warp)
+    length = x_from[-1]
+    half = x_from <= length / 2
+    parity = 1.0 if np.sum(u_from * u_from[::-1]) >= 0 else -1.0
+    left = d.full_u(_resample(x_from[half], u_from[half], d, warp, from_both_ends=False))
+    u = left + parity * left[::-1]
+    y = u[1:-1]
+    return np.concatenate([y, [0.0]]) if d.free_shift else y
+
+

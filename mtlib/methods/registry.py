@@ -1,0 +1,202 @@
+"""The method registry: every way of solving a problem is declared once, here or in its own module.
+
+A method is a :class:`Method` — its name, the function that runs it, what it supports, how it is drawn
+— registered with :func:`register`. Everything that offers a choice of method reads this registry:
+:func:`mtlib.solve`, ``method="auto"``, the CLI's ``--method`` choices and help, the explorer's menu,
+:func:`mtlib.workflows.compare.style` and the sweep's validation. A new method is one module in
+``mtlib/methods/`` that calls ``register``; nothing else changes (the modules of this package are
+imported, and so registered, the first time the registry is read).
+
+>>> from mtlib.methods import registry
+>>> "newton" in registry.names() and registry.get("newton").family == "full"
+True
+>>> registry.get("nope")
+Traceback (most recent call last):
+...
+ValueError: parameter method='nope' is unknown; allowed: ['newton', 'cg', 'lbfgs', 'variational', 'asymptotic', 'envelope', 'auto']
+"""
+from __future__ import annotations
+
+import importlib
+import math
+import pkgutil
+from dataclasses import dataclass
+from typing import Callable
+
+from ..model import Params, StrainLimitError, check_tol
+
+__all__ = ["Method", "register", "unregister", "get", "names", "solve"]
+
+_REGISTRY: dict[str, "Method"] = {}
+#: the method ``solve`` uses when none is named: the full numerics with the exact banded Newton
+DEFAULT = "newton"
+_LOADED = False
+
+
+def _no_limits(params: Params) -> str | None:
+    return None
+
+
+@dataclass(frozen=True)
+class Method:
+    """One method of solving a problem.
+
+    Parameters
+    ----------
+    name : str
+        What a user types (``method="newton"``, ``--method newton``).
+    run : callable
+        ``run(params, *, tol, **options) -> Solution``.
+    summary : str
+        One line for the CLI help and the docs: what the method solves and at what cost.
+    supports : callable, optional
+        ``supports(params) -> None | str``: None if the method can treat ``params``, else the reason
+        it cannot (the refusal says it, with what to change).
+    family : str
+        "full" (the discretised energy), "reduced" (a reduced model) or "meta" (picks another method).
+    style : dict, optional
+        Matplotlib keywords for the method's points or line in comparison figures.
+    interactive : bool
+        Fast enough (milliseconds) to be offered first in the explorer.
+    auto_tols : tuple of float
+        The tolerances at which ``method="auto"`` may run it (one measured error model each).
+    warm_start : callable, optional
+        ``warm_start(info) -> dict``: options that start the next point of a sweep from a solved one's
+        ``info`` (the variational method: its (Λ, q)).
+    rank : int
+        Where it is listed: the full numerics first, then the reduced models, then the meta-methods.
+    exact_medium : bool
+        True if the method uses the medium's W(u) exactly; False if it sees only its small-u expansion
+        (then a state beyond the medium's strain limit is possible, and is refused after the solve).
+    """
+
+    name: str
+    run: Callable
+    summary: str
+    supports: Callable[[Params], str | None] = _no_limits
+    family: str = "reduced"
+    style: dict | None = None
+    interactive: bool = False
+    auto_tols: tuple = ()
+    exact_medium: bool = False
+    warm_start: Callable[[dict], dict] | None = None
+    rank: int = 50
+
+
+def register(method: Method) -> Method:
+    """Add ``method`` to the registry (a name can be registered once); returns it."""
+    if not isinstance(method, Method):
+        raise TypeError(f"register() takes a Method, got {type(method).__name__}")
+    if method.name in _REGISTRY and _REGISTRY[method.name] is not method:
+        raise ValueError(f"a method named {method.name!r} is already registered")
+    _REGISTRY[method.name] = method
+    return method
+
+
+def unregister(name: str) -> None:
+    """Remove a method (tests register toy methods and remove them again)."""
+    _REGISTRY.pop(name, None)
+
+
+def _load_builtin() -> None:
+    # Importing every module of mtlib.methods registers the built-in methods; deferred to the first read
+    # of the registry so that `import mtlib` stays light.
+    global _LOADED
+    if _LOADED:
+        return
+    _LOADED = True
+    from .. import methods
+
+    for info in pkgutil.walk_packages(methods.__path__, prefix=methods.__name__ + "."):
+        importlib.import_module(info.name)
+
+
+def names() -> list[str]:
+    """The registered method names, in listing order (``rank``, then name)."""
+    _load_builtin()
+    return [m.name for m in sorted(_REGISTRY.values(), key=lambda m: (m.rank, m.name))]
+
+
+def methods() -> list[Method]:
+    """The registered methods, in listing order."""
+    return [_REGISTRY[n] for n in names()]
+
+
+def get(name) -> Method:
+    """The method called ``name``; an unknown name is a ValueError listing the known ones."""
+    _load_builtin()
+    if not isinstance(name, str) or name not in _REGISTRY:
+        raise ValueError(f"parameter method={name!r} is unknown; allowed: {names()}")
+    return _REGISTRY[name]
+
+
+def run(method: str, params: Params, *, tol: float = 1e-4, **options):
+    """Run one registered method on validated ``params`` (the checks of :func:`solve`, without building Params)."""
+    m = get(method)
+    check_tol(tol)
+    reason = m.supports(params)
+    if reason:
+        raise ValueError(reason)
+    sol = m.run(params, tol=tol, **options)
+    _check_strain_limit(sol, m)
+    return sol
+
+
+def _check_strain_limit(sol, method: Method) -> None:
+    """A state beyond the medium's singular strain is no state of the medium: refuse it, never return it."""
+    import numpy as np
+
+    limit = sol.params.medium_type.strain_limit(sol.params)
+    if limit is None:
+        return
+    sol.info["strain_limit"] = limit
+    u = np.asarray(sol.u, dtype=float)
+    if np.all(np.isfinite(u)) and np.max(np.abs(u), initial=0.0) < limit:
+        return
+    amp = float(np.max(np.abs(u))) if np.all(np.isfinite(u)) else math.nan
+    hint = ("lower the load" if method.exact_medium
+            else "it sees the medium only through its small-u expansion; use a method that uses W exactly "
+                 f"({', '.join(m.name for m in methods() if m.exact_medium)})")
+    raise StrainLimitError(
+        f"load phi={sol.params.phi} is not carried inside |u| < {limit:g} by method {method.name!r} "
+        f"(max|u| = {amp:.4g}): {hint}", sol)
+
+
+def solve(phi, eps, eta=None, medium="quartic", us=None, geometric=False, method=DEFAULT, tol=1e-4, **options):
+    """Solve one problem with one method.
+
+    Parameters
+    ----------
+    phi : float
+        The load f/f0 (>= 0).
+    eps : float
+        The longitudinal coupling α∥/α⊥ (>= 0).
+    eta : float, optional
+        The quartic nonlinearity βℓ0²/α⊥ (> 0), for media that use it (the default quartic one does).
+    medium : str
+        A built-in medium name (``mtlib.model.MEDIA``) or a SymPy expression W(u).
+    us : float, optional
+        The strain scale of media that use it (the stiffening medium: > 0).
+    geometric : bool
+        Use the exact shortening √(1+u'²) − 1 instead of ½u'².
+    method : str
+        A registered method (:func:`names`; ``mtlib solve --help`` lists them with their summaries).
+    tol : float
+        The target relative accuracy, 0 < tol < 1.
+    **options
+        Passed to the method (e.g. ``problem="symmetric"`` for the full numerics).
+
+    Returns
+    -------
+    Solution
+        The same fields for every method, with ``status`` and ``error_estimate``.
+
+    Raises
+    ------
+    ValueError
+        A bad parameter (naming it, its value and the allowed range), a method that cannot treat the
+        problem (saying why), or — as :class:`mtlib.model.StrainLimitError` — a state beyond the medium's
+        strain limit.
+    """
+    params = Params(phi=phi, eps=eps, eta=eta, medium=medium, us=us, geometric=geometric)
+    return run(method, params, tol=tol, **options)

@@ -1,0 +1,172 @@
+"""One result type for every method, :class:`Solution`, and the builders every method uses.
+
+A method never fills the fields by hand: :meth:`Solution.straight` gives the straight rod below the
+onset, :meth:`Solution.from_profile` measures a buckled profile with :func:`mtlib.analysis.analyse`
+(the one definition of amplitude, envelope fit, decay length and wavenumber), so a field means the same
+for every method. :func:`refinement_error` is the one error formula of two grid levels.
+
+>>> from mtlib.model import Params
+>>> import numpy as np
+>>> s = Solution.straight(Params(phi=1.0, eps=0.1, eta=1.0), "demo", np.linspace(0, 10, 11), onset_load=2.0)
+>>> s.status, s.converged, s.amplitude, s.info["state"], s.info["onset_load"]
+('converged', True, 0.0, 'straight', 2.0)
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import analysis
+from ..model import Params
+
+__all__ = ["Solution", "SCALAR_FIELDS", "ERROR_FIELDS", "CONVERGED", "NOT_CONVERGED", "STATUSES",
+           "refinement_error"]
+
+#: the scalar fields every result carries; ``summary()`` returns these
+SCALAR_FIELDS = ("energy", "amplitude", "envelope_prefactor", "decay_length", "wavenumber", "converged",
+                 "error_estimate", "method", "grid_points", "domain_length", "wall_time_s")
+#: the quantities that carry an error estimate
+ERROR_FIELDS = ("energy", "amplitude", "envelope_prefactor", "decay_length", "wavenumber")
+#: ``status``: the method met its own convergence criteria (and, where it checks, the state is stable)
+CONVERGED = "converged"
+#: ``status``: it did not (an iteration or time cap, an unstable state, a loud far end: see ``message``)
+NOT_CONVERGED = "not converged"
+STATUSES = (CONVERGED, NOT_CONVERGED)
+
+
+def refinement_error(fine: float, coarse: float, order: int = 2, safety: float = 1.0) -> float:
+    """Richardson's estimate of the error of ``fine`` (spacing h/2) from ``coarse`` (spacing h) for a
+    method of the given order: safety · |Q_{h/2} − Q_h| / (2^order − 1).
+
+    >>> refinement_error(1.25, 1.0)  # second order: a third of the difference
+    0.08333333333333333
+    """
+    return safety * abs(fine - coarse) / (2**order - 1)
+
+
+def _plain(value):
+    """JSON-friendly version of a value (numpy scalars -> Python, non-finite -> None)."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, (np.bool_, bool)):
+        return bool(value)
+    if isinstance(value, (np.integer, int)):
+        return int(value)
+    if isinstance(value, (np.floating, float)):
+        return float(value) if math.isfinite(value) else None
+    return value
+
+
+@dataclass
+class Solution:
+    """A solved problem.
+
+    Attributes
+    ----------
+    params : Params
+        The problem.
+    method : str
+        The registered method that produced it.
+    x, u, v : ndarray
+        The profile on its grid (v(x) = ∫_x^L g(u') dy).
+    energy : float
+        The energy of the state.
+    amplitude : float
+        max |u|.
+    envelope_prefactor, decay_length : float
+        The fit |u| peaks ≈ A0 exp(−x/Λ) in the window ``info['fit_window']`` (NaN decay length and
+        wavenumber for the straight rod).
+    wavenumber : float
+        π / mean peak spacing.
+    status : str
+        ``"converged"`` or ``"not converged"`` (why: ``message``); ``converged`` is ``status == "converged"``.
+    error_estimate : dict
+        Estimated absolute errors of the fields in ``ERROR_FIELDS``.
+    grid_points, domain_length, wall_time_s
+        The grid's size and length, and the time the solve took.
+    message : str
+        What happened, in words.
+    info : dict
+        Method-specific diagnostics; every method sets ``state`` ('buckled' | 'straight') and, for the
+        straight rod, ``onset_load``.
+    """
+
+    params: Params
+    method: str
+    x: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    energy: float
+    amplitude: float
+    envelope_prefactor: float
+    decay_length: float
+    wavenumber: float
+    status: str
+    error_estimate: dict
+    grid_points: int
+    domain_length: float
+    wall_time_s: float
+    message: str = ""
+    info: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.status not in STATUSES:
+            raise ValueError(f"status={self.status!r} is unknown; allowed: {list(STATUSES)}")
+
+    @property
+    def converged(self) -> bool:
+        """True when ``status`` is ``"converged"``."""
+        return self.status == CONVERGED
+
+    @classmethod
+    def straight(cls, params: Params, method: str, x, *, onset_load: float, message: str = "", info=None,
+                 started: float | None = None) -> "Solution":
+        """The straight rod u ≡ 0 on the grid ``x`` (below the onset ``onset_load``): converged, exact."""
+        x = np.asarray(x, dtype=float)
+        err = {k: 0.0 for k in ERROR_FIELDS}
+        err["decay_length"] = err["wavenumber"] = math.nan
+        info = dict(info or {}, state="straight", onset_load=onset_load)
+        return cls(params=params, method=method, x=x, u=np.zeros_like(x), v=np.zeros_like(x), energy=0.0,
+                   amplitude=0.0, envelope_prefactor=0.0, decay_length=math.nan, wavenumber=math.nan,
+                   status=CONVERGED, error_estimate=err, grid_points=x.size, domain_length=float(x[-1]),
+                   wall_time_s=_since(started), message=message, info=info)
+
+    @classmethod
+    def from_profile(cls, params: Params, method: str, x, u, v, *, energy: float, error_estimate: dict,
+                     converged: bool = True, message: str = "", info=None, measured=None, window=None,
+                     grid_points: int | None = None, domain_length: float | None = None,
+                     started: float | None = None) -> "Solution":
+        """A buckled state from its profile: the fields measured by :func:`mtlib.analysis.analyse`
+        (in ``window``, or the default one), or taken from ``measured`` if the caller analysed it already."""
+        x, u = np.asarray(x, dtype=float), np.asarray(u, dtype=float)
+        res = analysis.analyse(x, u, window=window) if measured is None else measured
+        info = dict(info or {})
+        info.setdefault("fit_window", res["fit_window"])
+        info.setdefault("n_peaks", res["n_peaks"])
+        info.setdefault("state", "buckled")
+        err = {k: error_estimate.get(k, math.nan) for k in ERROR_FIELDS}
+        return cls(params=params, method=method, x=x, u=u, v=np.asarray(v, dtype=float), energy=float(energy),
+                   amplitude=res["amplitude"], envelope_prefactor=res["envelope_prefactor"],
+                   decay_length=res["decay_length"], wavenumber=res["wavenumber"],
+                   status=CONVERGED if converged else NOT_CONVERGED, error_estimate=err,
+                   grid_points=x.size if grid_points is None else int(grid_points),
+                   domain_length=float(x[-1]) if domain_length is None else float(domain_length),
+                   wall_time_s=_since(started), message=message, info=info)
+
+    def summary(self) -> dict:
+        """The scalar fields, the status and the parameters, as plain JSON-ready values."""
+        out = {k: _plain(getattr(self, k)) for k in SCALAR_FIELDS}
+        out["status"] = self.status
+        out.update(_plain(self.params.as_dict()))
+        out["message"] = self.message
+        out["info"] = _plain({k: v for k, v in self.info.items() if not isinstance(v, np.ndarray)})
+        return out
+
+
+def _since(started):
+    return 0.0 if started is None else time.perf_counter() - started

@@ -1,0 +1,158 @@
+"""The variational method: the exact closed-form energy of the ansatz, minimised.
+
+``solve_variational`` minimises the exact closed-form energy of the ansatz
+u = ψ e^{−x/Λ} sin(qx) (derived by :mod:`mtlib.symbolic`, evaluated through the lambdified
+kernels of :mod:`mtlib.symbolic.kernels`). The energy is E = a2(Λ, q) ψ² + a4(Λ, q) ψ⁴, so ψ is eliminated
+exactly (ψ² = −a2/(2a4) where a2 < 0, E = −a2²/(4a4)) and only (Λ, q) are searched for.
+
+The profile is sampled on a grid and measured by :func:`mtlib.analysis.analyse` (through
+:meth:`Solution.from_profile <mtlib.methods.solution.Solution.from_profile>`), so that ``amplitude``,
+``decay_length`` … mean exactly what they mean for the full numerics. :mod:`.asymptotic` shares the
+sampling (``sampled_solution``).
+
+>>> r = solve_variational(Params(phi=2.5, eps=0.1, eta=1.0))
+>>> r.method, r.info["state"], round(r.info["Lambda"], 4), round(r.info["q"], 4)
+('variational', 'buckled', 12.2496, 1.0433)
+"""
+from __future__ import annotations
+
+import math
+import time
+from functools import lru_cache
+
+import numpy as np
+
+from .. import analysis
+from ..model import Params
+from . import registry
+from .conditions import coupled, first, polynomial_up_to_quartic, stiffening
+from .solution import Solution
+
+NAME = "variational"
+#: default sampling of the ansatz profile (points per wavelength 2π/q)
+POINTS_PER_WAVELENGTH = 64
+
+
+@lru_cache(maxsize=4)
+def _profile_kernels(geometric: bool):
+    """Lambdified u(x) and v(x) of the ansatz, v from the closed form of ``symbolic``."""
+    import sympy as sp
+
+    from .. import model, symbolic
+
+    shortening = symbolic.shortening_expansion(4) if geometric else model.SHORTENING
+    v_expr = symbolic.ansatz_shortening_profile(shortening)
+    args = (model.x, symbolic.psi, symbolic.Lambda, symbolic.q)
+    return (sp.lambdify(args, symbolic.ansatz(), "numpy", cse=True),
+            sp.lambdify(args, v_expr, "numpy", cse=True))
+
+
+@lru_cache(maxsize=1)
+def ansatz_onset() -> float:
+    """The load above which the ansatz family buckles: inf over Λ of φc(Λ) (= lim Λ→∞, i.e. 2)."""
+    import sympy as sp
+
+    from .. import symbolic
+
+    pc, _ = symbolic.threshold_series(2)
+    return float(sp.limit(pc, symbolic.Lambda, sp.oo))
+
+
+def _grid(decay: float, q: float, tol: float, points_per_wavelength: int) -> np.ndarray:
+    # the far end where the envelope has fallen to tol/100 of its start: the fit window sees a quiet tail
+    length = decay * math.log(100.0 / tol) + 4 * math.pi / q
+    n = int(math.ceil(length / (2 * math.pi / q) * points_per_wavelength)) + 1
+    return np.linspace(0.0, length, n)
+
+
+def sampled_solution(params, method, psi, lam, q, energy, tol, ppw, info, t0, extra_error=None, message=""):
+    """Sample the ansatz profile ψ e^{−x/Λ} sin(qx), analyse it at two resolutions, return the Solution."""
+    u_fn, v_fn = _profile_kernels(params.geometric)
+    x = _grid(lam, q, tol, ppw)
+    u, v = u_fn(x, psi, lam, q), v_fn(x, psi, lam, q)
+    res = analysis.analyse(x, u)
+    # sampling error of the analysis: the same profile analysed on a grid twice as coarse, same window
+    xc = x[::2]
+    coarse = analysis.analyse(xc, u_fn(xc, psi, lam, q), window=res["fit_window"])
+    err = {k: abs(res[k] - coarse[k]) for k in ("amplitude", "envelope_prefactor", "decay_length", "wavenumber")}
+    err["energy"] = 1e-12 * abs(energy)
+    for k, val in (extra_error or {}).items():
+        err[k] = max(err.get(k, 0.0), val)
+    return Solution.from_profile(params, method, x, u, v, energy=energy, measured=res, error_estimate=err,
+                                 message=message, info=info, started=t0)
+
+
+def straight_ansatz(params, method, t0, onset, message):
+    """The straight rod, for the ansatz-based methods (a token grid of one wavelength)."""
+    return Solution.straight(params, method, np.linspace(0.0, 2 * math.pi, 3), onset_load=onset, message=message,
+                             started=t0)
+
+
+def _scan_guess(phi: float, eps: float, eta: float, geometric: bool):
+    """(Λ, q) of the lowest reduced energy −a2²/(4a4) on a grid (Λ logarithmic, q linear).
+
+    The first-order formulas are a poor start near threshold (their Λ correction 4ε/(3ηδ) blows up as
+    δ = φ − 2 → 0), and the reduced energy is flat in Λ there: a scan finds the right basin, the
+    root solve then pins the minimum.
+    """
+    from ..symbolic.kernels import ansatz_coefficient_kernels
+
+    k = ansatz_coefficient_kernels("quartic", geometric)
+    # q spans the fixed-Λ optimum near threshold (q ≈ 1) up to √(φ/2), where the ψ² term is lowest far above it
+    lam, q = np.meshgrid(np.geomspace(1.0, 1e5, 300), np.linspace(0.5, max(2.0, 1.5 * math.sqrt(phi / 2)), 61))
+    with np.errstate(over="ignore", invalid="ignore"):
+        a2, a4 = k["a2"](lam, q, phi, eps, eta), k["a4"](lam, q, phi, eps, eta)
+        reduced = np.where((a2 < 0) & (a4 > 0), -a2**2 / (4 * np.where(a4 > 0, a4, 1.0)), np.inf)
+    i = np.unravel_index(int(np.argmin(reduced)), reduced.shape)
+    if not np.isfinite(reduced[i]):
+        raise ValueError(f"no buckled state of the ansatz at phi={phi}, eps={eps}, eta={eta} for 1 <= Lambda <= 1e5; "
+                         "raise phi or eps")
+    return float(lam[i]), float(q[i])
+
+
+def solve_variational(params: Params, *, tol: float = 1e-4, points_per_wavelength: int = POINTS_PER_WAVELENGTH,
+                      guess=None) -> Solution:
+    """Minimise the exact ansatz energy over (ψ, Λ, q); ``info`` holds ``psi``, ``Lambda``, ``q``.
+
+    Below the ansatz's onset (φ <= 2, see :func:`ansatz_onset`) the answer is the straight rod.
+    ``guess`` = (Λ, q) for warm starts along a sweep.
+    """
+    from ..symbolic.kernels import minimise_ansatz
+
+    t0 = time.perf_counter()
+    onset = ansatz_onset()
+    if params.phi <= onset:
+        return straight_ansatz(params, NAME, t0, onset,
+                         f"phi={params.phi} <= {onset}: the ansatz energy is minimised by the straight rod")
+    eta = params.eta_effective
+    extra = ()  # media with degree <= 4 reduce to the quartic form with eta_effective
+    best = None
+
+    def quiet():  # root steps may probe huge Λ (overflow warnings); the result is checked afterwards
+        return np.errstate(over="ignore", invalid="ignore", divide="ignore")
+
+    if guess is not None:  # a warm start (e.g. the previous point of a sweep); the scan is the fallback
+        try:
+            with quiet():
+                best = minimise_ansatz(params.phi, params.eps, eta, guess=guess, geometric=params.geometric, extra=extra)
+        except ValueError:
+            best = None
+    try:
+        if best is None:
+            with quiet():
+                best = minimise_ansatz(params.phi, params.eps, eta, guess=_scan_guess(params.phi, params.eps, eta, params.geometric),
+                                       geometric=params.geometric, extra=extra)
+    except ValueError as exc:
+        raise ValueError(f"variational method failed at phi={params.phi}, eps={params.eps}, eta={eta}: {exc}; "
+                         "move phi further above 2 or use method='newton'") from None
+    info = {"psi": best["psi"], "Lambda": best["Lambda"], "q": best["q"], "onset_load": onset}
+    return sampled_solution(params, NAME, best["psi"], best["Lambda"], best["q"], best["energy"], tol,
+                             points_per_wavelength, info, t0)
+
+
+registry.register(registry.Method(
+    name=NAME, rank=3, family="reduced", run=solve_variational, interactive=True, auto_tols=(1e-4,),
+    warm_start=lambda info: {"guess": (info["Lambda"], info["q"])},
+    summary="the exact energy of the ansatz ψ e^{−x/Λ} sin(qx), minimised over ψ, Λ, q (~3 ms)",
+    supports=lambda p: first(stiffening(p), polynomial_up_to_quartic(p, NAME), coupled(p, NAME)),
+    style=dict(marker="o", markersize=9, linestyle="none", markerfacecolor="none", label="variational")))

@@ -1,0 +1,16 @@
+"""The model layer: the energy's symbols and terms, the medium, the validated parameters.
+
+Nothing here knows of any method; everything above imports from here.
+"""
+from .energy import (BENDING, COUPLING, FOUNDATION, NONLINEARITY, PARAMETER_SYMBOLS, SHORTENING,
+                     SHORTENING_GEOMETRIC, WORK_COEFFICIENT, eps, eta, model_terms, phi, shortening_density, u, u_x,
+                     u_xx, us, v, x)
+from .medium import (MEDIA, Medium, StrainLimitError, effective_eta, medium_parameters, parse, parse_medium,
+                     remove_abs_near_zero)
+from .params import Params, check_number, check_tol
+
+__all__ = ["BENDING", "COUPLING", "FOUNDATION", "NONLINEARITY", "PARAMETER_SYMBOLS", "SHORTENING",
+           "SHORTENING_GEOMETRIC", "WORK_COEFFICIENT", "eps", "eta", "model_terms", "phi", "shortening_density",
+           "u", "u_x", "u_xx", "us", "v", "x", "MEDIA", "Medium", "StrainLimitError", "effective_eta",
+           "medium_parameters", "parse", "parse_medium", "remove_abs_near_zero", "Params", "check_number",
+           "check_tol"]

@@ -1,0 +1,1 @@
+"""The workflows layer: many solves — load continuation, resumable sweeps, side-by-side comparisons."""
