@@ -20,6 +20,7 @@ from __future__ import annotations
 import importlib
 import math
 import pkgutil
+import sys
 from dataclasses import dataclass
 from typing import Callable
 
@@ -105,7 +106,7 @@ def _load_builtin() -> None:
     if _LOADED:
         return
     _LOADED = True
-    from .. import methods
+    methods = sys.modules[__package__]  # mtlib.methods: imported before any of its modules
 
     for info in pkgutil.walk_packages(methods.__path__, prefix=methods.__name__ + "."):
         importlib.import_module(info.name)
@@ -167,18 +168,10 @@ def solve(phi, eps, eta=None, medium="quartic", us=None, geometric=False, method
 
     Parameters
     ----------
-    phi : float
-        The load f/f0 (>= 0).
-    eps : float
-        The longitudinal coupling α∥/α⊥ (>= 0).
-    eta : float, optional
-        The quartic nonlinearity βℓ0²/α⊥ (> 0), for media that use it (the default quartic one does).
-    medium : str
-        A built-in medium name (``mtlib.model.MEDIA``) or a SymPy expression W(u).
-    us : float, optional
-        The strain scale of media that use it (the stiffening medium: > 0).
-    geometric : bool
-        Use the exact shortening √(1+u'²) − 1 instead of ½u'².
+    phi, eps, eta, medium, us, geometric
+        The problem, validated as :class:`mtlib.model.Params` (the load, the longitudinal coupling, the
+        quartic nonlinearity, the medium — a name in ``mtlib.model.MEDIA`` or a SymPy expression W(u) —,
+        its strain scale, and the exact shortening √(1+u'²) − 1 instead of ½u'²).
     method : str
         A registered method (:func:`names`; ``mtlib solve --help`` lists them with their summaries).
     tol : float
