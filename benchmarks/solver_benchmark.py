@@ -98,7 +98,7 @@ def scaling(sizes, h=0.05):
 
 
 def continuation_table(phis=(2.1, 2.3, 2.5, 2.7, 2.9, 3.1, 3.3, 3.5, 3.7, 4.0), repeat=3):
-    """A load sweep by continuation (mtlib.continuation.branch) against cold solves, same answers."""
+    """A load sweep by continuation (mtlib.workflows.continuation.branch) against cold solves, same answers."""
     import statistics
 
     import mtlib

@@ -2,12 +2,12 @@
 
 Two jobs, one script:
 
-``--models``  measures every candidate of :data:`mtlib.auto.candidates()` (asymptotic, variational, envelope,
+``--models``  measures every candidate of :func:`mtlib.methods.auto.candidates` (asymptotic, variational, envelope,
               newton at a few tol) against converged full numerics on a grid in the two parameters the quartic
               model depends on — δ = φ − 2 and r = ε/η (the scaling symmetry: at fixed ε/η the amplitude goes
               like η^(−1/2), the energy like 1/η, the decay length not at all, so relative errors depend on
               (φ, ε/η) only; everything is measured at η = 1) — and on the held-out centres of the grid's cells,
-              which set the safety factors. Writes ``mtlib/error_models.json`` (what ``auto`` loads).
+              which set the safety factors. Writes ``mtlib/methods/error_models.json`` (what ``auto`` loads).
 ``--study``   for several parameter sets across the paper's range (real ε and η, not rescaled), every candidate
               and ``auto`` at a few tol: relative error of amplitude, decay length, energy against the
               converged reference, wall time (median of ``--repeat`` warm runs), the Pareto front, and the
@@ -37,8 +37,8 @@ import numpy as np
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import mtlib  # noqa: E402
-from mtlib.methods.auto import FIELDS, candidates  # noqa: E402
-from mtlib.paths import ROOT, output_dir  # noqa: E402
+from mtlib.methods.auto import FIELDS, MODELS_PATH, candidates  # noqa: E402
+from mtlib.paths import output_dir  # noqa: E402
 from common import timed, write_section  # noqa: E402
 
 #: the measurement grid: δ = φ − 2 from near threshold to φ = 4, r = ε/η over the paper's range
@@ -336,7 +336,7 @@ def section(rows, models, repeat) -> str:
             f" (scatter ×10^{pf[f]['max_log10_scatter']:.1f})" for f in FIELDS if pf[f]))
     return f"""{SECTION}
 
-`benchmarks/speed_vs_error.py`. **Error models** (`--models`, written to `mtlib/error_models.json`, loaded by
+`benchmarks/speed_vs_error.py`. **Error models** (`--models`, written to `mtlib/methods/error_models.json`, loaded by
 `method="auto"`): every candidate measured against converged full numerics (newton, tol 1e-6; 1e-5 for ε/η < 1e-3)
 on the grid δ = φ − 2 ∈ {{{", ".join(f"{d:g}" for d in DELTAS)}}} × ε/η ∈ {{{", ".join(f"{x:g}" for x in RATIOS)}}}
 (η = 1; by the scaling symmetry the relative errors depend on φ and ε/η only). Between grid points auto interpolates the
@@ -373,7 +373,7 @@ Reading it (numbers from this run):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--models", action="store_true", help="measure the error models, write mtlib/error_models.json")
+    ap.add_argument("--models", action="store_true", help="measure the error models, write mtlib/methods/error_models.json")
     ap.add_argument("--study", action="store_true", help="the speed-against-error study")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--repeat", type=int, default=3)
@@ -382,7 +382,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if a.models:
         models = build_models(a.workers)
-        path = ROOT / "mtlib" / "error_models.json"
+        path = MODELS_PATH  # mtlib/methods/error_models.json, where auto loads it from
         path.write_text(json.dumps(models, indent=1) + "\n")
         print("wrote", path)
     if a.study:

@@ -97,7 +97,7 @@ def markdown(rows: list[dict], repeats: int, load: tuple) -> str:
     lines = [
         "## Sweep throughput",
         "",
-        "`benchmarks/sweep_throughput.py`: `mtlib.sweep.run` on one grid, records written to a fresh directory;",
+        "`benchmarks/sweep_throughput.py`: `mtlib.workflows.sweep.run` on one grid, records written to a fresh directory;",
         "each executor started and warmed first (start-up column: start + every worker solving one point),",
         f"then the sweep timed, best of {repeats} runs. Variational: 8 warm-started chains × 12 points",
         "(chunks of 4); Newton: 16 independent points (full discretised energy). "

@@ -93,7 +93,7 @@ def minimise_ansatz(phi: float, eps: float, eta: float, *, guess=None, medium: s
     problem with the exact gradient kernels, which pins the minimum to ~1e-12 relative (a
     minimiser on the flat energy would stop at ~√(machine ε)). ``guess`` = (Λ, q) defaults to the
     first-order asymptotic result. Returns a dict with ``psi``, ``Lambda``, ``q``, ``energy``.
-    The variational solver (mtlib.variational) is the production path; this is a check tool.
+    The variational solver (mtlib.methods.variational) is the production path; this is a check tool.
 
     >>> r = minimise_ansatz(2.2, 0.001, 1.0)
     >>> round(r["q"], 6), round(r["Lambda"], 3), round(r["psi"], 6)
