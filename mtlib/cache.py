@@ -15,7 +15,7 @@ import tempfile
 from functools import lru_cache
 from pathlib import Path
 
-from . import paths
+from .paths import cache_dir
 
 #: bump to invalidate every cached derivation (in addition to the automatic source hash)
 CACHE_VERSION = "2"
@@ -68,7 +68,7 @@ def disk_cached(name: str, inputs, compute):
     """
     if os.environ.get("MTLIB_NO_CACHE"):
         return compute()
-    path = paths.cache_dir() / f"{cache_key(name, inputs)}.pkl"
+    path = cache_dir() / f"{cache_key(name, inputs)}.pkl"
     if path.exists():
         try:
             with open(path, "rb") as fh:
@@ -90,7 +90,7 @@ def disk_cached(name: str, inputs, compute):
 def clear_cache() -> int:
     """Delete every cached derivation; return how many files were removed."""
     n = 0
-    for path in paths.cache_dir().glob("*.pkl"):
+    for path in cache_dir().glob("*.pkl"):
         path.unlink(missing_ok=True)
         n += 1
     return n

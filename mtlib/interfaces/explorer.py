@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import analysis
+from ..analysis import profile as analysis
 from ..methods import registry
 from ..model import parse
 

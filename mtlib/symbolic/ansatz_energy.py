@@ -26,7 +26,7 @@ from functools import lru_cache
 
 import sympy as sp
 
-from .. import model
+import mtlib.model as model
 from ..cache import disk_cached
 from ..model import eps, eta, phi, u, u_x, u_xx, v, x
 

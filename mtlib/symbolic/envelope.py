@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .. import model
+import mtlib.model as model
 from ..cache import disk_cached
 from ..model import eps, eta, phi, u, u_x, u_xx, v, x
 

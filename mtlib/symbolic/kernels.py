@@ -17,7 +17,7 @@ from __future__ import annotations
 from functools import lru_cache
 
 def _arguments(medium: str):
-    from .. import model
+    import mtlib.model as model
     from . import ansatz_energy as symbolic
 
     names = ("phi", "eps") + tuple(n for n in model.medium_parameters(medium) if n not in ("phi", "eps"))
