@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 from functools import lru_cache
 
 import numpy as np
@@ -54,7 +55,7 @@ import scipy.sparse.linalg as spla
 
 from .. import analysis
 from ..model import Params, check_tol
-from . import registry
+from . import newton, registry
 from .conditions import coupled, first, stiffening
 from .solution import ERROR_FIELDS as _FIELDS
 from .solution import Solution, refinement_error
@@ -368,44 +369,47 @@ class EnvelopeProblem:
         return A
 
     def newton(self, A, *, gtol=1e-11, maxiter=60):
-        """Newton on ∂F_h/∂A = 0 with V, W eliminated exactly (augmented banded system); energy line search.
+        """Newton on ∂F_h/∂A = 0 with V, W eliminated exactly (augmented banded system), damped by an energy
+        line search: the package's one Newton (:mod:`.newton`) with :data:`.newton.ENVELOPE_OPTIONS`.
 
-        Returns (A, info). ``gtol`` applies to the gradient scaled by the nodal weights (a continuum norm).
+        Returns (A, info). ``gtol`` applies to the gradient scaled by the nodal weights and by max|A| of the
+        start (a continuum norm, relative).
         """
-        M = self.M
-        weights = self.nodal_weights()
         A = np.array(A, dtype=float)
         A[-1] = 0.0
-        E = self.energy(A)
-        scale = max(float(np.max(np.abs(A))), 1e-300)
-        gn = math.inf
-        for it in range(1, maxiter + 1):
-            V, W = self.fields(A)
-            g = self.gradient(A, W)
-            g[-1] = 0.0
-            gn = float(np.sqrt(np.sum(g[:-1] ** 2 / weights[:-1]))) / scale
-            if gn <= gtol:
-                return A, {"iterations": it - 1, "gradient_norm": gn, "converged": True}
-            J = self.augmented_jacobian(A, V, W)
-            rhs = np.zeros(3 * (M + 1))
-            rhs[0::3] = -g
-            dA = spla.spsolve(J, rhs)[0::3]
-            dA[-1] = 0.0
-            if not np.all(np.isfinite(dA)):
-                break
-            # energy line search (Armijo): a step up the energy means a saddle direction — halve it
-            slope = float(g @ dA)
-            t = 1.0
-            while t > 1e-8:
-                A_new = A + t * dA
-                E_new = self.energy(A_new)
-                if E_new <= E + 1e-4 * t * min(slope, 0.0) + 1e-14 * abs(E):
-                    break
-                t *= 0.5
-            A, E = A_new, E_new
-            if t == 1.0 and np.max(np.abs(dA)) <= 1e-13 * scale:
-                return A, {"iterations": it, "gradient_norm": gn, "converged": True}
-        return A, {"iterations": maxiter, "gradient_norm": gn, "converged": gn <= gtol}
+        opts = replace(newton.ENVELOPE_OPTIONS, gtol=gtol, maxiter=maxiter)
+        r = newton.minimise(_NewtonProblem(self, max(float(np.max(np.abs(A))), 1e-300)), A, opts)
+        return r.y, {"iterations": r.iterations, "gradient_norm": r.gradient_norm, "converged": r.converged}
+
+
+class _NewtonProblem:
+    """The discrete envelope energy in A_0..A_M (A_M = 0 fixed) as a problem of :func:`.newton.minimise`."""
+
+    def __init__(self, prob: EnvelopeProblem, scale: float):
+        self.prob, self.scale = prob, scale
+        self.weights = prob.nodal_weights()
+        self.energy = prob.energy
+
+    def energy_and_gradient(self, A):
+        _, W = self.prob.fields(A)
+        g = self.prob.gradient(A, W)
+        g[-1] = 0.0  # the fixed A_M
+        return self.prob.energy(A), g
+
+    def newton_step(self, A, g, shift):
+        # the envelope's Newton is unshifted (ENVELOPE_OPTIONS.shift is False)
+        V, W = self.prob.fields(A)
+        rhs = np.zeros(3 * (self.prob.M + 1))
+        rhs[0::3] = -g
+        dA = spla.spsolve(self.prob.augmented_jacobian(A, V, W), rhs)[0::3]
+        dA[-1] = 0.0
+        return dA
+
+    def gradient_norm(self, A, g):
+        return float(np.sqrt(np.sum(g[:-1] ** 2 / self.weights[:-1]))) / self.scale
+
+    def step_scale(self, A):
+        return self.scale
 
 
 # --- one level: solve, reconstruct, analyse ------------------------------------------------------------------

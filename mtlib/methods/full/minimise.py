@@ -1,10 +1,10 @@
 """Minimisers of the discretised energy.
 
 - ``newton_minimise``: exact Newton steps through the banded augmented system of
-  :class:`.discretisation.Discretisation` (O(N) per step), globalised by a
-  Levenberg–Marquardt shift and an Armijo backtracking line search; converged points are
-  checked with the smallest Hessian eigenvalue, and a saddle is left along its negative
-  curvature direction.
+  :class:`.discretisation.Discretisation` (O(N) per step), by the package's one globalised Newton
+  (:mod:`mtlib.methods.newton`: a Levenberg–Marquardt shift and an Armijo backtracking line search);
+  converged points are checked with the smallest Hessian eigenvalue, and a saddle is left along its
+  negative curvature direction. ``NewtonProblem`` is the discretisation as that iteration's problem.
 - ``scipy_minimise``: the paper's nonlinear conjugate gradient (``method="cg"``) and L-BFGS,
   through ``scipy.optimize.minimize`` on the same energy and gradient (the baselines).
 
@@ -23,6 +23,8 @@ import time
 import numpy as np
 import scipy.optimize as so
 
+from .. import newton
+from ..newton import NewtonOptions
 from .discretisation import Discretisation
 from .stability import smallest_eigenvalue
 
@@ -32,12 +34,37 @@ def gradient_norm(d: Discretisation, grad) -> float:
     return float(np.linalg.norm(grad) / np.sqrt(d.h))
 
 
+class NewtonProblem:
+    """The discretised energy as a problem of :func:`mtlib.methods.newton.minimise`.
+
+    The shift is μ h I (per unit length, like the stability check's λ_min); the stability check is the
+    smallest eigenvalue of :func:`.stability.smallest_eigenvalue`.
+    """
+
+    def __init__(self, d: Discretisation):
+        self.d = d
+        self.energy = d.energy
+        self.energy_and_gradient = d.energy_and_gradient
+
+    def newton_step(self, y, g, shift):
+        return -self.d.factor(y, shift=shift)(g)
+
+    def gradient_norm(self, y, g):
+        return gradient_norm(self.d, g)
+
+    def step_scale(self, y):
+        return max(float(np.max(np.abs(y))), 1e-300)
+
+    def lowest_mode(self, y):
+        return smallest_eigenvalue(self.d, y, return_vector=True)
+
+
 def newton_minimise(d: Discretisation, y0, *, gtol=1e-9, xtol=1e-10, maxiter=100, check_stability=True,
                     max_escapes=4, time_limit=None):
-    """Minimise the discrete energy from ``y0`` with globalised exact Newton steps.
+    """Minimise the discrete energy from ``y0`` with globalised exact Newton steps (:mod:`mtlib.methods.newton`).
 
     Returns a dict: y, energy, converged, message, iterations, gradient_norm, newton_step,
-    lambda_min, escapes (saddles left along negative curvature), history (energies).
+    lambda_min, soft_mode, escapes (saddles left along negative curvature), history (energies), wall_time_s.
 
     Stationarity is declared when the continuum gradient norm is <= ``gtol`` or when a full
     Newton step (no shift, unit step length) moved u by <= ``xtol``·max|u|: on fine grids the
@@ -50,125 +77,16 @@ def newton_minimise(d: Discretisation, y0, *, gtol=1e-9, xtol=1e-10, maxiter=100
     ansatz direction. A point with ‖∇E‖ ≤ gtol and λ_min < 0 is a saddle: it is left along
     the eigenvector (both signs tried, lower energy kept) and Newton continues.
     """
-    t0 = time.perf_counter()
     y = np.array(y0, dtype=float)
     if not np.all(np.isfinite(y)):
         raise ValueError("the initial guess contains NaN or infinity")
-    E, g = d.energy_and_gradient(y)
-    mu, escapes, it = 0.0, 0, 0
-    history = [E]
-    lam_min, vec, soft_mode = None, None, None
-    message = ""
-    converged = False
-    step = np.inf
-    while True:
-        gn = gradient_norm(d, g)
-        small_step = step <= xtol * max(float(np.max(np.abs(y))), 1e-300)
-        if gn <= gtol or small_step:
-            crit = f"gradient norm {gn:.2e}" + (f", Newton step {step:.1e}" if small_step else f" <= {gtol:.1e}")
-            if not check_stability:
-                converged, message = True, crit
-                break
-            lam_min, vec = smallest_eigenvalue(d, y, return_vector=True)
-            soft_mode = vec
-            # a tolerance on λ_min: the discrete operator's soft modes are O(1/L²)-close to 0
-            if lam_min >= -1e-8 or escapes >= max_escapes:
-                converged = lam_min >= -1e-8
-                message = (f"{crit}; smallest Hessian eigenvalue "
-                           f"{lam_min:.3e} ({'stable' if converged else 'a saddle, escapes exhausted'})")
-                break
-            y, E, g = _escape_saddle(d, y, E, vec, lam_min)
-            escapes += 1
-            mu, step = 0.0, np.inf
-            continue
-        if it >= maxiter:
-            message = f"iteration cap {maxiter} reached with gradient norm {gn:.2e}, last step {step:.1e}"
-            break
-        if time_limit is not None and time.perf_counter() - t0 > time_limit:
-            message = f"time limit {time_limit:.1f} s reached with gradient norm {gn:.2e}, last step {step:.1e}"
-            break
-        it += 1
-        accepted = False
-        for _ in range(30):
-            try:
-                s = -d.factor(y, shift=mu)(g)
-            except np.linalg.LinAlgError:
-                mu = max(10 * mu, 1.0)
-                continue
-            slope = float(np.sum(g * s))
-            if not np.all(np.isfinite(s)):
-                mu = max(10 * mu, 1.0)
-                continue
-            # Near convergence the energy change is below its round-off (E sums O(N) terms) and
-            # the gradient is round-off noise (so g·s may even have either sign): accept the full
-            # Newton step on the size of the Newton decrement alone.
-            if mu == 0.0 and abs(slope) < 1e-13 * max(1.0, abs(E)):
-                y = y + s
-                E, g = d.energy_and_gradient(y)
-                accepted = True
-                step = float(np.max(np.abs(s)))
-                break
-            if slope >= 0:
-                mu = max(10 * mu, 1.0)
-                continue
-            t = 1.0
-            while t > 1e-4:
-                yt = y + t * s
-                Et = d.energy(yt)
-                if np.isfinite(Et) and Et <= E + 1e-4 * t * slope:
-                    accepted = True
-                    break
-                t *= 0.5
-            if accepted and t == 1.0 and mu == 0.0:
-                # Long rods have one soft collective mode (the envelope's decay length) whose
-                # curvature changes by factors of several between iterates: the Newton step then
-                # over- or undershoots along it by O(1), and halving alone converges only linearly.
-                # One extra energy on the parabola through E(0), E'(0) and E(1) fixes most of it;
-                # in the quadratic regime t* ≈ 1 and the full step is kept.
-                curv = Et - E - slope
-                t_star = -slope / (2 * curv) if curv > 0 else 2.0
-                if not 0.8 <= t_star <= 1.25:
-                    t_star = min(max(t_star, 0.2), 3.0)
-                    y_star = y + t_star * s
-                    E_star = d.energy(y_star)
-                    if np.isfinite(E_star) and E_star < Et:
-                        t, yt, Et = t_star, y_star, E_star
-            if accepted:
-                y = yt
-                E, g = d.energy_and_gradient(y)
-                step = float(np.max(np.abs(s))) if (t == 1.0 and mu == 0.0) else np.inf
-                mu = 0.0 if (t == 1.0 or mu == 0.0) else max(mu, 1e-3)
-                if t == 1.0 and mu:
-                    mu = mu / 10 if mu > 1e-6 else 0.0
-                break
-            mu = max(10 * mu, 1e-2)
-        history.append(E)
-        if not accepted:
-            message = f"line search failed at iteration {it} (gradient norm {gn:.2e})"
-            break
-    gn = gradient_norm(d, g)
-    if lam_min is None and check_stability:
-        lam_min = smallest_eigenvalue(d, y)
-    return dict(y=y, energy=float(E), converged=bool(converged), message=message, iterations=it,
-                gradient_norm=gn, newton_step=step, lambda_min=None if lam_min is None else float(lam_min),
-                soft_mode=soft_mode,
-                escapes=escapes, history=history, wall_time_s=time.perf_counter() - t0)
-
-
-def _escape_saddle(d, y, E, vec, lam_min):
-    """Step off a saddle along its unstable eigenvector: the lower of ± a quadratic-model step."""
-    vec = vec / np.max(np.abs(vec))
-    best = (E, y)
-    for alpha in (0.3, 0.1, 0.03, 0.01):
-        for sign in (1.0, -1.0):
-            yt = y + sign * alpha * vec
-            Et = d.energy(yt)
-            if Et < best[0]:
-                best = (Et, yt)
-        if best[0] < E:
-            break
-    E, y = best
-    return y, E, d.energy_and_gradient(y)[1]
+    opts = NewtonOptions(gtol=gtol, xtol=xtol, maxiter=maxiter, time_limit=time_limit,
+                         check_stability=check_stability, max_escapes=max_escapes)
+    r = newton.minimise(NewtonProblem(d), y, opts)
+    return dict(y=r.y, energy=float(r.energy), converged=bool(r.converged), message=r.message,
+                iterations=r.iterations, gradient_norm=r.gradient_norm, newton_step=r.newton_step,
+                lambda_min=None if r.lambda_min is None else float(r.lambda_min), soft_mode=r.soft_mode,
+                escapes=r.escapes, history=r.history, wall_time_s=r.wall_time_s)
 
 
 #: the scipy algorithms of the baselines

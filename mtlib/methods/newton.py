@@ -1,0 +1,247 @@
+"""The one globalised Newton iteration of the package: the full numerics and the envelope model both use it.
+
+A problem is anything with
+
+- ``energy(y)`` and ``energy_and_gradient(y)``;
+- ``newton_step(y, g, shift)``: the step s solving (H + shift·I) s = −g (the problem scales the shift
+  as it likes, e.g. by the grid spacing); it may raise ``numpy.linalg.LinAlgError``;
+- ``gradient_norm(y, g)``: the norm the stopping test ``gtol`` applies to;
+- ``step_scale(y)``: the size of y the Newton-step test ``xtol`` is relative to;
+- optionally ``lowest_mode(y) -> (λ_min, eigenvector)``: the stability check at a stationary point
+  (``NewtonOptions.check_stability``).
+
+One iteration (:func:`minimise`): a Newton step with shift μ, an Armijo backtracking line search on the
+energy, optionally one parabolic refinement of a full step; μ is raised (Levenberg–Marquardt, towards
+steepest descent) when the step fails, if ``NewtonOptions.shift`` allows it. A stationary point — the
+gradient norm ≤ ``gtol`` or a full unshifted Newton step ≤ ``xtol``·``step_scale`` — is checked for
+stability; a saddle is left along its negative-curvature direction.
+
+The two users differ in a few settings, kept as options so that each reproduces its own iterates
+(:data:`ENVELOPE_OPTIONS` is the envelope model's): the full energy's Newton matrix can be indefinite far
+from the minimum (the saddle u = 0, maxima along the ansatz), so it needs the shift and the stability
+check; the envelope's reduced energy is convex near its minimum and its plain Newton steps are only damped.
+
+>>> import numpy as np
+>>> class Quartic:  # E = Σ y⁴/4 + y²/2, minimum at 0
+...     energy = staticmethod(lambda y: float(np.sum(y**4 / 4 + y**2 / 2)))
+...     energy_and_gradient = staticmethod(lambda y: (Quartic.energy(y), y**3 + y))
+...     newton_step = staticmethod(lambda y, g, shift: -g / (3 * y**2 + 1 + shift))
+...     gradient_norm = staticmethod(lambda y, g: float(np.linalg.norm(g)))
+...     step_scale = staticmethod(lambda y: 1.0)
+>>> r = minimise(Quartic(), np.array([2.0, -1.0]), NewtonOptions(check_stability=False))
+>>> r.converged, r.gradient_norm < 1e-9
+(True, True)
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["NewtonOptions", "NewtonResult", "ENVELOPE_OPTIONS", "minimise", "armijo", "escape_saddle"]
+
+
+@dataclass(frozen=True)
+class NewtonOptions:
+    """Stopping tests, caps and the globalisation of :func:`minimise`."""
+
+    gtol: float = 1e-9
+    xtol: float = 1e-10
+    maxiter: int = 100
+    time_limit: float | None = None
+    #: raise a Levenberg–Marquardt shift when a step fails or climbs (False: plain Newton, stop on failure)
+    shift: bool = True
+    #: one extra energy on the parabola through E(0), E'(0), E(1) after an accepted full step
+    parabolic: bool = True
+    #: the line search's smallest step length (it halves down to it)
+    min_step: float = 1e-4
+    #: the Armijo test's allowance for round-off, relative to |E|
+    energy_slack: float = 0.0
+    #: accept the line search's last (shortest) trial when no step length passes (only without ``shift``)
+    accept_failed_search: bool = False
+    #: an unshifted step whose |g·s| is below this relative to max(1, |E|) is taken without an energy test
+    #: (None: never)
+    round_off_slope: float | None = 1e-13
+    check_stability: bool = True
+    max_escapes: int = 4
+    #: λ_min ≥ −stable_tol counts as stable (the discrete soft modes are O(1/L²)-close to 0)
+    stable_tol: float = 1e-8
+
+
+#: the envelope model's Newton: plain damped steps, halving down to 1e-8, the last trial taken regardless
+ENVELOPE_OPTIONS = NewtonOptions(gtol=1e-11, xtol=1e-13, maxiter=60, shift=False, parabolic=False, min_step=1e-8,
+                                 energy_slack=1e-14, accept_failed_search=True, round_off_slope=None,
+                                 check_stability=False)
+
+
+@dataclass
+class NewtonResult:
+    y: np.ndarray
+    energy: float
+    gradient: np.ndarray
+    converged: bool = False
+    message: str = ""
+    iterations: int = 0
+    gradient_norm: float = np.inf
+    #: the last full unshifted Newton step's max norm (inf if the last step was damped or shifted)
+    newton_step: float = np.inf
+    lambda_min: float | None = None
+    soft_mode: np.ndarray | None = None
+    escapes: int = 0
+    history: list = field(default_factory=list)
+    wall_time_s: float = 0.0
+
+
+def minimise(problem, y0, options: NewtonOptions = NewtonOptions()) -> NewtonResult:
+    """Minimise ``problem``'s energy from ``y0`` (see the module docstring); returns a :class:`NewtonResult`."""
+    t0 = time.perf_counter()
+    y = np.array(y0, dtype=float)
+    E, g = problem.energy_and_gradient(y)
+    r = NewtonResult(y=y, energy=E, gradient=g, history=[E])
+    mu = 0.0
+    while True:
+        gn = problem.gradient_norm(r.y, r.gradient)
+        small_step = r.newton_step <= options.xtol * problem.step_scale(r.y)
+        if gn <= options.gtol or small_step:
+            crit = f"gradient norm {gn:.2e}" + (f", Newton step {r.newton_step:.1e}" if small_step
+                                                else f" <= {options.gtol:.1e}")
+            if _stationary_is_final(problem, r, crit, options):
+                break
+            mu = 0.0
+            continue
+        if r.iterations >= options.maxiter:
+            r.message = (f"iteration cap {options.maxiter} reached with gradient norm {gn:.2e}, "
+                         f"last step {r.newton_step:.1e}")
+            break
+        if options.time_limit is not None and time.perf_counter() - t0 > options.time_limit:
+            r.message = (f"time limit {options.time_limit:.1f} s reached with gradient norm {gn:.2e}, "
+                         f"last step {r.newton_step:.1e}")
+            break
+        r.iterations += 1
+        accepted, mu = _iteration(problem, r, mu, options)
+        r.history.append(r.energy)
+        if not accepted:
+            r.message = f"line search failed at iteration {r.iterations} (gradient norm {gn:.2e})"
+            break
+    r.gradient_norm = problem.gradient_norm(r.y, r.gradient)
+    if r.lambda_min is None and options.check_stability:
+        r.lambda_min = problem.lowest_mode(r.y)[0]
+    r.wall_time_s = time.perf_counter() - t0
+    return r
+
+
+def _stationary_is_final(problem, r: NewtonResult, crit: str, options: NewtonOptions) -> bool:
+    """At a stationary point: done (converged or not), or False after stepping off a saddle."""
+    if not options.check_stability:
+        r.converged, r.message = True, crit
+        return True
+    lam, vec = problem.lowest_mode(r.y)
+    r.lambda_min, r.soft_mode = lam, vec
+    if lam >= -options.stable_tol or r.escapes >= options.max_escapes:
+        r.converged = lam >= -options.stable_tol
+        r.message = (f"{crit}; smallest Hessian eigenvalue "
+                     f"{lam:.3e} ({'stable' if r.converged else 'a saddle, escapes exhausted'})")
+        return True
+    r.y, r.energy, r.gradient = escape_saddle(problem, r.y, r.energy, vec)
+    r.escapes += 1
+    r.newton_step = np.inf
+    return False
+
+
+def escape_saddle(problem, y, E, vec):
+    """Step off a saddle along its unstable eigenvector: the lower of ± a quadratic-model step."""
+    vec = vec / np.max(np.abs(vec))
+    best = (E, y)
+    for alpha in (0.3, 0.1, 0.03, 0.01):
+        for sign in (1.0, -1.0):
+            yt = y + sign * alpha * vec
+            Et = problem.energy(yt)
+            if Et < best[0]:
+                best = (Et, yt)
+        if best[0] < E:
+            break
+    E, y = best
+    return y, E, problem.energy_and_gradient(y)[1]
+
+
+def _iteration(problem, r: NewtonResult, mu: float, options: NewtonOptions):
+    """One globalised step from r.y, updating r in place; returns (accepted, the next shift μ)."""
+    y, E, g = r.y, r.energy, r.gradient
+    for _ in range(30 if options.shift else 1):
+        s = _shifted_step(problem, y, g, mu)
+        if s is None:
+            mu = max(10 * mu, 1.0)
+            continue
+        slope = float(np.sum(g * s))
+        # Near convergence the energy change is below its round-off (E sums O(N) terms) and the gradient
+        # is round-off noise (so g·s may even have either sign): take the full Newton step on the size
+        # of the Newton decrement alone.
+        if options.round_off_slope is not None and mu == 0.0 and \
+                abs(slope) < options.round_off_slope * max(1.0, abs(E)):
+            _accept(problem, r, y + s, float(np.max(np.abs(s))))
+            return True, mu
+        if slope >= 0 and options.shift:
+            mu = max(10 * mu, 1.0)
+            continue
+        ok, t, yt, Et = armijo(problem, y, E, s, slope, options.min_step, options.energy_slack)
+        if ok and t == 1.0 and mu == 0.0 and options.parabolic:
+            t, yt, Et = _parabolic_step(problem, y, E, s, slope, yt, Et)
+        if ok or (options.accept_failed_search and not options.shift):
+            _accept(problem, r, yt, float(np.max(np.abs(s))) if (t == 1.0 and mu == 0.0) else np.inf)
+            return True, (0.0 if (t == 1.0 or mu == 0.0) else max(mu, 1e-3))
+        mu = max(10 * mu, 1e-2)
+    return False, mu
+
+
+def _shifted_step(problem, y, g, mu):
+    """The Newton step with shift μ, or None if the system is singular or the step not finite."""
+    try:
+        s = problem.newton_step(y, g, mu)
+    except np.linalg.LinAlgError:
+        return None
+    return s if np.all(np.isfinite(s)) else None
+
+
+def _accept(problem, r: NewtonResult, y, newton_step):
+    r.y = y
+    r.energy, r.gradient = problem.energy_and_gradient(y)
+    r.newton_step = newton_step
+
+
+def armijo(problem, y, E, s, slope, min_step=1e-4, slack=0.0):
+    """Backtracking (halving) from the full step until E(y + t s) ≤ E + 10⁻⁴ t min(slope, 0) + slack·|E|.
+
+    Returns (passed, t, y + t s, E(y + t s)); when no t > ``min_step`` passes, the last trial.
+    """
+    t = 1.0
+    descent = min(slope, 0.0)
+    while True:
+        yt = y + t * s
+        Et = problem.energy(yt)
+        if np.isfinite(Et) and Et <= E + 1e-4 * t * descent + slack * abs(E):
+            return True, t, yt, Et
+        if t * 0.5 <= min_step:
+            return False, t, yt, Et
+        t *= 0.5
+
+
+def _parabolic_step(problem, y, E, s, slope, y1, E1):
+    """(t, y + t s, E) after a passed full step, with t from the parabola through E(0), E'(0) and E(1).
+
+    Long rods have one soft collective mode (the envelope's decay length) whose curvature changes by
+    factors of several between iterates: the Newton step then over- or undershoots along it by O(1), and
+    halving alone converges only linearly. One extra energy fixes most of it; in the quadratic regime
+    t* ≈ 1 and the full step is kept.
+    """
+    curv = E1 - E - slope
+    t_star = -slope / (2 * curv) if curv > 0 else 2.0
+    if not 0.8 <= t_star <= 1.25:
+        t_star = min(max(t_star, 0.2), 3.0)
+        y_star = y + t_star * s
+        E_star = problem.energy(y_star)
+        if np.isfinite(E_star) and E_star < E1:
+            return t_star, y_star, E_star
+    return 1.0, y1, E1
+
+
