@@ -51,6 +51,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sps
@@ -159,6 +160,60 @@ def _strain_limit(params: Params):
     return params.medium_type.strain_limit(params)
 
 
+def node_stencils(N: int, h: float):
+    """The local stencils (u, u_x, u_xx) at the nodes i = 0..N, each as {offset: coefficient per node}.
+
+    (D_a U)_i = Σ_o coef[o][i] U_{i+o} over the node values U (U_0 = U_N = 0); the hinged ends' ghosts
+    (odd reflection) are folded into the end rows.
+    """
+    one = np.ones(N + 1)
+    inner = one.copy()
+    inner[[0, -1]] = 0.0
+    du = {0: one}
+    dxx = {-1: inner / h**2, 0: -2 * inner / h**2, 1: inner / h**2}
+    dx_m, dx_p = -inner / (2 * h), inner / (2 * h)
+    dx_p[0] = 1 / h  # u'(0) = u_1/h   (ghost u_{-1} = -u_1)
+    dx_m[-1] = -1 / h  # u'(L) = -u_{N-1}/h
+    return (du, {-1: dx_m, 1: dx_p}, dxx)
+
+
+def midpoint_stencil(N: int, h: float):
+    """The slope (U_{j+1} − U_j)/h at the midpoints j = 0..N−1, as a stencil over rows j."""
+    return {0: -np.ones(N + 1) / h, 1: np.ones(N + 1) / h}
+
+
+def _stencil_matrix(stencil, nrows: int, N: int):
+    """The sparse (nrows × (N−1)) matrix of a stencil on the interior unknowns u_1..u_{N−1}."""
+    rows, cols, vals = [], [], []
+    i = np.arange(nrows)
+    for o, coef in stencil.items():
+        node = i + o
+        keep = (node >= 1) & (node <= N - 1) & (coef[:nrows] != 0)
+        rows.append(i[keep])
+        cols.append(node[keep] - 1)
+        vals.append(coef[:nrows][keep])
+    return sps.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nrows, N - 1))
+
+
+class AxialForce(NamedTuple):
+    """The axial quantities of one state (see :meth:`Discretisation.axial_force`)."""
+
+    #: midpoint slopes d_j (j = 0..N−1)
+    d: np.ndarray
+    #: shortening g(d_j) and its first and second derivatives
+    g: np.ndarray
+    g1: np.ndarray
+    g2: np.ndarray
+    #: v at the nodes
+    v: np.ndarray
+    #: λ_j = ∂E/∂g_j, the axial force between nodes j and j+1 (times h)
+    lam: np.ndarray
+    #: ∂E/∂c (the free axial translation of the symmetric problem)
+    dEdc: float
+    #: h ω F_v''(v) at the nodes (None without coupling)
+    m: np.ndarray | None
+
+
 class Discretisation:
     """The discretised energy of one problem on one grid.
 
@@ -187,21 +242,13 @@ class Discretisation:
         self.size = self.n_u + (1 if self.free_shift else 0)
         self.omega = np.ones(N + 1)
         self.omega[[0, -1]] = 0.5
-        h = self.h
-        n = self.n_u
-        # Stencils: interior unknowns -> node values (hinged ends by odd reflection).
-        e = np.ones(n)
-        self.D_u = sps.vstack([sps.csr_matrix((1, n)), sps.identity(n, format="csr"), sps.csr_matrix((1, n))]).tocsr()
-        lap = sps.diags([e[:-1], -2 * e, e[:-1]], [-1, 0, 1], shape=(n, n)) / h**2
-        self.D_xx = sps.vstack([sps.csr_matrix((1, n)), lap, sps.csr_matrix((1, n))]).tocsr()
-        cen = sps.diags([-e[:-1], e[:-1]], [-1, 1], shape=(n, n)) / (2 * h)
-        first = sps.csr_matrix(([1 / h], ([0], [0])), shape=(1, n))
-        last = sps.csr_matrix(([-1 / h], ([0], [n - 1])), shape=(1, n))
-        self.D_x = sps.vstack([first, cen, last]).tocsr()
+        # one table of stencils (node values from the interior unknowns); the sparse operators of the
+        # energy and gradient and the band assembly of the Newton system are both read from it
+        self.node_stencils = node_stencils(N, self.h)
+        self.stencils = tuple(_stencil_matrix(st, N + 1, N) for st in self.node_stencils)
+        self.D_u, self.D_x, self.D_xx = self.stencils
         # midpoint slopes d_j = (u_{j+1} - u_j)/h, j = 0..N-1
-        self.D1 = sps.diags([-np.ones(n), np.ones(n)], [-1, 0], shape=(N, n)).tocsr() / h
-        self._stencils = (self.D_u, self.D_x, self.D_xx)
-        self._node_stencil_cache = self._node_stencils()
+        self.D1 = _stencil_matrix(midpoint_stencil(N, self.h), N, N)
 
     # ---------------------------------------------------------------- helpers
     def split(self, y):
@@ -216,8 +263,9 @@ class Discretisation:
         ui, _ = self.split(y)
         return np.concatenate([[0.0], ui, [0.0]])
 
-    def _fields(self, ui):
-        return [D @ ui for D in self._stencils]
+    def fields(self, ui):
+        """[u, u_x, u_xx] at the nodes from the interior unknowns."""
+        return [D @ ui for D in self.stencils]
 
     def axial(self, y):
         """(d, g, v): midpoint slopes, shortening densities, and v at the nodes."""
@@ -259,7 +307,7 @@ class Discretisation:
         ui, c = self.split(y)
         if self._beyond_strain_limit(ui):
             return np.inf
-        fu, fx, fxx = self._fields(ui)
+        fu, fx, fxx = self.fields(ui)
         hw = self.h * self.omega
         e = np.sum(hw * self.k.local(fu, fx, fxx)[0])
         _, g, v = self.axial(y)
@@ -268,8 +316,8 @@ class Discretisation:
             e += np.sum(hw[: vv.size] * self.k.coupling(vv)[0])
         return float(e + self.k.work * self.h * g.sum())
 
-    def _axial_force(self, y):
-        """d, g', g'', v, λ_j = ∂E/∂g_j (j=0..N-1) and ∂E/∂c."""
+    def axial_force(self, y) -> AxialForce:
+        """The axial quantities: d, g, g', g'', v, λ_j = ∂E/∂g_j (j=0..N-1), ∂E/∂c and h ω F_v''."""
         ui, c = self.split(y)
         d = self.D1 @ ui
         g, g1, g2 = self.k.shortening(d)
@@ -289,46 +337,47 @@ class Discretisation:
         else:
             lam = np.full(self.N, self.k.work * h)
             dEdc, m = 0.0, None
-        return d, g, g1, g2, v, lam, dEdc, m
+        return AxialForce(d, g, g1, g2, v, lam, dEdc, m)
 
     def energy_and_gradient(self, y):
         """(E_h, ∇E_h) — O(N), the nonlocal coupling through cumulative sums (+∞, 0 beyond the strain limit)."""
         ui, c = self.split(y)
         if self._beyond_strain_limit(ui):
             return np.inf, np.zeros(self.size)
-        fields = self._fields(ui)
+        fields = self.fields(ui)
         hw = self.h * self.omega
         e = np.sum(hw * self.k.local(*fields)[0])
         grads = self.k.local_grad(*fields)
         gu = np.zeros(self.n_u)
-        for D, used, ga in zip(self._stencils, self.k.uses, grads):
+        for D, used, ga in zip(self.stencils, self.k.uses, grads):
             if used:
                 gu += D.T @ (hw * ga)
-        d, g, g1, g2, v, lam, dEdc, m = self._axial_force(y)
+        af = self.axial_force(y)
         if self.k.has_coupling:
-            vv = v if self.free_shift else v[:-1]
+            vv = af.v if self.free_shift else af.v[:-1]
             e += np.sum(hw[: vv.size] * self.k.coupling(vv)[0])
-        e += self.k.work * self.h * g.sum()
-        gu += self.D1.T @ (g1 * lam)
-        grad = np.concatenate([gu, [dEdc]]) if self.free_shift else gu
+        e += self.k.work * self.h * af.g.sum()
+        gu += self.D1.T @ (af.g1 * af.lam)
+        grad = np.concatenate([gu, [af.dEdc]]) if self.free_shift else gu
         return float(e), grad
 
     def gradient(self, y):
         return self.energy_and_gradient(y)[1]
 
     # ---------------------------------------------------------------- Hessian
-    def _local_hessian(self, y, lam=None, g2=None):
+    def local_hessian(self, y, lam=None, g2=None):
         """H_B: the banded part (local terms and the axial-force term D1^T diag(λ g'') D1), sparse."""
         ui, _ = self.split(y)
-        fields = self._fields(ui)
+        fields = self.fields(ui)
         hw = self.h * self.omega
         H = sps.csr_matrix((self.n_u, self.n_u))
         for (a, b), val in zip(self.k.local_hess_pairs, self.k.local_hess(*fields)):
-            Da, Db = self._stencils[a], self._stencils[b]
+            Da, Db = self.stencils[a], self.stencils[b]
             blk = Da.T @ sps.diags(hw * val) @ Db
             H = H + (blk if a == b else blk + blk.T)
         if lam is None:
-            _, _, _, g2, _, lam, _, _ = self._axial_force(y)
+            af = self.axial_force(y)
+            lam, g2 = af.lam, af.g2
         H = H + self.D1.T @ sps.diags(g2 * lam) @ self.D1
         return H.tocsr()
 
@@ -336,8 +385,9 @@ class Discretisation:
         """Exact Hessian-vector product H s in O(N) (cumulative sums for the coupling part)."""
         s = np.asarray(s, dtype=float)
         su, sc = self.split(s)
-        d, g, g1, g2, v, lam, dEdc, m = self._axial_force(y)
-        out = self._local_hessian(y, lam, g2) @ su
+        af = self.axial_force(y)
+        g1, m = af.g1, af.m
+        out = self.local_hessian(y, af.lam, af.g2) @ su
         if self.k.has_coupling:
             h = self.h
             dg = np.empty(self.N + 1)  # δĝ: δg_j and δc/h
@@ -361,22 +411,6 @@ class Discretisation:
         return np.column_stack([self.hessp(y, eye[:, i]) for i in range(self.size)])
 
     # ---------------------------------------------------------------- the banded Newton system
-    def _node_stencils(self):
-        """Each local stencil as {offset: coefficient per node row} over nodes i = 0..N.
-
-        (D_a U)_i = Σ_o coef[o][i] U_{i+o}; the hinged ghosts are folded into the end rows.
-        """
-        N, h = self.N, self.h
-        one = np.ones(N + 1)
-        inner = one.copy()
-        inner[[0, -1]] = 0.0
-        du = {0: one}
-        dxx = {-1: inner / h**2, 0: -2 * inner / h**2, 1: inner / h**2}
-        dx_m, dx_p = -inner / (2 * h), inner / (2 * h)
-        dx_p[0] = 1 / h  # u'(0) = u_1/h   (ghost u_{-1} = -u_1)
-        dx_m[-1] = -1 / h  # u'(L) = -u_{N-1}/h
-        return (du, {-1: dx_m, 1: dx_p}, dxx)
-
     def newton_system(self, y, shift=0.0):
         """Banded LAPACK storage of the augmented Newton matrix for (H + shift·h·I).
 
@@ -385,87 +419,16 @@ class Discretisation:
         full (dense) Hessian. It is assembled straight into band storage (O(N), no sparse
         matrix products), u_k and z_j interleaved so that the half-bandwidth is 4.
         """
-        d, g, g1, g2, v, lam, dEdc, m = self._axial_force(y)
-        ui, _ = self.split(y)
-        n, N, h = self.n_u, self.N, self.h
-        coupled = self.k.has_coupling
-        if coupled:
-            nz = N + 1 if self.free_shift else N
-            mm = m[:nz]
-            if np.any(~(mm > 0)):
-                raise NotImplementedError("the exact banded Newton system needs F_v'' > 0 at every node "
-                                          "(the coupling must be convex in v); use method='lbfgs'")
-            kl = ku = 4
-            node_pos = 2 * np.arange(N + 1) - 1  # node k (1..N-1) -> 2k-1
-            ntot = 2 * N - 1 + (2 if self.free_shift else 0)
-        else:
-            kl = ku = 2
-            node_pos = np.arange(N + 1) - 1
-            ntot = n
-        ab = np.zeros((2 * kl + ku + 1, ntot))
-        top = kl + ku
-
-        def add(rows, cols, vals):
-            # rows/cols are arithmetic progressions with rows - cols constant: one band row, a slice
-            if rows.size == 0:
-                return
-            band = top + int(rows[0]) - int(cols[0])
-            step = int(cols[1] - cols[0]) if cols.size > 1 else 1
-            ab[band, int(cols[0]): int(cols[-1]) + 1: step] += vals
-
-        def add_stencil_pair(sa, sb, w, nrows):
-            # Σ_i w_i (D_a)_{i, i+oa} (D_b)_{i, i+ob}: entry (u_{i+oa}, u_{i+ob}) for interior nodes only
-            for oa, ca in sa.items():
-                for ob, cb in sb.items():
-                    i0 = max(0, 1 - oa, 1 - ob)
-                    i1 = min(nrows - 1, N - 1 - oa, N - 1 - ob)
-                    if i1 < i0:
-                        continue
-                    sl = slice(i0, i1 + 1)
-                    val = w[sl] * ca[sl] * cb[sl]
-                    ii = np.arange(i0, i1 + 1)
-                    add(node_pos[ii + oa], node_pos[ii + ob], val)
-
-        fields = self._fields(ui)
-        hw = h * self.omega
-        st = self._node_stencil_cache
-        for (a, b), val in zip(self.k.local_hess_pairs, self.k.local_hess(*fields)):
-            add_stencil_pair(st[a], st[b], hw * val, N + 1)
-            if a != b:
-                add_stencil_pair(st[b], st[a], hw * val, N + 1)
-        # axial force term D1^T diag(λ g'') D1 on the midpoints j = 0..N-1 (nodes j, j+1)
-        d1 = {0: -np.ones(N + 1) / h, 1: np.ones(N + 1) / h}
-        add_stencil_pair(d1, d1, np.r_[lam * g2, 0.0][:N], N)
-        if shift:
-            k = np.arange(1, N)
-            add(node_pos[k], node_pos[k], np.full(k.size, shift * h))
-        if coupled:
-            j = np.arange(N)
-            zpos = 2 * j
-            # J: z_j <- g'(d_j)(u_{j+1} - u_j)/h, and its transpose
-            for o, sign in ((0, -1.0), (1, 1.0)):
-                ok = slice(1 - o, N - o)  # node j + o interior
-                val = sign * g1[ok] / h
-                add(zpos[ok], node_pos[j[ok] + o], val)
-                add(node_pos[j[ok] + o], zpos[ok], val)
-            # -R = -(S^{-1} M^{-1} S^{-T})/h²: tridiagonal
-            inv = 1.0 / mm / h**2
-            diag = inv.copy()
-            diag[:-1] += inv[1:]
-            zall = 2 * np.arange(nz)
-            add(zall, zall, -diag)
-            add(zall[:-1], zall[1:], inv[1:])
-            add(zall[1:], zall[:-1], inv[1:])
-            if self.free_shift:
-                cpos, zN = np.array([2 * N - 1]), np.array([2 * N])
-                add(cpos, zN, np.array([1.0 / h]))
-                add(zN, cpos, np.array([1.0 / h]))
-                if shift:
-                    add(cpos, cpos, np.array([shift * h]))
-        perm = node_pos[1:N]
+        af = self.axial_force(y)
+        band = _Band(self)
+        _add_local_terms(band, self, y)
+        _add_axial_term(band, self, af, shift)
+        if band.coupled:
+            _add_coupling_terms(band, self, af, shift)
+        perm = band.node_pos[1: self.N]
         if self.free_shift:
-            perm = np.r_[perm, 2 * N - 1]
-        return ab, kl, ku, perm, ntot
+            perm = np.r_[perm, 2 * self.N - 1]
+        return band.ab, band.kl, band.ku, perm, band.ntot
 
     def factor(self, y, shift=0.0):
         """LU factors of the banded augmented system; returns a function b -> (H + shift h I)^{-1} b."""
@@ -482,3 +445,101 @@ class Discretisation:
             return sol[perm[:size]]
 
         return solve
+
+
+# ---------------------------------------------------------------- assembly of the banded Newton system
+class _Band:
+    """LAPACK band storage of the augmented Newton matrix of one discretisation, filled by diagonals.
+
+    With coupling the unknowns are interleaved z_0, u_1, z_1, u_2, … (node k at 2k−1, z_j at 2j;
+    then c and z_N for the free shift): half-bandwidth 4. Without it, the u block alone: 2.
+    """
+
+    def __init__(self, d: Discretisation):
+        N = d.N
+        self.N = N
+        self.coupled = d.k.has_coupling
+        if self.coupled:
+            self.kl = self.ku = 4
+            self.node_pos = 2 * np.arange(N + 1) - 1  # node k (1..N-1) -> 2k-1
+            self.ntot = 2 * N - 1 + (2 if d.free_shift else 0)
+        else:
+            self.kl = self.ku = 2
+            self.node_pos = np.arange(N + 1) - 1
+            self.ntot = d.n_u
+        self.ab = np.zeros((2 * self.kl + self.ku + 1, self.ntot))
+        self.top = self.kl + self.ku
+
+    def add(self, rows, cols, vals):
+        # rows/cols are arithmetic progressions with rows - cols constant: one band row, a slice
+        if rows.size == 0:
+            return
+        band = self.top + int(rows[0]) - int(cols[0])
+        step = int(cols[1] - cols[0]) if cols.size > 1 else 1
+        self.ab[band, int(cols[0]): int(cols[-1]) + 1: step] += vals
+
+    def add_stencil_pair(self, sa, sb, w, nrows):
+        # Σ_i w_i (D_a)_{i, i+oa} (D_b)_{i, i+ob}: entry (u_{i+oa}, u_{i+ob}) for interior nodes only
+        N = self.N
+        for oa, ca in sa.items():
+            for ob, cb in sb.items():
+                i0 = max(0, 1 - oa, 1 - ob)
+                i1 = min(nrows - 1, N - 1 - oa, N - 1 - ob)
+                if i1 < i0:
+                    continue
+                sl = slice(i0, i1 + 1)
+                ii = np.arange(i0, i1 + 1)
+                self.add(self.node_pos[ii + oa], self.node_pos[ii + ob], w[sl] * ca[sl] * cb[sl])
+
+
+def _add_local_terms(band: _Band, d: Discretisation, y):
+    """The local densities' second derivatives, Σ_i h ω_i D_aᵀ F_ab D_b."""
+    ui, _ = d.split(y)
+    hw = d.h * d.omega
+    st = d.node_stencils
+    for (a, b), val in zip(d.k.local_hess_pairs, d.k.local_hess(*d.fields(ui))):
+        band.add_stencil_pair(st[a], st[b], hw * val, d.N + 1)
+        if a != b:
+            band.add_stencil_pair(st[b], st[a], hw * val, d.N + 1)
+
+
+def _add_axial_term(band: _Band, d: Discretisation, af: AxialForce, shift):
+    """D1ᵀ diag(λ g'') D1 on the midpoints j = 0..N−1 (nodes j, j+1), and the shift on the u block."""
+    N = d.N
+    d1 = midpoint_stencil(N, d.h)
+    band.add_stencil_pair(d1, d1, np.r_[af.lam * af.g2, 0.0][:N], N)
+    if shift:
+        k = np.arange(1, N)
+        band.add(band.node_pos[k], band.node_pos[k], np.full(k.size, shift * d.h))
+
+
+def _add_coupling_terms(band: _Band, d: Discretisation, af: AxialForce, shift):
+    """The blocks J, Jᵀ and −(h²SᵀMS)⁻¹ (tridiagonal) of the nonlocal coupling, and the free shift's rows."""
+    N, h = d.N, d.h
+    nz = N + 1 if d.free_shift else N
+    mm = af.m[:nz]
+    if np.any(~(mm > 0)):
+        raise NotImplementedError("the exact banded Newton system needs F_v'' > 0 at every node "
+                                  "(the coupling must be convex in v); use method='lbfgs'")
+    j = np.arange(N)
+    zpos = 2 * j
+    # J: z_j <- g'(d_j)(u_{j+1} - u_j)/h, and its transpose
+    for o, sign in ((0, -1.0), (1, 1.0)):
+        ok = slice(1 - o, N - o)  # node j + o interior
+        val = sign * af.g1[ok] / h
+        band.add(zpos[ok], band.node_pos[j[ok] + o], val)
+        band.add(band.node_pos[j[ok] + o], zpos[ok], val)
+    # -R = -(S^{-1} M^{-1} S^{-T})/h²: tridiagonal
+    inv = 1.0 / mm / h**2
+    diag = inv.copy()
+    diag[:-1] += inv[1:]
+    zall = 2 * np.arange(nz)
+    band.add(zall, zall, -diag)
+    band.add(zall[:-1], zall[1:], inv[1:])
+    band.add(zall[1:], zall[:-1], inv[1:])
+    if d.free_shift:
+        cpos, zN = np.array([2 * N - 1]), np.array([2 * N])
+        band.add(cpos, zN, np.array([1.0 / h]))
+        band.add(zN, cpos, np.array([1.0 / h]))
+        if shift:
+            band.add(cpos, cpos, np.array([shift * h]))

@@ -31,13 +31,13 @@ def lower_bound_eigenvalue(d: Discretisation, y) -> float:
     both difference operators with hinged ends), the coupling part being ≥ 0.
     """
     ui, _ = d.split(y)
-    fields = d._fields(ui)
+    fields = d.fields(ui)
     wpp = 1.0
     for (a, b), val in zip(d.k.local_hess_pairs, d.k.local_hess(*fields)):
         if (a, b) == (0, 0):
             wpp = float(np.min(val))
-    _, _, g1, g2, _, lam, _, _ = d._axial_force(y)
-    p_max = float(np.max(np.maximum(-lam * g2, 0.0))) / d.h
+    af = d.axial_force(y)
+    p_max = float(np.max(np.maximum(-af.lam * af.g2, 0.0))) / d.h
     return wpp - p_max**2 / 4
 
 
@@ -55,7 +55,7 @@ def _certified_shift(d: Discretisation, y, gap=1e-3):
 
     if d.free_shift:  # the axial translation's own row is not in H_B
         return None
-    H = d._local_hessian(y).tocsr() / d.h
+    H = d.local_hessian(y).tocsr() / d.h
     n = H.shape[0]
     ab = np.zeros((3, n))
     for k in range(3):
@@ -115,8 +115,8 @@ def onset_load(d: Discretisation) -> float:
     zero = np.zeros(d.size)
     d0 = D(replace(d.params, phi=0.0), d.length, d.N, d.problem)
     d1 = D(replace(d.params, phi=1.0), d.length, d.N, d.problem)
-    A = d0._local_hessian(zero)
-    K = (A - d1._local_hessian(zero)).tocsc()
+    A = d0.local_hessian(zero)
+    K = (A - d1.local_hessian(zero)).tocsc()
     # Every generalised eigenvalue is >= 2 sqrt(W''(0)) / g''(0) (sine modes: μ + W''(0)/μ over
     # g''(0)); shifting just below that bound makes the nearest eigenvalue the smallest one, and
     # well separated from the rest after the shift-invert transformation.
