@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
@@ -132,6 +132,57 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     'straight'
     """
     t0 = time.perf_counter()
+    _check_options(method, problem, tol, length, spacing, options)
+    run = _Run(params, problem, method, options, asymptotic_estimates(params))
+    scene = _scene(params, tol, length, spacing, max_length)
+    L = scene["length"]
+    onset = _cached_onset(params, L, _intervals(L, scene["coarse_spacing"]), problem)
+    if params.phi <= onset:
+        return _straight(params, run.grid(L, scene["spacing"]), method, t0, onset, run.est, scene, problem)
+    d_s = run.grid(L, _start_spacing(scene))
+    starts = _screen_starts(run, d_s, _starts(run, d_s, onset, initial))
+    seq = _sequence_grids(run, d_s, starts["best"], scene, tol, length, max_length)
+    qf = analysis.analyse(seq.d_f.x, seq.u_f)
+    qf["energy"] = seq.r_f["energy"]
+    msgs = _messages(seq, starts, tol, length)
+    converged = bool(seq.r_f["converged"] and (seq.far <= tol or length is not None))
+    stab = _stability(run, d_s, starts["best"], seq.d_f, seq.r_f, msgs)
+    if stab["lambda_min"] is not None and stab["lambda_min"] < -1e-8:
+        converged = False
+        msgs.append(f"the state found is unstable (smallest Hessian eigenvalue {stab['lambda_min']:.2e})")
+    err, levels = _refinement(run, seq, qf, tol, refine, msgs)
+    observed = _observed_order(run, seq) if options.get("observed_order") else None
+    info = _info(run, onset, scene, starts, seq, stab, qf, levels, observed)
+    d_f, r_f = seq.d_f, seq.r_f
+    return Solution.from_profile(params, method, d_f.x, seq.u_f, d_f.v(r_f["y"]), energy=qf["energy"], measured=qf,
+                                 error_estimate=err, converged=converged, message="; ".join(msgs), info=info,
+                                 grid_points=d_f.N + 1, domain_length=seq.L, started=t0)
+
+
+@dataclass(frozen=True)
+class _Run:
+    """What every step of one solve shares: the problem, the minimiser and the asymptotic estimates."""
+
+    params: Params
+    problem: str
+    method: str
+    options: dict
+    est: dict
+
+    def grid(self, length, spacing) -> Discretisation:
+        return Discretisation(self.params, length, _intervals(length, spacing), self.problem)
+
+    def minimise(self, d, y0, check_stability=False, options=None):
+        return _minimise(d, y0, self.method, check_stability, self.options if options is None else options)
+
+    def warp(self, h_from, h_to):
+        return _phase_warp(self.params, self.est, h_from, h_to)
+
+
+_OPTIONS = ("maxiter", "time_limit", "gtol", "observed_order", "warm_only")
+
+
+def _check_options(method, problem, tol, length, spacing, options):
     if method not in MINIMISERS:
         raise ValueError(f"parameter method={method!r} is unknown; allowed: {list(MINIMISERS)}")
     if problem not in PROBLEMS:
@@ -140,172 +191,208 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     for name, val in (("length", length), ("spacing", spacing)):
         if val is not None and not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
             raise ValueError(f"parameter {name}={val!r} is out of range; allowed: a finite number > 0")
-    unknown = set(options) - {"maxiter", "time_limit", "gtol", "observed_order", "warm_only"}
+    unknown = set(options) - set(_OPTIONS)
     if unknown:
-        raise ValueError(f"unknown option(s) {sorted(unknown)}; allowed: maxiter, time_limit, gtol, observed_order, "
-                         "warm_only")
-    est = asymptotic_estimates(params)
+        raise ValueError(f"unknown option(s) {sorted(unknown)}; allowed: {', '.join(_OPTIONS)}")
+
+
+def _scene(params, tol, length, spacing, max_length) -> dict:
+    """The scene of :func:`.scene.choose_scene`, with the caller's length / spacing, checked."""
     scene = choose_scene(params, tol, max_length=max_length)
     if length is not None:
         scene["length"] = float(length)
     if spacing is not None:
         scene["spacing"] = float(spacing)
         scene["coarse_spacing"] = 2 * float(spacing)
-    L = scene["length"]
-    h_fine, h_coarse = scene["spacing"], scene["coarse_spacing"]
-    h_start = max(h_coarse, min(START_SPACING, h_coarse * 4))
+    L, h_fine = scene["length"], scene["spacing"]
     if L < 4 * 2 * math.pi:
         raise ValueError(f"domain length {L:.3g} is too short; allowed: at least 4 wavelengths (8π)")
     if L / h_fine > 2e7:
         raise ValueError(f"the grid would have {L / h_fine:.3g} points; allowed: at most 2e7 (raise tol or spacing)")
+    return scene
 
-    # --- onset: the straight rod below it
-    onset = _cached_onset(params, L, _intervals(L, h_coarse), problem)
-    if params.phi <= onset:
-        d_f = Discretisation(params, L, _intervals(L, h_fine), problem)
-        return _straight(params, d_f, method, t0, onset, est, scene, problem)
 
-    # --- starts on the cheap grid: the adiabatic profile (the right phase over many wavelengths),
-    # a longer-decaying variant, and a warm start if given
-    d_s = Discretisation(params, L, _intervals(L, h_start), problem)
+def _start_spacing(scene):
+    h_coarse = scene["coarse_spacing"]
+    return max(h_coarse, min(START_SPACING, h_coarse * 4))
+
+
+def _starts(run: _Run, d_s, onset, initial):
+    """The starts on the cheap grid: the adiabatic profile (the right phase over many wavelengths), a
+    longer-decaying variant, and a warm start if given (first, or alone with ``warm_only``)."""
+    params, est = run.params, run.est
     starts = [("ansatz", _adiabatic_start(d_s, params, est, onset)),
               ("ansatz_long", _adiabatic_start(d_s, params, est, onset, stretch=2.0))]
-    if initial is not None:
-        xi, ui = (np.asarray(a, dtype=float) for a in initial)
-        if xi.shape != ui.shape or xi.ndim != 1 or xi.size < 4 or not np.all(np.isfinite(ui)):
-            raise ValueError("initial must be (x, u): two finite 1-d arrays of the same length (>= 4 points)")
-        # a profile on a uniform grid is taken as that grid's discrete solution: correct its phase
-        steps = np.diff(xi)
-        uniform = np.all(steps > 0) and np.ptp(steps) <= 1e-9 * steps.mean()
-        warp = _phase_warp(params, est, float(steps.mean()), d_s.h) if uniform else None
-        warm = ("initial", _resample(xi, ui, d_s, warp))
-        starts = [warm] if options.get("warm_only") else [warm] + starts
-    elif options.get("warm_only"):
-        raise ValueError("option warm_only=True needs initial=(x, u)")
+    if initial is None:
+        if run.options.get("warm_only"):
+            raise ValueError("option warm_only=True needs initial=(x, u)")
+        return starts
+    xi, ui = (np.asarray(a, dtype=float) for a in initial)
+    if xi.shape != ui.shape or xi.ndim != 1 or xi.size < 4 or not np.all(np.isfinite(ui)):
+        raise ValueError("initial must be (x, u): two finite 1-d arrays of the same length (>= 4 points)")
+    # a profile on a uniform grid is taken as that grid's discrete solution: correct its phase
+    steps = np.diff(xi)
+    uniform = np.all(steps > 0) and np.ptp(steps) <= 1e-9 * steps.mean()
+    warp = run.warp(float(steps.mean()), d_s.h) if uniform else None
+    warm = ("initial", _resample(xi, ui, d_s, warp))
+    return [warm] if run.options.get("warm_only") else [warm] + starts
+
+
+def _screen_starts(run: _Run, d_s, starts) -> dict:
+    """Minimise every start (with the stability check); the lowest energy wins."""
     results = []
     for k, (name, y0) in enumerate(starts):
         # the first start is the one expected to be right; the others only look for a lower state
         # and get a screening budget (a far start on a long rod crawls along the soft decay-length
         # mode for hundreds of damped steps before it gets anywhere)
-        opts = options if k == 0 else dict(options, maxiter=min(options.get("maxiter", 100), MINIMISERS[method][1]))
-        r = _minimise(d_s, y0, method, True, opts)
-        results.append((name, r))
+        opts = run.options if k == 0 else dict(
+            run.options, maxiter=min(run.options.get("maxiter", 100), MINIMISERS[run.method][1]))
+        results.append((name, run.minimise(d_s, y0, True, opts)))
     best_name, best = min(results, key=lambda nr: nr[1]["energy"])
-    start_info = []
-    for name, r in results:
-        start_info.append(dict(name=name, energy=r["energy"], converged=r["converged"], lambda_min=r["lambda_min"],
-                               same_state=bool(_same_state(d_s, r["y"], best["y"]))))
+    start_info = [dict(name=name, energy=r["energy"], converged=r["converged"], lambda_min=r["lambda_min"],
+                       same_state=bool(_same_state(d_s, r["y"], best["y"]))) for name, r in results]
     elsewhere = [s["name"] for s in start_info if not s["same_state"] and s["converged"]]
     unfinished = [s["name"] for s in start_info[1:] if not s["converged"] and s["name"] != best_name]
-    lam_min, lam_grid = best["lambda_min"], d_s.N + 1
+    return dict(best=best, best_name=best_name, info=start_info, elsewhere=elsewhere, unfinished=unfinished)
 
-    # --- grid sequencing to the coarse and reported grids; grow the domain if the far end is loud
+
+@dataclass
+class _Sequence:
+    """The coarse and reported grids and their minimisers, after the far-end check."""
+
+    L: float
+    d_c: Discretisation
+    r_c: dict
+    d_f: Discretisation
+    r_f: dict
+    u_f: np.ndarray
+    far: float
+    doublings: int
+    #: the scene's spacings of the coarse and the reported grid
+    h_coarse: float
+    h_fine: float
+
+
+def _sequence_grids(run: _Run, d_s, best, scene, tol, length, max_length) -> _Sequence:
+    """Carry the start-grid state to the coarse and the reported grids; double L while the far end is loud
+    (an explicit ``length`` is kept)."""
+    L, h_start = scene["length"], _start_spacing(scene)
+    h_coarse, h_fine = scene["coarse_spacing"], scene["spacing"]
     doublings = 0
     x_prev, u_prev, h_prev = d_s.x, d_s.full_u(best["y"]), d_s.h
-    levels_info = {}
     while True:
-        d_c = d_s if (abs(h_coarse - h_start) < 1e-12 and d_s.length == L) else Discretisation(
-            params, L, _intervals(L, h_coarse), problem)
-        warp = _phase_warp(params, est, h_prev, d_c.h)
-        r_c = best if d_c is d_s else _minimise(d_c, _extend(x_prev, u_prev, d_c, warp), method, False, options)
-        d_f = Discretisation(params, L, _intervals(L, h_fine), problem)
-        y0_f = _resample(d_c.x, d_c.full_u(r_c["y"]), d_f, _phase_warp(params, est, d_c.h, d_f.h))
-        r_f = _minimise(d_f, y0_f, method, False, options)
+        d_c = d_s if (abs(h_coarse - h_start) < 1e-12 and d_s.length == L) else run.grid(L, h_coarse)
+        r_c = best if d_c is d_s else run.minimise(d_c, _extend(x_prev, u_prev, d_c, run.warp(h_prev, d_c.h)))
+        d_f = run.grid(L, h_fine)
+        r_f = run.minimise(d_f, _resample(d_c.x, d_c.full_u(r_c["y"]), d_f, run.warp(d_c.h, d_f.h)))
         u_f = d_f.full_u(r_f["y"])
-        amp = float(np.max(np.abs(u_f)))
-        tail = d_f.x >= 0.9 * L
-        if problem == "symmetric":
-            tail = np.abs(d_f.x - L / 2) <= 0.05 * L
-        far = float(np.max(np.abs(u_f[tail]))) / amp if amp > 0 else 0.0
-        if far <= tol or 2 * L > max_length or length is not None:  # an explicit length is kept
-            break
+        far = _far_end_ratio(d_f, u_f, run.problem)
+        if far <= tol or 2 * L > max_length or length is not None:
+            return _Sequence(L, d_c, r_c, d_f, r_f, u_f, far, doublings, h_coarse, h_fine)
         doublings += 1
         x_prev, u_prev, h_prev = d_f.x, u_f, d_f.h
         L = 2 * L
 
-    qf = analysis.analyse(d_f.x, u_f)
-    window = qf["fit_window"]
-    qf["energy"] = r_f["energy"]
+
+def _far_end_ratio(d, u, problem):
+    """max |u| over the far end (the last 10 %, or the middle 10 % of the symmetric rod) / max |u|."""
+    amp = float(np.max(np.abs(u)))
+    tail = d.x >= 0.9 * d.length
+    if problem == "symmetric":
+        tail = np.abs(d.x - d.length / 2) <= 0.05 * d.length
+    return float(np.max(np.abs(u[tail]))) / amp if amp > 0 else 0.0
+
+
+def _messages(seq: _Sequence, starts, tol, length):
     # The start and coarse grids only carry the state to the reported grid, which is minimised to its
-    # own small gradient norm: convergence is judged there (and by the stability check below). An
+    # own small gradient norm: convergence is judged there (and by the stability check). An
     # intermediate grid that stopped at its iteration cap is still reported in the message.
-    converged = bool(r_f["converged"] and (far <= tol or length is not None))
-    msgs = [f"reported grid: {r_f['message']}"]
+    best, best_name = starts["best"], starts["best_name"]
+    msgs = [f"reported grid: {seq.r_f['message']}"]
     if not best["converged"]:
         msgs.append(f"start grid (intermediate): {best['message']}")
-    if not r_c["converged"]:
-        msgs.append(f"coarse grid (intermediate): {r_c['message']}")
-    if far > tol:
+    if not seq.r_c["converged"]:
+        msgs.append(f"coarse grid (intermediate): {seq.r_c['message']}")
+    if seq.far > tol:
         why = "the given length is kept" if length is not None else "max_length reached"
-        msgs.append(f"far end not quiet: |u| there is {far:.1e} of the amplitude at L={L:.4g} ({why})")
-    if elsewhere:
-        msgs.append(f"start(s) {elsewhere} ended in another state; kept '{best_name}' (lowest energy)")
-    if unfinished:
-        msgs.append(f"screening start(s) {unfinished} unfinished within their budget, at higher energy than "
-                    f"'{best_name}'")
+        msgs.append(f"far end not quiet: |u| there is {seq.far:.1e} of the amplitude at L={seq.L:.4g} ({why})")
+    if starts["elsewhere"]:
+        msgs.append(f"start(s) {starts['elsewhere']} ended in another state; kept '{best_name}' (lowest energy)")
+    if starts["unfinished"]:
+        msgs.append(f"screening start(s) {starts['unfinished']} unfinished within their budget, at higher energy "
+                    f"than '{best_name}'")
+    return msgs
 
-    # --- stability on the reported grid: Rayleigh quotient of the start-grid soft mode (cheap)
+
+def _stability(run: _Run, d_s, best, d_f, r_f, msgs) -> dict:
+    """λ_min of the state: the start grid's, its soft mode's Rayleigh quotient on the reported grid (cheap),
+    and an O(N) certificate on the reported grid itself (banded Cholesky of H_B ⪯ H); where that cannot
+    prove it, the reported grid's own smallest eigenvalue (shift-invert, a few banded solves)."""
+    lam_min, lam_grid = best["lambda_min"], d_s.N + 1
     try:
         vec = best.get("soft_mode")
         if vec is None:
             lam_min, vec = smallest_eigenvalue(d_s, best["y"], return_vector=True)
         vfull = np.concatenate([[0.0], vec[: d_s.n_u], [0.0]])
-        w = _resample(d_s.x, vfull, d_f, _phase_warp(params, est, d_s.h, d_f.h))
+        w = _resample(d_s.x, vfull, d_f, run.warp(d_s.h, d_f.h))
         if d_f.free_shift:
             w[-1] = vec[-1] if d_s.free_shift else 0.0
         lam_ray = float(np.sum(w * d_f.hessp(r_f["y"], w)) / np.sum(w * w) / d_f.h)
     except Exception as exc:  # pragma: no cover - reported, not hidden
         lam_ray = math.nan
         msgs.append(f"stability check failed: {exc}")
-    # --- stability on the reported grid itself: an O(N) certificate (banded Cholesky of H_B ⪯ H);
-    # where it cannot prove it, the smallest eigenvalue there (shift-invert, a few banded solves)
     certified = certify_positive_definite(d_f, r_f["y"])
     if not certified:
-        lam_f = smallest_eigenvalue(d_f, r_f["y"])
-        lam_min, lam_grid = lam_f, d_f.N + 1
-    if lam_min is not None and lam_min < -1e-8:
-        converged = False
-        msgs.append(f"the state found is unstable (smallest Hessian eigenvalue {lam_min:.2e})")
+        lam_min, lam_grid = smallest_eigenvalue(d_f, r_f["y"]), d_f.N + 1
+    return dict(lambda_min=lam_min, lambda_min_grid_points=lam_grid, lambda_min_rayleigh=lam_ray,
+                stable_certified=certified)
 
-    # --- refinement error estimate
+
+def _refinement(run: _Run, seq: _Sequence, qf, tol, refine, msgs):
+    """(error_estimate, levels): Richardson between the coarse and reported grids plus the doubled domain's
+    change, every level analysed in the reported grid's fit window (NaN without ``refine``)."""
     err = {k: math.nan for k in ERROR_FIELDS}
-    levels_info["reported"] = dict(length=L, intervals=d_f.N, **{k: qf[k] for k in ERROR_FIELDS})
-    if refine:
-        qc = _quantities(d_c, r_c, window)
-        d_2L = Discretisation(params, 2 * L, _intervals(2 * L, h_coarse), problem)
-        y0 = _extend(d_c.x, d_c.full_u(r_c["y"]), d_2L)
-        r_2L = _minimise(d_2L, y0, method, False, options)
-        q2L = _quantities(d_2L, r_2L, window)
-        for k in ERROR_FIELDS:
-            err[k] = refinement_error(qf[k], qc[k], order=2) + abs(q2L[k] - qc[k])
-        levels_info["coarse"] = dict(length=L, intervals=d_c.N, **{k: qc[k] for k in ERROR_FIELDS})
-        levels_info["doubled_domain"] = dict(length=2 * L, intervals=d_2L.N, **{k: q2L[k] for k in ERROR_FIELDS})
-        if not r_2L["converged"]:
-            msgs.append(f"doubled-domain grid: {r_2L['message']}")
-        rel = {k: err[k] / abs(qf[k]) for k in ("amplitude", "decay_length") if qf[k]}
-        worst = max(rel.values()) if rel else math.nan
-        if worst > tol:
-            msgs.append(f"estimated relative error {worst:.1e} exceeds tol={tol:g}")
-    observed = None
-    if options.get("observed_order"):
-        d_q = Discretisation(params, L, _intervals(L, h_fine / 2), problem)
-        r_q = _minimise(d_q, _resample(d_f.x, u_f, d_q, _phase_warp(params, est, d_f.h, d_q.h)), method, False,
-                        options)
-        e1, e2, e3 = r_c["energy"], r_f["energy"], r_q["energy"]
-        observed = math.log2(abs(e1 - e2) / abs(e2 - e3)) if e2 != e3 else math.inf
+    levels = {"reported": dict(length=seq.L, intervals=seq.d_f.N, **{k: qf[k] for k in ERROR_FIELDS})}
+    if not refine:
+        return err, levels
+    window = qf["fit_window"]
+    d_c, r_c = seq.d_c, seq.r_c
+    qc = _quantities(d_c, r_c, window)
+    d_2L = run.grid(2 * seq.L, seq.h_coarse)
+    r_2L = run.minimise(d_2L, _extend(d_c.x, d_c.full_u(r_c["y"]), d_2L))
+    q2L = _quantities(d_2L, r_2L, window)
+    for k in ERROR_FIELDS:
+        err[k] = refinement_error(qf[k], qc[k], order=2) + abs(q2L[k] - qc[k])
+    levels["coarse"] = dict(length=seq.L, intervals=d_c.N, **{k: qc[k] for k in ERROR_FIELDS})
+    levels["doubled_domain"] = dict(length=2 * seq.L, intervals=d_2L.N, **{k: q2L[k] for k in ERROR_FIELDS})
+    if not r_2L["converged"]:
+        msgs.append(f"doubled-domain grid: {r_2L['message']}")
+    rel = {k: err[k] / abs(qf[k]) for k in ("amplitude", "decay_length") if qf[k]}
+    worst = max(rel.values()) if rel else math.nan
+    if worst > tol:
+        msgs.append(f"estimated relative error {worst:.1e} exceeds tol={tol:g}")
+    return err, levels
 
-    info = dict(state="buckled", onset_load=onset, phi_c_asymptotic=est["phi_c"],
-                onset_minus_phi_c=onset - est["phi_c"], problem=problem, scene=scene,
-                iterations={"start": best["iterations"], "coarse": r_c["iterations"], "reported": r_f["iterations"]},
-                gradient_norm=r_f["gradient_norm"], newton_step=r_f.get("newton_step"),
-                lambda_min=lam_min, lambda_min_grid_points=lam_grid, lambda_min_rayleigh=lam_ray,
-                stable_certified=certified,
-                starts=start_info, ended_elsewhere=elsewhere, unfinished_starts=unfinished, best_start=best_name, far_end_ratio=far,
-                domain_doublings=doublings, fit_window=qf["fit_window"], n_peaks=qf["n_peaks"],
-                levels=levels_info, observed_order=observed)
-    return Solution.from_profile(params, method, d_f.x, u_f, d_f.v(r_f["y"]), energy=qf["energy"], measured=qf,
-                                 error_estimate=err, converged=converged, message="; ".join(msgs), info=info,
-                                 grid_points=d_f.N + 1, domain_length=L, started=t0)
+
+def _observed_order(run: _Run, seq: _Sequence):
+    """The order observed in the energies of the grids h, h/2 and h/4."""
+    d_f = seq.d_f
+    d_q = run.grid(seq.L, seq.h_fine / 2)
+    r_q = run.minimise(d_q, _resample(d_f.x, seq.u_f, d_q, run.warp(d_f.h, d_q.h)))
+    e1, e2, e3 = seq.r_c["energy"], seq.r_f["energy"], r_q["energy"]
+    return math.log2(abs(e1 - e2) / abs(e2 - e3)) if e2 != e3 else math.inf
+
+
+def _info(run: _Run, onset, scene, starts, seq: _Sequence, stab, qf, levels, observed) -> dict:
+    best = starts["best"]
+    return dict(state="buckled", onset_load=onset, phi_c_asymptotic=run.est["phi_c"],
+                onset_minus_phi_c=onset - run.est["phi_c"], problem=run.problem, scene=scene,
+                iterations={"start": best["iterations"], "coarse": seq.r_c["iterations"],
+                            "reported": seq.r_f["iterations"]},
+                gradient_norm=seq.r_f["gradient_norm"], newton_step=seq.r_f.get("newton_step"), **stab,
+                starts=starts["info"], ended_elsewhere=starts["elsewhere"], unfinished_starts=starts["unfinished"],
+                best_start=starts["best_name"], far_end_ratio=seq.far, domain_doublings=seq.doublings,
+                fit_window=qf["fit_window"], n_peaks=qf["n_peaks"], levels=levels, observed_order=observed)
 
 
 for _rank, (_name, (_, _, _summary)) in enumerate(MINIMISERS.items()):
