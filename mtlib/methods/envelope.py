@@ -522,6 +522,47 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
     'straight'
     """
     t0 = time.perf_counter()
+    _check_options(params, tol, nodes_per_scale, length, points_per_wavelength, options)
+    eta, note = _effective_eta(params)
+    onset = envelope_onset()
+    if params.phi <= onset:
+        return _straight(params, t0, onset, f"phi={params.phi} <= {onset}: the envelope energy is minimised by the "
+                         "straight rod (A ≡ 0)" + (f"; {note}" if note else ""), {"eta_used": eta})
+    a0, lam, xi = _scales(params, eta)
+    L, n = _extent(tol, length, nodes_per_scale, lam, xi)
+    prob_c, A_c, it_c = _level(params, eta, L, xi, lam, n, guess)
+    prob, A, it = _level(params, eta, L, xi, lam, n, (prob_c.X, A_c), refinements=1)
+    res, (x, u, v) = _quantities(prob, A, points_per_wavelength, params.geometric)
+    levels = {"reported": dict(nodes=prob.M + 1, length=L, **_pick(res))}
+    err = {k: math.nan for k in _FIELDS}
+    converged = it["converged"] and it_c["converged"]
+    if refine:
+        err, more, it_L = _refinement(params, eta, L, xi, lam, n, (prob_c, A_c), res, points_per_wavelength)
+        levels.update(more)
+        converged = converged and it_L["converged"]
+    lam_min = prob.smallest_eigenvalue(A)
+    stable = lam_min > 0
+    info = {"state": "buckled" if res["amplitude"] > 0 else "straight", "onset_load": onset, "eta_used": eta,
+            "xi": xi, "Lambda_exponential": lam, "A0_exponential": a0, "nodes_per_scale": 2 * n, "levels": levels,
+            "iterations": it["iterations"], "gradient_norm": it["gradient_norm"], "lambda_min": lam_min,
+            "X": prob.X, "A": A, "slope_at_load": float((A[1] - A[0]) / prob.h[0]), "fit_window": res["fit_window"],
+            "n_peaks": res["n_peaks"], "sample_points": int(x.size),
+            "model_error": {"energy": _wavenumber_shift_gain(params, prob, A)}}
+    return Solution.from_profile(params, NAME, x, u, v, energy=res["energy"], measured=res, error_estimate=err,
+                                 converged=bool(converged and stable), message=_message(it, prob, L, lam_min, note),
+                                 info=info,
+                                 grid_points=prob.M + 1, domain_length=L, started=t0)
+
+
+def _message(it, prob, L, lam_min, note):
+    msg = (f"envelope model: Newton |grad| {it['gradient_norm']:.1e} after {it['iterations']} steps on "
+           f"{prob.M + 1} nodes (L = {L:.4g}); error_estimate is the discretisation error only")
+    if not lam_min > 0:
+        msg += f"; NOT a minimum (lambda_min = {lam_min:.3g})"
+    return msg + (f"; {note}" if note else "")
+
+
+def _check_options(params, tol, nodes_per_scale, length, points_per_wavelength, options):
     if options:
         raise ValueError(f"unknown option(s) {sorted(options)} for method 'envelope'; allowed: nodes_per_scale, "
                          "length, points_per_wavelength, refine, guess")
@@ -536,62 +577,44 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
     if not (isinstance(points_per_wavelength, int) and points_per_wavelength >= 8):
         raise ValueError(f"parameter points_per_wavelength={points_per_wavelength!r} is out of range; "
                          "allowed: an integer >= 8")
-    eta, note = _effective_eta(params)
-    onset = envelope_onset()
-    if params.phi <= onset:
-        return _straight(params, t0, onset, f"phi={params.phi} <= {onset}: the envelope energy is minimised by the "
-                         "straight rod (A ≡ 0)" + (f"; {note}" if note else ""), {"eta_used": eta})
 
-    a0, lam, xi = _scales(params, eta)
+
+def _extent(tol, length, nodes_per_scale, lam, xi):
+    """(L, n): the domain length (the envelope falls to ~tol/100) and the coarse level's nodes per scale."""
     far = max(lam, xi)  # near the onset the boundary layer, not Λ, sets the extent
     L = float(length) if length is not None else far * math.log(100.0 / tol) + 4 * xi
     if L < 8 * math.pi:
         raise ValueError(f"domain length {L:.3g} is too short; allowed: at least 4 wavelengths (8π)")
     # second order: the coarse level's relative error in Λ is ≈ 0.04–0.1/n² (measured, φ = 2.2–2.5, ε = 0.01):
-    # n = 0.35/√tol keeps the error estimate (≈ ¾ of it) below tol
-    # keeps it near tol, and the reported level (2n) is 4× better
+    # n = 0.35/√tol keeps the error estimate (≈ ¾ of it) near tol, and the reported level (2n) is 4× better
     n = nodes_per_scale or max(NODES_PER_SCALE, int(math.ceil(0.35 / math.sqrt(tol))))
+    return L, n
 
-    prob_c, A_c, it_c = _level(params, eta, L, xi, lam, n, guess)
-    prob, A, it = _level(params, eta, L, xi, lam, n, (prob_c.X, A_c), refinements=1)
-    res, (x, u, v) = _quantities(prob, A, points_per_wavelength, params.geometric)
-    levels = {"reported": dict(nodes=prob.M + 1, length=L, **_pick(res))}
-    err = {k: math.nan for k in _FIELDS}
-    converged = it["converged"] and it_c["converged"]
-    if refine:
-        win = res["fit_window"]
-        res_c, _ = _quantities(prob_c, A_c, points_per_wavelength, params.geometric, window=win)
-        prob_L, A_L, it_L = _level(params, eta, 2 * L, xi, lam, n, (prob_c.X, A_c))
-        res_L, _ = _quantities(prob_L, A_L, points_per_wavelength, params.geometric, window=win)
-        converged = converged and it_L["converged"]
-        levels["coarse"] = dict(nodes=prob_c.M + 1, length=L, **_pick(res_c))
-        levels["doubled_domain"] = dict(nodes=prob_L.M + 1, length=2 * L, **_pick(res_L))
-        err = {k: refinement_error(res[k], res_c[k], order=2, safety=REFINEMENT_SAFETY) + abs(res_L[k] - res_c[k])
-               for k in _FIELDS}
 
-    lam_min = prob.smallest_eigenvalue(A)
-    # the model's own leading truncation: a real envelope keeps q = 1, while the local load
-    # φ − εW(X) would shift the wavenumber to √((φ − εW)/2) and lower the quadratic density by
-    # A²(φ − εW − 2)²/16 — a relative O(φ − 2) effect (measured: the actual energy error is ≈ 0.2–0.35× this)
+def _refinement(params, eta, L, xi, lam, n, coarse, res, ppw):
+    """(error_estimate, levels, Newton info of the doubled domain): the coarse level and the doubled domain
+    (n, 2L), analysed in the reported level's fit window."""
+    prob_c, A_c = coarse
+    win = res["fit_window"]
+    res_c, _ = _quantities(prob_c, A_c, ppw, params.geometric, window=win)
+    prob_L, A_L, it_L = _level(params, eta, 2 * L, xi, lam, n, (prob_c.X, A_c))
+    res_L, _ = _quantities(prob_L, A_L, ppw, params.geometric, window=win)
+    levels = {"coarse": dict(nodes=prob_c.M + 1, length=L, **_pick(res_c)),
+              "doubled_domain": dict(nodes=prob_L.M + 1, length=2 * L, **_pick(res_L))}
+    err = {k: refinement_error(res[k], res_c[k], order=2, safety=REFINEMENT_SAFETY) + abs(res_L[k] - res_c[k])
+           for k in _FIELDS}
+    return err, levels, it_L
+
+
+def _wavenumber_shift_gain(params, prob, A):
+    """The model's own leading truncation, ∫A²(φ − εW − 2)²/16.
+
+    A real envelope keeps q = 1, while the local load φ − εW(X) would shift the wavenumber to √((φ − εW)/2)
+    and lower the quadratic density by A²(φ − εW − 2)²/16 — a relative O(φ − 2) effect (measured: the actual
+    energy error is ≈ 0.2–0.35× this).
+    """
     _, W_nodes = prob.fields(A)
-    shift_gain = float(np.sum(prob.nodal_weights() * A**2 * (params.phi - params.eps * W_nodes - 2.0) ** 2) / 16)
-    stable = lam_min > 0
-    state = "buckled" if res["amplitude"] > 0 else "straight"
-    msg = (f"envelope model: Newton |grad| {it['gradient_norm']:.1e} after {it['iterations']} steps on "
-           f"{prob.M + 1} nodes (L = {L:.4g}); error_estimate is the discretisation error only")
-    if not stable:
-        msg += f"; NOT a minimum (lambda_min = {lam_min:.3g})"
-    if note:
-        msg += "; " + note
-    info = {"state": state, "onset_load": onset, "eta_used": eta, "xi": xi, "Lambda_exponential": lam,
-            "A0_exponential": a0, "nodes_per_scale": 2 * n, "levels": levels, "iterations": it["iterations"],
-            "gradient_norm": it["gradient_norm"], "lambda_min": lam_min, "X": prob.X, "A": A,
-            "slope_at_load": float((A[1] - A[0]) / prob.h[0]), "fit_window": res["fit_window"],
-            "n_peaks": res["n_peaks"], "sample_points": int(x.size),
-            "model_error": {"energy": shift_gain}}
-    return Solution.from_profile(params, NAME, x, u, v, energy=res["energy"], measured=res, error_estimate=err,
-                                 converged=bool(converged and stable), message=msg, info=info,
-                                 grid_points=prob.M + 1, domain_length=L, started=t0)
+    return float(np.sum(prob.nodal_weights() * A**2 * (params.phi - params.eps * W_nodes - 2.0) ** 2) / 16)
 
 
 def _pick(res):
