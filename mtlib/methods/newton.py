@@ -177,8 +177,8 @@ def _iteration(problem, r: NewtonResult, mu: float, options: NewtonOptions):
         # Near convergence the energy change is below its round-off (E sums O(N) terms) and the gradient
         # is round-off noise (so g·s may even have either sign): take the full Newton step on the size
         # of the Newton decrement alone.
-        if options.round_off_slope is not None and mu == 0.0 and \
-                abs(slope) < options.round_off_slope * max(1.0, abs(E)):
+        noise = options.round_off_slope
+        if noise is not None and mu == 0.0 and abs(slope) < noise * max(1.0, abs(E)):
             _accept(problem, r, y + s, float(np.max(np.abs(s))))
             return True, mu
         if slope >= 0 and options.shift:
