@@ -114,6 +114,17 @@ def test_no_method_name_outside_its_declaration():
     assert not offenders, "method names outside the modules that register them: " + ", ".join(offenders)
 
 
+def test_no_function_over_80_lines():
+    long = []
+    for name, path in _modules().items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                n = node.end_lineno - node.lineno + 1
+                if n > 80:
+                    long.append(f"{name}.{node.name} ({n} lines)")
+    assert not long, "functions over 80 lines: " + ", ".join(long)
+
+
 # ------------------------------------------------------------------ the registry
 @pytest.fixture
 def toy_method():

@@ -22,7 +22,8 @@ V_k = V_{k+1} + h_k G(ā_k), V_M = 0 (exact cumulative integral of the midpoint 
 W_k = Σ_{i<k} h_i C'(V̄_i) (the discrete W = ∫_0^X V of ``envelope_euler_lagrange``): O(M).
 Newton steps solve the gradient equations with V and W as extra unknowns, a sparse banded system
 of size 3(M+1) whose elimination of V and W gives exactly the (dense) Hessian of the discrete F —
-so each step costs O(M), and converges quadratically.
+so each step costs O(M), and converges quadratically. The iteration (energy line search, stopping
+tests) is the package's one Newton, :mod:`mtlib.methods.newton`, with its ``ENVELOPE_OPTIONS``.
 
 **Grid.** Two lengths set the spacing, neither of them the wavelength: the boundary layer at the
 load, ξ = √(D_A'A' / D_AA) at the plateau amplitude (= √(2/(φ−2)); it turns the exponential's

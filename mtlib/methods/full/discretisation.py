@@ -40,6 +40,10 @@ is solved exactly through the sparse augmented (saddle-point) system
 
 which, with s and z interleaved, is a banded matrix of half-bandwidth 4: O(N) to factor.
 
+The stencils are written once, as per-node tables (:func:`node_stencils`, :func:`midpoint_stencil`):
+the sparse operators D_u, D_x, D_xx, D1 of the energy and gradient are built from them, and the band
+assembly of the Newton system reads them directly.
+
 >>> from mtlib.model import Params
 >>> d = Discretisation(Params(phi=2.5, eps=0.1, eta=1.0), length=20.0, intervals=200)
 >>> y = d.initial_guess(amplitude=0.3, decay_length=10.0)

@@ -5,25 +5,28 @@ onset detection, several starts, and the paper's conjugate gradient as a baselin
 the methods "newton" (default: exact banded Newton, see :mod:`.discretisation`),
 "cg" (the paper's nonlinear conjugate gradient) and "lbfgs".
 
-The pipeline of one solve:
+The pipeline of one solve (``solve_full`` is a short driver over one module-level function per step):
 
-1. **Scene** (``choose_scene``): the expected decay length Λ = √(12η/ε) (η the medium's
-   effective quartic coefficient, corrected for the geometric nonlinearity) and the wavelength
-   2π fix the domain L = Λ ln(10/tol) + 2·2π (so the envelope has fallen below tol/10 of the
+1. **Scene** (``_scene``, from :func:`.scene.choose_scene`): the expected decay length Λ = √(12η/ε)
+   (η the medium's effective quartic coefficient, corrected for the geometric nonlinearity) and the
+   wavelength 2π fix the domain L = Λ ln(10/tol) + 2·2π (so the envelope has fallen below tol/10 of the
    amplitude at the far end) and the grid: h = min(0.2, 5√tol) for the coarse level, h/2 for the
    reported one (the second-order error constant is ≈ 0.1–0.2 h² in relative terms).
 2. **Onset** (``onset_load``): if φ does not exceed the load at which the discretised straight
-   rod loses stability, the answer is u ≡ 0 (``info['state'] = 'straight'``, converged).
-3. **Starts** on a cheap grid (h = 0.2): the asymptotic ansatz ψ e^{-x/Λ} sin x and a
-   longer-decaying variant (2Λ), plus ``initial=`` (x, u) if given (warm start); each minimised
-   and checked for stability; the lowest energy wins, and starts that ended in a different state
-   are reported.
-4. **Grid sequencing**: the chosen state is interpolated to the coarse and the reported grids
-   (Newton needs a few steps on each). The far end is checked: if |u| in the last 10 % of the
-   rod exceeds tol·amplitude, L is doubled (up to ``max_length``).
-5. **Error estimate**: the coarse grid (h), the reported grid (h/2) and a doubled domain (2L at h)
-   give, for every quantity Q, |Q_{h/2} − Q_h|/3 (Richardson, second order) + |Q_{2L} − Q_L|,
-   all analysed in the same fit window.
+   rod loses stability, the answer is u ≡ 0 (``info['state'] = 'straight'``, converged; ``_straight``).
+3. **Starts** (``_starts``, ``_screen_starts``) on a cheap grid (h = 0.2): the asymptotic ansatz
+   ψ e^{-x/Λ} sin x and a longer-decaying variant (2Λ), plus ``initial=`` (x, u) if given (warm start);
+   each minimised and checked for stability; the lowest energy wins, and starts that ended in a
+   different state are reported.
+4. **Grid sequencing** (``_sequence_grids``): the chosen state is interpolated to the coarse and the
+   reported grids (Newton needs a few steps on each). The far end is checked: if |u| in the last 10 % of
+   the rod exceeds tol·amplitude, L is doubled (up to ``max_length``).
+5. **Stability** on the reported grid (``_stability``): the start grid's soft mode's Rayleigh quotient,
+   and an O(N) positive-definiteness certificate (else that grid's own smallest eigenvalue).
+6. **Error estimate** (``_refinement``): the coarse grid (h), the reported grid (h/2) and a doubled
+   domain (2L at h) give, for every quantity Q, |Q_{h/2} − Q_h|/3 (Richardson, second order) +
+   |Q_{2L} − Q_L|, all analysed in the same fit window.
+7. **Report** (``_messages``, ``_info``): the message and the ``info`` dict of the Solution.
 
 >>> from mtlib.model import Params
 >>> s = solve_full(Params(phi=2.5, eps=0.1, eta=1.0), tol=1e-3)
@@ -36,22 +39,19 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, replace
-from functools import lru_cache
+from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ... import analysis
 from ...model import Params, check_tol
-from ...symbolic import asymptotic_eta
 from .. import registry
 from ..conditions import stiffening
 from ..solution import ERROR_FIELDS, Solution, refinement_error
 from .discretisation import PROBLEMS, Discretisation
 from .minimise import newton_minimise, scipy_minimise
 from .scene import (START_SPACING, _adiabatic_start, _cached_onset, _extend, _intervals, _phase_warp, _resample,
-                    adiabatic_profile, asymptotic_estimates, choose_scene, discrete_onset)
+                    asymptotic_estimates, choose_scene, discrete_onset)
 from .stability import certify_positive_definite, onset_load, smallest_eigenvalue
 
 __all__ = ["solve_full", "choose_scene", "asymptotic_estimates", "onset_load", "discrete_onset",
