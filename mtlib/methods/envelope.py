@@ -22,7 +22,8 @@ V_k = V_{k+1} + h_k G(ā_k), V_M = 0 (exact cumulative integral of the midpoint 
 W_k = Σ_{i<k} h_i C'(V̄_i) (the discrete W = ∫_0^X V of ``envelope_euler_lagrange``): O(M).
 Newton steps solve the gradient equations with V and W as extra unknowns, a sparse banded system
 of size 3(M+1) whose elimination of V and W gives exactly the (dense) Hessian of the discrete F —
-so each step costs O(M), and converges quadratically.
+so each step costs O(M), and converges quadratically. The iteration (energy line search, stopping
+tests) is the package's one Newton, :mod:`mtlib.methods.newton`, with its ``ENVELOPE_OPTIONS``.
 
 **Grid.** Two lengths set the spacing, neither of them the wavelength: the boundary layer at the
 load, ξ = √(D_A'A' / D_AA) at the plateau amplitude (= √(2/(φ−2)); it turns the exponential's
@@ -46,6 +47,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 from functools import lru_cache
 
 import numpy as np
@@ -54,7 +56,7 @@ import scipy.sparse.linalg as spla
 
 from .. import analysis
 from ..model import Params, check_tol
-from . import registry
+from . import newton, registry
 from .conditions import coupled, first, stiffening
 from .solution import ERROR_FIELDS as _FIELDS
 from .solution import Solution, refinement_error
@@ -368,44 +370,47 @@ class EnvelopeProblem:
         return A
 
     def newton(self, A, *, gtol=1e-11, maxiter=60):
-        """Newton on ∂F_h/∂A = 0 with V, W eliminated exactly (augmented banded system); energy line search.
+        """Newton on ∂F_h/∂A = 0 with V, W eliminated exactly (augmented banded system), damped by an energy
+        line search: the package's one Newton (:mod:`.newton`) with :data:`.newton.ENVELOPE_OPTIONS`.
 
-        Returns (A, info). ``gtol`` applies to the gradient scaled by the nodal weights (a continuum norm).
+        Returns (A, info). ``gtol`` applies to the gradient scaled by the nodal weights and by max|A| of the
+        start (a continuum norm, relative).
         """
-        M = self.M
-        weights = self.nodal_weights()
         A = np.array(A, dtype=float)
         A[-1] = 0.0
-        E = self.energy(A)
-        scale = max(float(np.max(np.abs(A))), 1e-300)
-        gn = math.inf
-        for it in range(1, maxiter + 1):
-            V, W = self.fields(A)
-            g = self.gradient(A, W)
-            g[-1] = 0.0
-            gn = float(np.sqrt(np.sum(g[:-1] ** 2 / weights[:-1]))) / scale
-            if gn <= gtol:
-                return A, {"iterations": it - 1, "gradient_norm": gn, "converged": True}
-            J = self.augmented_jacobian(A, V, W)
-            rhs = np.zeros(3 * (M + 1))
-            rhs[0::3] = -g
-            dA = spla.spsolve(J, rhs)[0::3]
-            dA[-1] = 0.0
-            if not np.all(np.isfinite(dA)):
-                break
-            # energy line search (Armijo): a step up the energy means a saddle direction — halve it
-            slope = float(g @ dA)
-            t = 1.0
-            while t > 1e-8:
-                A_new = A + t * dA
-                E_new = self.energy(A_new)
-                if E_new <= E + 1e-4 * t * min(slope, 0.0) + 1e-14 * abs(E):
-                    break
-                t *= 0.5
-            A, E = A_new, E_new
-            if t == 1.0 and np.max(np.abs(dA)) <= 1e-13 * scale:
-                return A, {"iterations": it, "gradient_norm": gn, "converged": True}
-        return A, {"iterations": maxiter, "gradient_norm": gn, "converged": gn <= gtol}
+        opts = replace(newton.ENVELOPE_OPTIONS, gtol=gtol, maxiter=maxiter)
+        r = newton.minimise(_NewtonProblem(self, max(float(np.max(np.abs(A))), 1e-300)), A, opts)
+        return r.y, {"iterations": r.iterations, "gradient_norm": r.gradient_norm, "converged": r.converged}
+
+
+class _NewtonProblem:
+    """The discrete envelope energy in A_0..A_M (A_M = 0 fixed) as a problem of :func:`.newton.minimise`."""
+
+    def __init__(self, prob: EnvelopeProblem, scale: float):
+        self.prob, self.scale = prob, scale
+        self.weights = prob.nodal_weights()
+        self.energy = prob.energy
+
+    def energy_and_gradient(self, A):
+        _, W = self.prob.fields(A)
+        g = self.prob.gradient(A, W)
+        g[-1] = 0.0  # the fixed A_M
+        return self.prob.energy(A), g
+
+    def newton_step(self, A, g, shift):
+        # the envelope's Newton is unshifted (ENVELOPE_OPTIONS.shift is False)
+        V, W = self.prob.fields(A)
+        rhs = np.zeros(3 * (self.prob.M + 1))
+        rhs[0::3] = -g
+        dA = spla.spsolve(self.prob.augmented_jacobian(A, V, W), rhs)[0::3]
+        dA[-1] = 0.0
+        return dA
+
+    def gradient_norm(self, A, g):
+        return float(np.sqrt(np.sum(g[:-1] ** 2 / self.weights[:-1]))) / self.scale
+
+    def step_scale(self, A):
+        return self.scale
 
 
 # --- one level: solve, reconstruct, analyse ------------------------------------------------------------------
@@ -518,6 +523,47 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
     'straight'
     """
     t0 = time.perf_counter()
+    _check_options(params, tol, nodes_per_scale, length, points_per_wavelength, options)
+    eta, note = _effective_eta(params)
+    onset = envelope_onset()
+    if params.phi <= onset:
+        return _straight(params, t0, onset, f"phi={params.phi} <= {onset}: the envelope energy is minimised by the "
+                         "straight rod (A ≡ 0)" + (f"; {note}" if note else ""), {"eta_used": eta})
+    a0, lam, xi = _scales(params, eta)
+    L, n = _extent(tol, length, nodes_per_scale, lam, xi)
+    prob_c, A_c, it_c = _level(params, eta, L, xi, lam, n, guess)
+    prob, A, it = _level(params, eta, L, xi, lam, n, (prob_c.X, A_c), refinements=1)
+    res, (x, u, v) = _quantities(prob, A, points_per_wavelength, params.geometric)
+    levels = {"reported": dict(nodes=prob.M + 1, length=L, **_pick(res))}
+    err = {k: math.nan for k in _FIELDS}
+    converged = it["converged"] and it_c["converged"]
+    if refine:
+        err, more, it_L = _refinement(params, eta, L, xi, lam, n, (prob_c, A_c), res, points_per_wavelength)
+        levels.update(more)
+        converged = converged and it_L["converged"]
+    lam_min = prob.smallest_eigenvalue(A)
+    stable = lam_min > 0
+    info = {"state": "buckled" if res["amplitude"] > 0 else "straight", "onset_load": onset, "eta_used": eta,
+            "xi": xi, "Lambda_exponential": lam, "A0_exponential": a0, "nodes_per_scale": 2 * n, "levels": levels,
+            "iterations": it["iterations"], "gradient_norm": it["gradient_norm"], "lambda_min": lam_min,
+            "X": prob.X, "A": A, "slope_at_load": float((A[1] - A[0]) / prob.h[0]), "fit_window": res["fit_window"],
+            "n_peaks": res["n_peaks"], "sample_points": int(x.size),
+            "model_error": {"energy": _wavenumber_shift_gain(params, prob, A)}}
+    return Solution.from_profile(params, NAME, x, u, v, energy=res["energy"], measured=res, error_estimate=err,
+                                 converged=bool(converged and stable), message=_message(it, prob, L, lam_min, note),
+                                 info=info,
+                                 grid_points=prob.M + 1, domain_length=L, started=t0)
+
+
+def _message(it, prob, L, lam_min, note):
+    msg = (f"envelope model: Newton |grad| {it['gradient_norm']:.1e} after {it['iterations']} steps on "
+           f"{prob.M + 1} nodes (L = {L:.4g}); error_estimate is the discretisation error only")
+    if not lam_min > 0:
+        msg += f"; NOT a minimum (lambda_min = {lam_min:.3g})"
+    return msg + (f"; {note}" if note else "")
+
+
+def _check_options(params, tol, nodes_per_scale, length, points_per_wavelength, options):
     if options:
         raise ValueError(f"unknown option(s) {sorted(options)} for method 'envelope'; allowed: nodes_per_scale, "
                          "length, points_per_wavelength, refine, guess")
@@ -532,62 +578,44 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
     if not (isinstance(points_per_wavelength, int) and points_per_wavelength >= 8):
         raise ValueError(f"parameter points_per_wavelength={points_per_wavelength!r} is out of range; "
                          "allowed: an integer >= 8")
-    eta, note = _effective_eta(params)
-    onset = envelope_onset()
-    if params.phi <= onset:
-        return _straight(params, t0, onset, f"phi={params.phi} <= {onset}: the envelope energy is minimised by the "
-                         "straight rod (A ≡ 0)" + (f"; {note}" if note else ""), {"eta_used": eta})
 
-    a0, lam, xi = _scales(params, eta)
+
+def _extent(tol, length, nodes_per_scale, lam, xi):
+    """(L, n): the domain length (the envelope falls to ~tol/100) and the coarse level's nodes per scale."""
     far = max(lam, xi)  # near the onset the boundary layer, not Λ, sets the extent
     L = float(length) if length is not None else far * math.log(100.0 / tol) + 4 * xi
     if L < 8 * math.pi:
         raise ValueError(f"domain length {L:.3g} is too short; allowed: at least 4 wavelengths (8π)")
     # second order: the coarse level's relative error in Λ is ≈ 0.04–0.1/n² (measured, φ = 2.2–2.5, ε = 0.01):
-    # n = 0.35/√tol keeps the error estimate (≈ ¾ of it) below tol
-    # keeps it near tol, and the reported level (2n) is 4× better
+    # n = 0.35/√tol keeps the error estimate (≈ ¾ of it) near tol, and the reported level (2n) is 4× better
     n = nodes_per_scale or max(NODES_PER_SCALE, int(math.ceil(0.35 / math.sqrt(tol))))
+    return L, n
 
-    prob_c, A_c, it_c = _level(params, eta, L, xi, lam, n, guess)
-    prob, A, it = _level(params, eta, L, xi, lam, n, (prob_c.X, A_c), refinements=1)
-    res, (x, u, v) = _quantities(prob, A, points_per_wavelength, params.geometric)
-    levels = {"reported": dict(nodes=prob.M + 1, length=L, **_pick(res))}
-    err = {k: math.nan for k in _FIELDS}
-    converged = it["converged"] and it_c["converged"]
-    if refine:
-        win = res["fit_window"]
-        res_c, _ = _quantities(prob_c, A_c, points_per_wavelength, params.geometric, window=win)
-        prob_L, A_L, it_L = _level(params, eta, 2 * L, xi, lam, n, (prob_c.X, A_c))
-        res_L, _ = _quantities(prob_L, A_L, points_per_wavelength, params.geometric, window=win)
-        converged = converged and it_L["converged"]
-        levels["coarse"] = dict(nodes=prob_c.M + 1, length=L, **_pick(res_c))
-        levels["doubled_domain"] = dict(nodes=prob_L.M + 1, length=2 * L, **_pick(res_L))
-        err = {k: refinement_error(res[k], res_c[k], order=2, safety=REFINEMENT_SAFETY) + abs(res_L[k] - res_c[k])
-               for k in _FIELDS}
 
-    lam_min = prob.smallest_eigenvalue(A)
-    # the model's own leading truncation: a real envelope keeps q = 1, while the local load
-    # φ − εW(X) would shift the wavenumber to √((φ − εW)/2) and lower the quadratic density by
-    # A²(φ − εW − 2)²/16 — a relative O(φ − 2) effect (measured: the actual energy error is ≈ 0.2–0.35× this)
+def _refinement(params, eta, L, xi, lam, n, coarse, res, ppw):
+    """(error_estimate, levels, Newton info of the doubled domain): the coarse level and the doubled domain
+    (n, 2L), analysed in the reported level's fit window."""
+    prob_c, A_c = coarse
+    win = res["fit_window"]
+    res_c, _ = _quantities(prob_c, A_c, ppw, params.geometric, window=win)
+    prob_L, A_L, it_L = _level(params, eta, 2 * L, xi, lam, n, (prob_c.X, A_c))
+    res_L, _ = _quantities(prob_L, A_L, ppw, params.geometric, window=win)
+    levels = {"coarse": dict(nodes=prob_c.M + 1, length=L, **_pick(res_c)),
+              "doubled_domain": dict(nodes=prob_L.M + 1, length=2 * L, **_pick(res_L))}
+    err = {k: refinement_error(res[k], res_c[k], order=2, safety=REFINEMENT_SAFETY) + abs(res_L[k] - res_c[k])
+           for k in _FIELDS}
+    return err, levels, it_L
+
+
+def _wavenumber_shift_gain(params, prob, A):
+    """The model's own leading truncation, ∫A²(φ − εW − 2)²/16.
+
+    A real envelope keeps q = 1, while the local load φ − εW(X) would shift the wavenumber to √((φ − εW)/2)
+    and lower the quadratic density by A²(φ − εW − 2)²/16 — a relative O(φ − 2) effect (measured: the actual
+    energy error is ≈ 0.2–0.35× this).
+    """
     _, W_nodes = prob.fields(A)
-    shift_gain = float(np.sum(prob.nodal_weights() * A**2 * (params.phi - params.eps * W_nodes - 2.0) ** 2) / 16)
-    stable = lam_min > 0
-    state = "buckled" if res["amplitude"] > 0 else "straight"
-    msg = (f"envelope model: Newton |grad| {it['gradient_norm']:.1e} after {it['iterations']} steps on "
-           f"{prob.M + 1} nodes (L = {L:.4g}); error_estimate is the discretisation error only")
-    if not stable:
-        msg += f"; NOT a minimum (lambda_min = {lam_min:.3g})"
-    if note:
-        msg += "; " + note
-    info = {"state": state, "onset_load": onset, "eta_used": eta, "xi": xi, "Lambda_exponential": lam,
-            "A0_exponential": a0, "nodes_per_scale": 2 * n, "levels": levels, "iterations": it["iterations"],
-            "gradient_norm": it["gradient_norm"], "lambda_min": lam_min, "X": prob.X, "A": A,
-            "slope_at_load": float((A[1] - A[0]) / prob.h[0]), "fit_window": res["fit_window"],
-            "n_peaks": res["n_peaks"], "sample_points": int(x.size),
-            "model_error": {"energy": shift_gain}}
-    return Solution.from_profile(params, NAME, x, u, v, energy=res["energy"], measured=res, error_estimate=err,
-                                 converged=bool(converged and stable), message=msg, info=info,
-                                 grid_points=prob.M + 1, domain_length=L, started=t0)
+    return float(np.sum(prob.nodal_weights() * A**2 * (params.phi - params.eps * W_nodes - 2.0) ** 2) / 16)
 
 
 def _pick(res):
