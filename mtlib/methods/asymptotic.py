@@ -26,7 +26,9 @@ NAME = "asymptotic"
 def _asymptotic_kernels():
     import sympy as sp
 
-    from .. import model, symbolic
+    import mtlib.model as model
+
+    import mtlib.symbolic as symbolic
 
     res = symbolic.asymptotic_results()
     args = (model.phi, model.eps, model.eta)

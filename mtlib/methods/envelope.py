@@ -54,7 +54,7 @@ import numpy as np
 import scipy.sparse as sparse
 import scipy.sparse.linalg as spla
 
-from .. import analysis
+from ..analysis import profile as analysis
 from ..model import Params, check_tol
 from . import newton, registry
 from .conditions import coupled, first, stiffening
@@ -79,7 +79,7 @@ def _kernels():
     """Lambdified D, C, G and their derivatives; the plateau A(0), Λ; the carrier u(x), u'(x) of A."""
     import sympy as sp
 
-    from .. import model
+    import mtlib.model as model
     from ..symbolic import envelope as se
 
     F = se.envelope_energy()
@@ -123,7 +123,7 @@ def _call(f, shape, *args):
 def _shortening_kernel(geometric: bool):
     import sympy as sp
 
-    from .. import model
+    import mtlib.model as model
 
     g = model.SHORTENING_GEOMETRIC if geometric else model.SHORTENING
     return sp.lambdify(model.u_x, g, "numpy")
@@ -141,7 +141,7 @@ def envelope_onset() -> float:
     """
     import sympy as sp
 
-    from .. import model
+    import mtlib.model as model
     from ..symbolic import envelope as se
 
     a = sp.Symbol("a", real=True)
@@ -481,7 +481,7 @@ def _effective_eta(params: Params):
     if params.geometric:
         import sympy as sp
 
-        from .. import symbolic
+        import mtlib.symbolic as symbolic
 
         expr = symbolic.asymptotic_results()["eta_geometric"]
         eta_geo = symbolic.asymptotic_eta(params)

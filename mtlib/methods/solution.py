@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import analysis
+from ..analysis import profile as analysis
 from ..model import Params
 
 __all__ = ["Solution", "SCALAR_FIELDS", "ERROR_FIELDS", "CONVERGED", "NOT_CONVERGED", "STATUSES",

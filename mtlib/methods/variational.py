@@ -22,7 +22,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .. import analysis
+from ..analysis import profile as analysis
 from ..model import Params
 from . import registry
 from .conditions import coupled, first, polynomial_up_to_quartic, stiffening
@@ -38,7 +38,9 @@ def _profile_kernels(geometric: bool):
     """Lambdified u(x) and v(x) of the ansatz, v from the closed form of ``symbolic``."""
     import sympy as sp
 
-    from .. import model, symbolic
+    import mtlib.model as model
+
+    import mtlib.symbolic as symbolic
 
     shortening = symbolic.shortening_expansion(4) if geometric else model.SHORTENING
     v_expr = symbolic.ansatz_shortening_profile(shortening)
@@ -52,7 +54,7 @@ def ansatz_onset() -> float:
     """The load above which the ansatz family buckles: inf over Λ of φc(Λ) (= lim Λ→∞, i.e. 2)."""
     import sympy as sp
 
-    from .. import symbolic
+    import mtlib.symbolic as symbolic
 
     pc, _ = symbolic.threshold_series(2)
     return float(sp.limit(pc, symbolic.Lambda, sp.oo))

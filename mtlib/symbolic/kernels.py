@@ -108,7 +108,7 @@ def minimise_ansatz(phi: float, eps: float, eta: float, *, guess=None, medium: s
     k = ansatz_coefficient_kernels(medium, geometric)
     pars = (phi, eps, eta) + tuple(extra)
     if guess is None:
-        from .. import model
+        import mtlib.model as model
         from . import ansatz_energy as symbolic
 
         fo = symbolic.first_order_corrections()

@@ -63,7 +63,7 @@ from scipy.linalg import lapack
 
 import sympy as sp
 
-from ... import model as M
+import mtlib.model as M
 from ...model import Params
 
 PROBLEMS = ("one_end", "symmetric")

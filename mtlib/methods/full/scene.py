@@ -29,7 +29,7 @@ def _asymptotic_functions():
     """Lambdified asymptotic formulas of ``mtlib.symbolic`` (Λ, ψ, φc)."""
     import sympy as sp
 
-    from ... import model as M
+    import mtlib.model as M
     from ...symbolic import asymptotic_results
 
     res = asymptotic_results()

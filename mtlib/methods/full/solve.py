@@ -43,7 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ... import analysis
+from ...analysis import profile as analysis
 from ...model import Params, check_tol
 from .. import registry
 from ..conditions import stiffening
