@@ -179,3 +179,10 @@ def test_cache_fingerprint_changes_when_a_derivation_file_is_moved_or_renamed(tm
     assert cache.source_fingerprint(tree) not in (before, renamed)
     (tree / "model" / "energy.py").write_text((tree / "model" / "energy.py").read_text() + "\n# edited\n")
     assert cache.source_fingerprint(tree) != before
+
+
+def test_the_architecture_document_lists_every_module():
+    doc = (ROOT.parent / "docs" / "architecture.md").read_text()
+    missing = [str(p.relative_to(ROOT)) for p in ROOT.rglob("*.py")
+               if p.name != "__init__.py" and p.name not in doc]
+    assert not missing, f"docs/architecture.md does not list: {missing}"
