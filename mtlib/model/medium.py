@@ -114,15 +114,16 @@ class Medium:
         """SymPy symbol -> value of the parameters this medium uses."""
         return {PARAMETER_SYMBOLS[n]: getattr(params, n) for n in self.parameters}
 
+    def _key(self, params) -> tuple:
+        return (self, tuple(getattr(params, n) for n in self.parameters))
+
     def eta_effective(self, params) -> float:
         """The quartic coefficient of the small-u expansion, W ≈ ½u² + (η_eff/4)u⁴, at ``params``."""
-        return float(_fourth_coefficient(self.expression).subs(self.values(params)))
+        return _eta_effective(*self._key(params))
 
     def strain_limit(self, params) -> float | None:
         """The smallest |u| > 0 at which W is singular at ``params`` (None: W is finite for all u)."""
-        if self.limit is not None:
-            return float(self.limit.subs(self.values(params)))
-        return _singular_strain(self.expression.subs(self.values(params)))
+        return _strain_limit(*self._key(params))
 
     def is_polynomial(self, degree: int) -> bool:
         """Whether W is a polynomial in u of degree <= ``degree``."""
@@ -130,6 +131,21 @@ class Medium:
             return sp.Poly(self.expression, u).degree() <= degree
         except sp.PolynomialError:
             return False
+
+
+# Evaluated for every solve (the methods' supports and the strain-limit check): cached by the parameter values.
+@lru_cache(maxsize=1024)
+def _eta_effective(medium: Medium, values: tuple) -> float:
+    subs = dict(zip((PARAMETER_SYMBOLS[n] for n in medium.parameters), values))
+    return float(_fourth_coefficient(medium.expression).subs(subs))
+
+
+@lru_cache(maxsize=1024)
+def _strain_limit(medium: Medium, values: tuple) -> float | None:
+    subs = dict(zip((PARAMETER_SYMBOLS[n] for n in medium.parameters), values))
+    if medium.limit is not None:
+        return float(medium.limit.subs(subs))
+    return _singular_strain(medium.expression.subs(subs))
 
 
 @lru_cache(maxsize=64)
