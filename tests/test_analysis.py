@@ -70,3 +70,19 @@ def test_too_few_crests_give_nan_not_a_guess():
     x = np.linspace(0, 6, 601)
     r = analysis.analyse(x, np.exp(-x) * np.sin(x))
     assert math.isnan(r["decay_length"]) and r["amplitude"] > 0
+
+
+def test_crest_heights_are_accurate_to_high_order_in_the_spacing():
+    # the quartic through five samples: O(h⁵) crest heights, so a second-order profile's crests keep
+    # its smooth h² expansion (the parabola through three samples carries an O(h³) error of its own)
+    errs = []
+    for h in (0.4, 0.2, 0.1):
+        x = np.arange(0.0, 40.0, h)
+        u = 0.7 * np.exp(-x / 9.0) * np.sin(1.1 * x + 0.3)
+        xp, ap = analysis.peaks(x, u)
+        xe = (np.arctan(1.1 * 9.0) + np.pi * np.arange(1, 8) - 0.3) / 1.1  # where tan(1.1x + 0.3) = 9.9
+        exact = 0.7 * np.exp(-xe / 9.0) * np.abs(np.sin(1.1 * xe + 0.3))
+        near = [np.argmin(np.abs(xp - t)) for t in xe]
+        errs.append(np.max(np.abs(ap[near] - exact)))
+    assert errs[-1] < 1e-6
+    assert errs[0] / errs[1] > 16 and errs[1] / errs[2] > 16  # at least fourth order

@@ -54,7 +54,7 @@ def _check(x, u):
     return x, u
 
 
-def _refine(x, a, i):
+def _parabola_vertex(x, a, i):
     """Vertex of the parabola through (x[i-1..i+1], a[i-1..i+1]) for interior maxima i (uniform or not)."""
     x0, x1, x2 = x[i - 1], x[i], x[i + 1]
     a0, a1, a2 = a[i - 1], a[i], a[i + 1]
@@ -67,6 +67,46 @@ def _refine(x, a, i):
     xs = np.where(ok, np.clip(xs, x0, x2), x1)
     # Newton form of the interpolating parabola, evaluated at its vertex
     val = np.where(ok, a0 + d1 * (xs - x0) + curv * (xs - x0) * (xs - x1), a1)
+    return xs, val, ok
+
+
+#: samples each side of a crest in its local interpolant (2: a quartic through 5 samples)
+_HALF_STENCIL = 2
+
+
+def _refine(x, a, i):
+    """Crest (position, height) of the local quartic through a[i-2..i+2], started at the parabola's vertex.
+
+    The quartic's value at its maximum is accurate to O(h⁵), far below the O(h²) error of a second-order
+    profile, so the crest heights inherit the profile's smooth expansion in h (and Richardson extrapolation
+    over grids works on them); the parabola alone carries an O(h³) term. Crests too near an end keep the
+    parabola.
+    """
+    xs, val, ok = _parabola_vertex(x, a, i)
+    m = _HALF_STENCIL
+    inner = ok & (i >= m) & (i <= x.size - 1 - m)
+    if not np.any(inner):
+        return xs, val
+    k = i[inner]
+    offsets = np.arange(-m, m + 1)
+    xl = x[k[:, None] + offsets] - x[k][:, None]          # local abscissae, centred on the sample
+    al = a[k[:, None] + offsets]
+    scale = np.maximum(np.abs(xl).max(axis=1), 1e-300)[:, None]
+    t = xl / scale
+    V = t[:, :, None] ** np.arange(2 * m + 1)             # Vandermonde per crest
+    c = np.linalg.solve(V, al[:, :, None])[:, :, 0]       # polynomial coefficients in t
+    powers = np.arange(2 * m + 1)
+    tc = (xs[inner] - x[k]) / scale[:, 0]
+    lo, hi = (x[k - 1] - x[k]) / scale[:, 0], (x[k + 1] - x[k]) / scale[:, 0]
+    for _ in range(8):  # Newton on p'(t) = 0 from the parabola's vertex (a few steps to round-off)
+        d1 = np.sum(c[:, 1:] * powers[1:] * tc[:, None] ** (powers[1:] - 1), axis=1)
+        d2 = np.sum(c[:, 2:] * powers[2:] * (powers[2:] - 1) * tc[:, None] ** (powers[2:] - 2), axis=1)
+        step = np.where(d2 < 0, d1 / np.where(d2 < 0, d2, -1.0), 0.0)
+        tc = np.clip(tc - step, lo, hi)
+    xs = xs.copy()
+    val = val.copy()
+    xs[inner] = x[k] + tc * scale[:, 0]
+    val[inner] = np.sum(c * tc[:, None] ** powers, axis=1)
     return xs, val
 
 

@@ -67,20 +67,44 @@ def _grid(decay: float, q: float, tol: float, points_per_wavelength: int) -> np.
     return np.linspace(0.0, length, n)
 
 
-def sampled_solution(params, method, psi, lam, q, energy, tol, ppw, info, t0, extra_error=None, message=""):
-    """Sample the ansatz profile ψ e^{−x/Λ} sin(qx), analyse it at two resolutions, return the Solution."""
+def ansatz_fields(psi: float, lam: float, q: float) -> dict:
+    """The fields of ψ e^{−x/Λ} sin(qx), in closed form.
+
+    Its crests sit where tan(qx) = qΛ, a half wavelength π/q apart, at heights ψ e^{−x/Λ} qΛ/√(1 + q²Λ²): an
+    exact exponential. So the envelope fit returns Λ and the prefactor ψqΛ/√(1 + q²Λ²) exactly, the crest
+    spacing gives q, and max|u| is the first crest. (The sampled profile's analysis agrees to its sampling
+    error; these are what it converges to.)
+
+    >>> f = ansatz_fields(0.5, 30.0, 1.0)
+    >>> round(f["amplitude"], 6), f["decay_length"], f["wavenumber"]
+    (0.474757, 30.0, 1.0)
+    """
+    x1 = math.atan(q * lam) / q
+    crest = q * lam / math.sqrt(1.0 + (q * lam) ** 2)
+    return {"amplitude": abs(psi) * math.exp(-x1 / lam) * crest, "envelope_prefactor": abs(psi) * crest,
+            "decay_length": lam, "wavenumber": q}
+
+
+def sampled_solution(params, method, psi, lam, q, energy, tol, ppw, info, t0, extra_error=None, message="",
+                     parameter_error=None):
+    """The Solution of the ansatz ψ e^{−x/Λ} sin(qx): its fields in closed form (:func:`ansatz_fields`), the
+    profile sampled for plots and for the force along the rod.
+
+    ``parameter_error`` = (δ ln Λ, δq, δψ/ψ): how far (Λ, q, ψ) may be from the method's exact answer; the
+    fields' error estimates are their change under that perturbation (and at least 1e-14 relative).
+    """
     u_fn, v_fn = _profile_kernels(params.geometric)
     x = _grid(lam, q, tol, ppw)
     u, v = u_fn(x, psi, lam, q), v_fn(x, psi, lam, q)
-    res = analysis.analyse(x, u)
-    # sampling error of the analysis: the same profile analysed on a grid twice as coarse, same window
-    xc = x[::2]
-    coarse = analysis.analyse(xc, u_fn(xc, psi, lam, q), window=res["fit_window"])
-    err = {k: abs(res[k] - coarse[k]) for k in ("amplitude", "envelope_prefactor", "decay_length", "wavenumber")}
+    fields = ansatz_fields(psi, lam, q)
+    dl, dq, dpsi = parameter_error if parameter_error is not None else (0.0, 0.0, 0.0)
+    moved = ansatz_fields(psi * (1 + dpsi), lam * math.exp(dl), q + dq)
+    err = {k: max(abs(moved[k] - fields[k]), 1e-14 * abs(fields[k])) for k in fields}
     err["energy"] = 1e-12 * abs(energy)
     for k, val in (extra_error or {}).items():
         err[k] = max(err.get(k, 0.0), val)
-    return Solution.from_profile(params, method, x, u, v, energy=energy, measured=res, error_estimate=err,
+    measured = dict(analysis.analyse(x, u), **fields)  # the fit window and crest count of the sample
+    return Solution.from_profile(params, method, x, u, v, energy=energy, measured=measured, error_estimate=err,
                                  message=message, info=info, started=t0)
 
 
@@ -149,7 +173,20 @@ def solve_variational(params: Params, *, tol: float = 1e-4, points_per_wavelengt
                          "move phi further above 2 or use method='newton'") from None
     info = {"psi": best["psi"], "Lambda": best["Lambda"], "q": best["q"], "onset_load": onset}
     return sampled_solution(params, NAME, best["psi"], best["Lambda"], best["q"], best["energy"], tol,
-                             points_per_wavelength, info, t0)
+                            points_per_wavelength, info, t0, parameter_error=_parameter_error(params, eta, best))
+
+
+def _parameter_error(params, eta, best):
+    """(δ ln Λ, δq, δψ/ψ) of the minimum found: the root solve's last Newton correction, and what it moves ψ
+    (ψ² = −a2/(2a4) at the corrected (Λ, q)) by."""
+    from ..symbolic.kernels import ansatz_coefficient_kernels
+
+    dl, dq = (float(c) for c in best["correction"])
+    k = ansatz_coefficient_kernels("quartic", params.geometric)
+    lam, q = best["Lambda"] * math.exp(dl), best["q"] + dq
+    a2, a4 = (float(k[n](lam, q, params.phi, params.eps, eta)) for n in ("a2", "a4"))
+    psi = math.sqrt(-a2 / (2 * a4)) if a2 < 0 < a4 else math.inf
+    return dl, dq, abs(psi / best["psi"] - 1.0)
 
 
 registry.register(registry.Method(

@@ -132,4 +132,18 @@ def minimise_ansatz(phi: float, eps: float, eta: float, *, guess=None, medium: s
     if not np.all(np.abs(grad(sol.x)) <= 1e-9 * max(scale, 1e-300)) or a2 >= 0 or a4 <= 0:
         raise ValueError(f"no buckled minimum of the ansatz energy found at phi={phi}, eps={eps}, eta={eta}: "
                          f"{sol.message}")
-    return {"psi": float(np.sqrt(-a2 / (2 * a4))), "Lambda": lam, "q": qq, "energy": -a2**2 / (4 * a4)}
+    return {"psi": float(np.sqrt(-a2 / (2 * a4))), "Lambda": lam, "q": qq, "energy": -a2**2 / (4 * a4),
+            "correction": _newton_correction(grad, sol.x)}
+
+
+def _newton_correction(grad, z):
+    """|δ| of one more Newton step J⁻¹ g at the root found (J by central differences): the distance to the
+    exact root, per coordinate (ln Λ, q) — what the minimum's position is still uncertain by."""
+    import numpy as np
+
+    h = 1e-6
+    J = np.column_stack([(grad(z + h * e) - grad(z - h * e)) / (2 * h) for e in np.eye(2)])
+    try:
+        return np.abs(np.linalg.solve(J, grad(z)))
+    except np.linalg.LinAlgError:
+        return np.full(2, np.inf)
