@@ -22,6 +22,9 @@ from .stability import onset_load
 
 #: the grid of the starts and of the stability check
 START_SPACING = 0.2
+#: the estimated relative error of the extrapolated fields is about this times h⁴ (h: the coarse spacing;
+#: measured on the Fig 1 case, worst field the decay length); the scene aims at a third of tol
+ERROR_CONSTANT = 7e-3
 
 
 @lru_cache(maxsize=1)
@@ -80,7 +83,7 @@ def choose_scene(params: Params, tol: float, *, max_length=2e4) -> dict:
         lam = math.sqrt(lam**2 + 8.0 / (params.phi - 2.0))
     wavelength = 2 * math.pi
     length = min(lam * math.log(10 / tol) + 2 * wavelength, max_length) if math.isfinite(lam) else max_length
-    coarse = min(START_SPACING, 5 * math.sqrt(tol))
+    coarse = min(START_SPACING, (tol / ERROR_CONSTANT) ** 0.25)
     return {"length": float(length), "coarse_spacing": coarse, "spacing": coarse / 2,
             "expected_decay_length": lam, "wavelength": wavelength, "max_length": max_length}
 

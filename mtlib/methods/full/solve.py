@@ -141,20 +141,19 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
         return _straight(params, run.grid(L, scene["spacing"]), method, t0, onset, run.est, scene, problem)
     d_s = run.grid(L, _start_spacing(scene))
     starts = _screen_starts(run, d_s, _starts(run, d_s, onset, initial))
-    seq = _sequence_grids(run, d_s, starts["best"], scene, tol, length, max_length)
-    qf = analysis.analyse(seq.d_f.x, seq.u_f)
-    qf["energy"] = seq.r_f["energy"]
-    msgs = _messages(seq, starts, tol, length)
+    seq, ext, err, levels, err_msgs = _resolve(run, d_s, starts["best"], scene, tol, length, spacing, max_length,
+                                               refine)
+    qf = ext["fields"]
+    msgs = _messages(seq, starts, tol, length) + err_msgs
     converged = bool(seq.r_f["converged"] and (seq.far <= tol or length is not None))
     stab = _stability(run, d_s, starts["best"], seq.d_f, seq.r_f, msgs)
     if stab["lambda_min"] is not None and stab["lambda_min"] < -1e-8:
         converged = False
         msgs.append(f"the state found is unstable (smallest Hessian eigenvalue {stab['lambda_min']:.2e})")
-    err, levels = _refinement(run, seq, qf, tol, refine, msgs)
     observed = _observed_order(run, seq) if options.get("observed_order") else None
     info = _info(run, onset, scene, starts, seq, stab, qf, levels, observed)
-    d_f, r_f = seq.d_f, seq.r_f
-    return Solution.from_profile(params, method, d_f.x, seq.u_f, d_f.v(r_f["y"]), energy=qf["energy"], measured=qf,
+    d_f = seq.d_f
+    return Solution.from_profile(params, method, seq.d_c.x, ext["u"], ext["v"], energy=qf["energy"], measured=qf,
                                  error_estimate=err, converged=converged, message="; ".join(msgs), info=info,
                                  grid_points=d_f.N + 1, domain_length=seq.L, started=t0)
 
@@ -171,6 +170,10 @@ class _Run:
 
     def grid(self, length, spacing) -> Discretisation:
         return Discretisation(self.params, length, _intervals(length, spacing), self.problem)
+
+    def level(self, length, n0: int, k: int) -> Discretisation:
+        """Level k of a nested sequence: n0·2^k intervals, so every node of level k is a node of level k+1."""
+        return Discretisation(self.params, length, n0 * 2**k, self.problem)
 
     def minimise(self, d, y0, check_stability=False, options=None):
         return _minimise(d, y0, self.method, check_stability, self.options if options is None else options)
@@ -258,9 +261,12 @@ def _screen_starts(run: _Run, d_s, starts) -> dict:
 
 @dataclass
 class _Sequence:
-    """The coarse and reported grids and their minimisers, after the far-end check."""
+    """The coarse and reported grids and their minimisers, after the far-end check. The grids are levels 1
+    and 2 of a nested sequence of n0·2^k intervals (level 0, twice as coarse again, serves the error
+    estimate of the extrapolation)."""
 
     L: float
+    n0: int
     d_c: Discretisation
     r_c: dict
     d_f: Discretisation
@@ -281,14 +287,15 @@ def _sequence_grids(run: _Run, d_s, best, scene, tol, length, max_length) -> _Se
     doublings = 0
     x_prev, u_prev, h_prev = d_s.x, d_s.full_u(best["y"]), d_s.h
     while True:
-        d_c = d_s if (abs(h_coarse - h_start) < 1e-12 and d_s.length == L) else run.grid(L, h_coarse)
+        n0 = max(4, math.ceil(L / (2 * h_coarse)))
+        d_c = d_s if (d_s.N == 2 * n0 and d_s.length == L) else run.level(L, n0, 1)
         r_c = best if d_c is d_s else run.minimise(d_c, _extend(x_prev, u_prev, d_c, run.warp(h_prev, d_c.h)))
-        d_f = run.grid(L, h_fine)
+        d_f = run.level(L, n0, 2)
         r_f = run.minimise(d_f, _resample(d_c.x, d_c.full_u(r_c["y"]), d_f, run.warp(d_c.h, d_f.h)))
         u_f = d_f.full_u(r_f["y"])
         far = _far_end_ratio(d_f, u_f, run.problem)
         if far <= tol or 2 * L > max_length or length is not None:
-            return _Sequence(L, d_c, r_c, d_f, r_f, u_f, far, doublings, h_coarse, h_fine)
+            return _Sequence(L, n0, d_c, r_c, d_f, r_f, u_f, far, doublings, d_c.h, d_f.h)
         doublings += 1
         x_prev, u_prev, h_prev = d_f.x, u_f, d_f.h
         L = 2 * L
@@ -348,27 +355,84 @@ def _stability(run: _Run, d_s, best, d_f, r_f, msgs) -> dict:
                 stable_certified=certified)
 
 
+#: the order of the discretised energy, and of its Richardson extrapolation over two nested grids
+ORDER, EXTRAPOLATED_ORDER = 2, 4
+#: the error estimate of the extrapolated fields: this times Richardson's point estimate |R_h − R_2h|/15
+#: (measured: benchmarks/solver_benchmark.py --part bound; the largest actual/point-estimate ratio seen, with margin)
+EXTRAPOLATION_SAFETY = 3.0
+
+
+def _extrapolate(d_fine, r_fine, d_coarse, r_coarse, window=None) -> dict:
+    """Richardson extrapolation over two nested grids (h, 2h): Q_R = Q_h + (Q_h − Q_2h)/3.
+
+    The discretisation's error expands in even powers of h, at every node and in every field measured in one
+    fit window (the crests are located to O(h⁵), see :func:`mtlib.analysis.peaks`), so Q_R is fourth order.
+    ``fields``: energy, amplitude, envelope prefactor, decay length, wavenumber so extrapolated, with the fit
+    window and crest count of the fine grid; ``u``, ``v``: the profile extrapolated node by node at the coarse
+    grid's nodes (which are fine-grid nodes too: nothing is interpolated)."""
+    factor = (d_coarse.h / d_fine.h) ** ORDER - 1.0
+    qf = _quantities(d_fine, r_fine, window)
+    qc = _quantities(d_coarse, r_coarse, qf["fit_window"])
+    fields = dict(qf, **{k: qf[k] + (qf[k] - qc[k]) / factor for k in ERROR_FIELDS})
+    step = round(d_coarse.h / d_fine.h)
+    u_f, u_c = d_fine.full_u(r_fine["y"])[::step], d_coarse.full_u(r_coarse["y"])
+    v_f, v_c = d_fine.v(r_fine["y"])[::step], d_coarse.v(r_coarse["y"])
+    return {"fields": fields, "u": u_f + (u_f - u_c) / factor, "v": v_f + (v_f - v_c) / factor}
+
+
+#: at most this many halvings of the scene's spacings when the error estimate exceeds tol
+MAX_REFINEMENTS = 3
+
+
+def _resolve(run: _Run, d_s, best, scene, tol, length, spacing, max_length, refine):
+    """Grid sequencing, extrapolation and its error estimate; while the estimate exceeds ``tol`` (and the
+    spacing is the scene's own), halve the spacings and go on from the finest solution so far."""
+    grid, state = d_s, best
+    for halvings in range(MAX_REFINEMENTS + 1):
+        seq = _sequence_grids(run, grid, state, scene, tol, length, max_length)
+        ext = _extrapolate(seq.d_f, seq.r_f, seq.d_c, seq.r_c)
+        msgs: list = []
+        err, levels = _refinement(run, seq, ext["fields"], tol, refine, msgs)
+        levels["halvings"] = halvings
+        if not (refine and spacing is None and _worst_relative(err, ext["fields"]) > tol):
+            break
+        scene = dict(scene, coarse_spacing=scene["coarse_spacing"] / 2, spacing=scene["spacing"] / 2)
+        grid, state = seq.d_f, seq.r_f
+    return seq, ext, err, levels, msgs
+
+
+def _worst_relative(err, q) -> float:
+    rel = [err[k] / abs(q[k]) for k in ("energy", "amplitude", "decay_length") if q[k] and math.isfinite(err[k])]
+    return max(rel) if rel else math.nan
+
+
 def _refinement(run: _Run, seq: _Sequence, qf, tol, refine, msgs):
-    """(error_estimate, levels): Richardson between the coarse and reported grids plus the doubled domain's
-    change, every level analysed in the reported grid's fit window (NaN without ``refine``)."""
+    """(error_estimate, levels): the extrapolation repeated one level down (grids 2h and 4h) against the
+    reported one, |R_h − R_2h|/15 times a safety factor, plus the doubled domain's change (at 2h); every level
+    analysed in the reported fit window (NaN without ``refine``)."""
     err = {k: math.nan for k in ERROR_FIELDS}
     levels = {"reported": dict(length=seq.L, intervals=seq.d_f.N, **{k: qf[k] for k in ERROR_FIELDS})}
     if not refine:
         return err, levels
     window = qf["fit_window"]
     d_c, r_c = seq.d_c, seq.r_c
+    d_0 = run.level(seq.L, seq.n0, 0)
+    r_0 = run.minimise(d_0, _resample(d_c.x, d_c.full_u(r_c["y"]), d_0, run.warp(d_c.h, d_0.h)))
+    qlow = _extrapolate(d_c, r_c, d_0, r_0, window)["fields"]
     qc = _quantities(d_c, r_c, window)
-    d_2L = run.grid(2 * seq.L, seq.h_coarse)
+    d_2L = run.level(2 * seq.L, seq.n0, 2)  # the coarse spacing on twice the length
     r_2L = run.minimise(d_2L, _extend(d_c.x, d_c.full_u(r_c["y"]), d_2L))
     q2L = _quantities(d_2L, r_2L, window)
     for k in ERROR_FIELDS:
-        err[k] = refinement_error(qf[k], qc[k], order=2) + abs(q2L[k] - qc[k])
+        err[k] = (refinement_error(qf[k], qlow[k], order=EXTRAPOLATED_ORDER, safety=EXTRAPOLATION_SAFETY)
+                  + abs(q2L[k] - qc[k]))
     levels["coarse"] = dict(length=seq.L, intervals=d_c.N, **{k: qc[k] for k in ERROR_FIELDS})
+    levels["extrapolated_below"] = dict(length=seq.L, intervals=d_c.N, **{k: qlow[k] for k in ERROR_FIELDS})
     levels["doubled_domain"] = dict(length=2 * seq.L, intervals=d_2L.N, **{k: q2L[k] for k in ERROR_FIELDS})
-    if not r_2L["converged"]:
-        msgs.append(f"doubled-domain grid: {r_2L['message']}")
-    rel = {k: err[k] / abs(qf[k]) for k in ("amplitude", "decay_length") if qf[k]}
-    worst = max(rel.values()) if rel else math.nan
+    for name, r in (("coarsest grid", r_0), ("doubled-domain grid", r_2L)):
+        if not r["converged"]:
+            msgs.append(f"{name}: {r['message']}")
+    worst = _worst_relative(err, qf)
     if worst > tol:
         msgs.append(f"estimated relative error {worst:.1e} exceeds tol={tol:g}")
     return err, levels
