@@ -170,15 +170,17 @@ def test_error_estimate_bounds_the_error_against_a_fine_reference():
 def test_scene_grows_with_decay_length_and_accuracy():
     coarse = choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-3)
     long_ = choose_scene(Params(phi=2.5, eps=0.01, eta=1.0), 1e-3)
-    fine = choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-5)
+    fine = choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-9)
     assert long_["length"] > 2.5 * coarse["length"]
-    assert fine["spacing"] < coarse["spacing"] / 5 and fine["length"] > coarse["length"]
+    # fourth order: the spacing falls like tol^(1/4) below the start grid's 0.2
+    mid = choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-5)
+    assert fine["spacing"] == pytest.approx(mid["spacing"] * 1e-1, rel=1e-12) and fine["length"] > coarse["length"]
 
 
 def test_iteration_cap_is_reported_honestly():
-    s = solve_full(Params(phi=2.5, eps=0.1, eta=1.0), tol=1e-3, maxiter=2)
+    s = solve_full(Params(phi=2.5, eps=0.1, eta=1.0), tol=1e-3, maxiter=1)
     assert not s.converged
-    assert "iteration cap 2 reached" in s.message
+    assert "iteration cap 1 reached" in s.message
     d = Discretisation(Params(phi=2.5, eps=0.1, eta=1.0), 60.0, 600)
     r = scipy_minimise(d, d.initial_guess(0.6, 11.0), algorithm="CG", maxiter=20, check_stability=False)
     assert not r["converged"] and "gradient norm" in r["message"]
@@ -234,3 +236,23 @@ def test_stability_is_certified_on_the_reported_grid_and_the_certificate_can_fai
     assert not certify_positive_definite(d, np.zeros(d.size))
     below = Discretisation(Params(phi=1.5, eps=0.01, eta=1.0), 100.0, 1000)
     assert certify_positive_definite(below, np.zeros(below.size))
+
+
+def test_extrapolated_fields_are_fourth_order():
+    # the same domain, three reported spacings: the extrapolated energy and amplitude converge like h⁴
+    p = Params(phi=2.5, eps=0.1, eta=1.0)
+    sols = [solve_full(p, tol=1e-6, length=120.0, spacing=h, refine=False) for h in (0.1, 0.05, 0.025)]
+    for k in ("energy", "amplitude", "decay_length"):
+        q = [getattr(s, k) for s in sols]
+        order = np.log2(abs(q[0] - q[1]) / abs(q[1] - q[2]))
+        assert order >= 3.7, (k, order)
+
+
+@pytest.mark.parametrize("phi, eps", [(2.5, 0.1), (2.5, 0.01), (2.05, 0.1)])
+def test_error_estimate_bounds_the_actual_error(phi, eps):
+    s = mtlib.solve(phi=phi, eps=eps, eta=1.0, tol=1e-6)
+    ref = mtlib.solve(phi=phi, eps=eps, eta=1.0, tol=1e-9)
+    for k in ("energy", "amplitude", "decay_length", "wavenumber"):
+        actual = abs(getattr(s, k) - getattr(ref, k))
+        assert actual <= s.error_estimate[k] + ref.error_estimate[k], (k, actual, s.error_estimate[k])
+        assert s.error_estimate[k] <= 1e-6 * abs(getattr(s, k)) or k in ("wavenumber",), (k, s.error_estimate[k])

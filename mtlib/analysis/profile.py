@@ -249,7 +249,7 @@ def axial_force(x, v, phi, eps):
 
     The medium's longitudinal coupling takes up ε v per unit length, so the load φ applied at
     x = 0 falls along the rod; F is the coefficient of u'' in the Euler–Lagrange equation
-    u'''' + (F u')' + W'(u) = 0 of the energy. Trapezoid rule on the given grid.
+    u'''' + (F u')' + W'(u) = 0 of the energy (v integrated as a cubic spline).
 
     >>> import numpy as np
     >>> x = np.linspace(0, 50, 5001)
@@ -261,8 +261,13 @@ def axial_force(x, v, phi, eps):
     v = np.asarray(v, float)
     if x.shape != v.shape or x.ndim != 1:
         raise ValueError("x and v must be 1-d arrays of the same length")
-    inc = 0.5 * (v[1:] + v[:-1]) * np.diff(x)
-    return phi - eps * np.concatenate([[0.0], np.cumsum(inc)])
+    if x.size < 4:
+        inc = 0.5 * (v[1:] + v[:-1]) * np.diff(x)
+        return phi - eps * np.concatenate([[0.0], np.cumsum(inc)])
+    from scipy.interpolate import CubicSpline
+
+    # the integral of v's cubic spline: fourth order in the spacing, like the profiles it is given
+    return phi - eps * CubicSpline(x, v).antiderivative()(x)
 
 
 def force_decay(x, v, phi, eps, fractions=(math.exp(-5.0), math.exp(-1.0))):

@@ -4,7 +4,7 @@ transfer of a profile between grids (with the phase correction of the discrete w
 >>> from mtlib.model import Params
 >>> sc = choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-4)
 >>> round(sc["length"], 1), sc["spacing"]
-(146.8, 0.025)
+(146.8, 0.1)
 """
 from __future__ import annotations
 
@@ -69,8 +69,8 @@ def choose_scene(params: Params, tol: float, *, max_length=2e4) -> dict:
     """Domain length and grid for ``params`` at relative accuracy ``tol`` (see the module docstring).
 
     >>> sc = choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-4)
-    >>> round(sc["length"], 1), sc["spacing"]
-    (146.8, 0.025)
+    >>> round(sc["length"], 1), sc["spacing"], round(choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-8)["spacing"], 4)
+    (146.8, 0.1, 0.0173)
     """
     check_tol(tol)
     est = asymptotic_estimates(params)

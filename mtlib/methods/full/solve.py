@@ -153,7 +153,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     observed = _observed_order(run, seq) if options.get("observed_order") else None
     info = _info(run, onset, scene, starts, seq, stab, qf, levels, observed)
     d_f = seq.d_f
-    return Solution.from_profile(params, method, seq.d_c.x, ext["u"], ext["v"], energy=qf["energy"], measured=qf,
+    return Solution.from_profile(params, method, seq.d_f.x, seq.u_f, ext["v"], energy=qf["energy"], measured=qf,
                                  error_estimate=err, converged=converged, message="; ".join(msgs), info=info,
                                  grid_points=d_f.N + 1, domain_length=seq.L, started=t0)
 
@@ -368,16 +368,21 @@ def _extrapolate(d_fine, r_fine, d_coarse, r_coarse, window=None) -> dict:
     The discretisation's error expands in even powers of h, at every node and in every field measured in one
     fit window (the crests are located to O(h⁵), see :func:`mtlib.analysis.peaks`), so Q_R is fourth order.
     ``fields``: energy, amplitude, envelope prefactor, decay length, wavenumber so extrapolated, with the fit
-    window and crest count of the fine grid; ``u``, ``v``: the profile extrapolated node by node at the coarse
-    grid's nodes (which are fine-grid nodes too: nothing is interpolated)."""
+    window and crest count of the fine grid; ``v``: the axial displacement extrapolated at the fine nodes (the
+    coarse one carried there by a cubic spline), so the force along the rod is fourth order too.
+
+    The transverse profile u is not extrapolated: the discrete wave's phase slips by O(h²)·x, which far from
+    the load is no longer small, and there the h² expansion of u at a node fails (the crest heights in the fit
+    window, and v, which does not oscillate in sign, are unaffected). The reported u is the finest grid's."""
+    from scipy.interpolate import CubicSpline
+
     factor = (d_coarse.h / d_fine.h) ** ORDER - 1.0
     qf = _quantities(d_fine, r_fine, window)
     qc = _quantities(d_coarse, r_coarse, qf["fit_window"])
     fields = dict(qf, **{k: qf[k] + (qf[k] - qc[k]) / factor for k in ERROR_FIELDS})
-    step = round(d_coarse.h / d_fine.h)
-    u_f, u_c = d_fine.full_u(r_fine["y"])[::step], d_coarse.full_u(r_coarse["y"])
-    v_f, v_c = d_fine.v(r_fine["y"])[::step], d_coarse.v(r_coarse["y"])
-    return {"fields": fields, "u": u_f + (u_f - u_c) / factor, "v": v_f + (v_f - v_c) / factor}
+    v_f = d_fine.v(r_fine["y"])
+    v_c = CubicSpline(d_coarse.x, d_coarse.v(r_coarse["y"]))(d_fine.x)
+    return {"fields": fields, "v": v_f + (v_f - v_c) / factor}
 
 
 #: at most this many halvings of the scene's spacings when the error estimate exceeds tol
