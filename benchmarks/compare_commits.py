@@ -67,7 +67,9 @@ def main() -> None:
             for label, commit in (("old", args.old), ("new", args.new)):
                 if commit is not None:
                     subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", trees[label]], check=False)
-    lines = [f"## Two commits side by side ({args.old} → {args.new or 'working tree'})", "",
+    head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
+                          text=True).stdout.strip()
+    lines = [f"## Two commits side by side ({args.old} → {args.new or head + ' + working tree'})", "",
              f"`benchmarks/compare_commits.py`: best of 3 solves per process, median over {args.repeat} alternated "
              "repetitions, one BLAS thread.", "",
              "| method | φ | ε | tol | old (ms) | new (ms) | new/old | same energy and max\\|u\\| |",

@@ -292,10 +292,29 @@ def run(spec: SweepSpec, out, *, workers: int | None = 1, executor=None, client=
         progress: bool = True, retry_errors: bool = False) -> list[dict]:
     """Solve every point of ``spec`` not yet in ``out``; return all records in grid order.
 
-    ``executor``: any ``concurrent.futures.Executor`` (used as given, not shut down); otherwise
-    ``client`` (a ``dask.distributed.Client``), ``scheduler`` (its address), or ``workers`` local
-    processes (1: in this process). ``progress`` draws a tqdm bar on stderr. Records read from disk
-    carry ``resumed=True``; with ``retry_errors`` points that failed before are solved again.
+    Parameters
+    ----------
+    spec : SweepSpec or dict
+        What to sweep (a dict is read with ``SweepSpec.from_dict``).
+    out : path
+        The directory of per-point records (one JSON file a point, written atomically: a killed sweep
+        resumes where it stopped).
+    workers : int, optional
+        Local processes (1: in this process), unless ``executor``, ``client`` or ``scheduler`` is given.
+    executor : concurrent.futures.Executor, optional
+        Used as given (not shut down).
+    client, scheduler : optional
+        A ``dask.distributed.Client``, or a scheduler's address.
+    progress : bool
+        Draw a tqdm bar on stderr.
+    retry_errors : bool
+        Solve again the points that failed before.
+
+    Returns
+    -------
+    list of dict
+        Every point's record (``status`` "ok" with the Solution's ``summary()``, or "error" with the reason);
+        records read from disk carry ``resumed=True``.
     """
     if not isinstance(spec, SweepSpec):
         spec = SweepSpec.from_dict(spec)
@@ -422,8 +441,24 @@ def parse_override(text: str) -> tuple[str, object]:
 
 
 def run_spec(path, *, out=None, workers=None, scheduler=None, progress=True, overrides=()) -> dict:
-    """Run the JSON spec file ``path`` (the ``mtlib sweep`` command); return a JSON-ready summary
-    and write results.csv beside the records."""
+    """Run the JSON spec file ``path`` (the ``mtlib sweep`` command) and write results.csv beside the records.
+
+    Parameters
+    ----------
+    path : path
+        The spec: ``{"grid": {axis: values}, "fixed": {...}, "method": ..., "options": {...}, ...}``.
+    out : path, optional
+        The records' directory (default ``results/sweeps/<spec name>``).
+    workers, scheduler, progress
+        As for :func:`run`.
+    overrides : sequence of str
+        ``KEY=JSON`` entries replacing entries of the spec (``mtlib sweep --set``).
+
+    Returns
+    -------
+    dict
+        A JSON-ready summary: counts of points solved, resumed and failed, the output paths.
+    """
     from ..paths import output_dir
 
     path = Path(path)
