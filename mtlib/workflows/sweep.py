@@ -457,7 +457,8 @@ def run_spec(path, *, out=None, workers=None, scheduler=None, progress=True, ove
     Returns
     -------
     dict
-        A JSON-ready summary: counts of points solved, resumed and failed, the output paths.
+        A JSON-ready summary: name, points, computed, resumed, errors (counts), out and table (paths),
+        wall_time_s.
     """
     from ..paths import output_dir
 
