@@ -357,8 +357,9 @@ def _stability(run: _Run, d_s, best, d_f, r_f, msgs) -> dict:
 
 #: the order of the discretised energy, and of its Richardson extrapolation over two nested grids
 ORDER, EXTRAPOLATED_ORDER = 2, 4
-#: the error estimate of the extrapolated fields: this times Richardson's point estimate |R_h − R_2h|/15
-#: (measured: benchmarks/solver_benchmark.py --part bound; the largest actual/point-estimate ratio seen, with margin)
+#: the error estimate of the extrapolated fields: this times Richardson's point estimate |R_h − R_2h|/15. Checked
+#: against solve_bvp references by benchmarks/bvp_comparison.py (RESULTS.md): the estimate is 1.4–4x the actual
+#: error in 21 of 24 checks, below it in 3 (max|u|, by up to 3.2x): not yet a bound everywhere
 EXTRAPOLATION_SAFETY = 3.0
 
 
