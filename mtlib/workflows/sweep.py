@@ -295,26 +295,19 @@ def run(spec: SweepSpec, out, *, workers: int | None = 1, executor=None, client=
     Parameters
     ----------
     spec : SweepSpec or dict
-        What to sweep (a dict is read with ``SweepSpec.from_dict``).
-    out : path
-        The directory of per-point records (one JSON file a point, written atomically: a killed sweep
-        resumes where it stopped).
-    workers : int, optional
-        Local processes (1: in this process), unless ``executor``, ``client`` or ``scheduler`` is given.
-    executor : concurrent.futures.Executor, optional
-        Used as given (not shut down).
-    client, scheduler : optional
-        A ``dask.distributed.Client``, or a scheduler's address.
-    progress : bool
-        Draw a tqdm bar on stderr.
-    retry_errors : bool
-        Solve again the points that failed before.
+        What to sweep. ``out``: the directory of per-point records (one JSON file a point, written
+        atomically, so a sweep resumes where it stopped).
+    workers, executor, client, scheduler
+        Local processes (1: in this process); or any ``concurrent.futures.Executor`` (used as given, not
+        shut down), a ``dask.distributed.Client`` or a scheduler's address.
+    progress, retry_errors : bool
+        A tqdm bar on stderr; solve again the points that failed before.
 
     Returns
     -------
     list of dict
-        Every point's record (``status`` "ok" with the Solution's ``summary()``, or "error" with the reason);
-        records read from disk carry ``resumed=True``.
+        Every point's record: ``status`` "ok" with the Solution's ``summary()``, or "error" with the reason;
+        ``resumed=True`` for records read from disk.
     """
     if not isinstance(spec, SweepSpec):
         spec = SweepSpec.from_dict(spec)
