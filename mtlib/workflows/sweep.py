@@ -294,9 +294,8 @@ def run(spec: SweepSpec, out, *, workers: int | None = 1, executor=None, client=
 
     Parameters
     ----------
-    spec : SweepSpec or dict
-        What to sweep. ``out``: the directory of per-point records (one JSON file a point, written
-        atomically, so a sweep resumes where it stopped).
+    spec, out : SweepSpec or dict, path
+        What to sweep; the directory of per-point records (atomic JSON files: a sweep resumes).
     workers, executor, client, scheduler
         Local processes (1: in this process); or any ``concurrent.futures.Executor`` (used as given, not
         shut down), a ``dask.distributed.Client`` or a scheduler's address.
@@ -306,8 +305,7 @@ def run(spec: SweepSpec, out, *, workers: int | None = 1, executor=None, client=
     Returns
     -------
     list of dict
-        Every point's record: ``status`` "ok" with the Solution's ``summary()``, or "error" with the reason;
-        ``resumed=True`` for records read from disk.
+        Every point's record (``status`` "ok" with ``summary()``, or "error"; ``resumed`` when read from disk).
     """
     if not isinstance(spec, SweepSpec):
         spec = SweepSpec.from_dict(spec)
@@ -316,13 +314,7 @@ def run(spec: SweepSpec, out, *, workers: int | None = 1, executor=None, client=
     points = spec.points()
     keyed = [{"index": i, "params": p, "key": point_key(spec.method, p, spec.options)} for i, p in enumerate(points)]
     _write_spec(out, spec)
-    done = load_records(out)
-    if retry_errors:
-        done = {k: r for k, r in done.items() if r.get("status") == "ok"}
-    results = {}
-    for pt in keyed:
-        if pt["key"] in done:
-            results[pt["index"]] = dict(done[pt["key"]], resumed=True)
+    results = _resumed(out, keyed, retry_errors)
 
     # each chain: its missing points in order, seeded by the record just before the first of them
     tasks = []
@@ -371,6 +363,15 @@ def run(spec: SweepSpec, out, *, workers: int | None = 1, executor=None, client=
             else:
                 owned.close()
     return [results[i] for i in range(len(points))]
+
+
+def _resumed(out, keyed, retry_errors) -> dict:
+    """index -> record for the points already in ``out`` (marked ``resumed``; failed ones dropped with
+    ``retry_errors``)."""
+    done = load_records(out)
+    if retry_errors:
+        done = {k: r for k, r in done.items() if r.get("status") == "ok"}
+    return {pt["index"]: dict(done[pt["key"]], resumed=True) for pt in keyed if pt["key"] in done}
 
 
 def _progress_bar(total, initial, enabled, name):
