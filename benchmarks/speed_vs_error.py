@@ -50,10 +50,9 @@ CACHE = "speed_vs_error"
 
 
 def reference_tol(r: float) -> float:
-    """tol of the converged reference: 1e-6 (the project's reference) where affordable; 1e-5 for ε/η < 1e-3,
-    where tol 1e-6 needs >2e6 points (~60 s a solve) — its own refinement estimate is then still ≤ 1e-7
-    relative in amplitude and energy, ten times below the smallest error it is compared against (newton@1e-4)."""
-    return 1e-6 if r >= 1e-3 else 1e-5
+    """tol of the converged reference: 1e-9 everywhere. The fourth-order numerics afford it (a few 1e5 points
+    at ε/η = 1e-4), and they need it: newton@1e-4 now delivers errors of 1e-7 and below."""
+    return 1e-9
 
 
 def rel_errors(r, ref) -> dict:
