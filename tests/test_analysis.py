@@ -73,7 +73,7 @@ def test_too_few_crests_give_nan_not_a_guess():
 
 
 def test_crest_heights_are_accurate_to_high_order_in_the_spacing():
-    # the quartic through five samples: O(h⁵) crest heights, so a second-order profile's crests keep
+    # the sextic through seven samples: O(h⁷) crest heights, so a second-order profile's crests keep
     # its smooth h² expansion (the parabola through three samples carries an O(h³) error of its own)
     errs = []
     for h in (0.4, 0.2, 0.1):

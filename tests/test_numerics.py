@@ -158,10 +158,11 @@ def test_lowest_of_several_minima_is_returned():
 def test_error_estimate_bounds_the_error_against_a_fine_reference():
     p = Params(phi=2.5, eps=0.1, eta=1.0)
     s = solve_full(p, tol=1e-3)
-    ref = solve_full(p, tol=1e-3, spacing=s.info["scene"]["spacing"] / 8, length=2 * s.domain_length, refine=False)
+    # the reference: 8x finer, twice as long, its fields extrapolated like s's and measured in s's fit window
+    ref = solve_full(p, tol=1e-3, spacing=s.info["scene"]["spacing"] / 8, length=2 * s.domain_length, refine=False,
+                     fit_window=s.info["fit_window"])
     for k in ("amplitude", "energy", "decay_length", "wavenumber", "envelope_prefactor"):
-        q_ref = mtlib.analysis.analyse(ref.x, ref.u, window=s.info["fit_window"])[k] if k != "energy" else ref.energy
-        err = abs(getattr(s, k) - q_ref)
+        err = abs(getattr(s, k) - getattr(ref, k))
         assert err <= 2 * s.error_estimate[k] + 1e-12, (k, err, s.error_estimate[k])
     assert s.error_estimate["amplitude"] <= 1e-3 * s.amplitude
     assert s.error_estimate["decay_length"] <= 1e-3 * s.decay_length

@@ -70,14 +70,16 @@ def _parabola_vertex(x, a, i):
     return xs, val, ok
 
 
-#: samples each side of a crest in its local interpolant (2: a quartic through 5 samples)
-_HALF_STENCIL = 2
+#: samples each side of a crest in its local interpolant (3: a sextic through 7 samples). With 5 samples (a
+#: quartic, O(h⁵)) the crest error at the coarse grids of the full numerics (h = 0.2) was 1e-7 relative and
+#: depended on where the crest falls between nodes, so it escaped both the extrapolation and its error estimate
+_HALF_STENCIL = 3
 
 
 def _refine(x, a, i):
-    """Crest (position, height) of the local quartic through a[i-2..i+2], started at the parabola's vertex.
+    """Crest (position, height) of the local sextic through a[i-3..i+3], started at the parabola's vertex.
 
-    The quartic's value at its maximum is accurate to O(h⁵), far below the O(h²) error of a second-order
+    The sextic's value at its maximum is accurate to O(h⁷), far below the O(h²) error of a second-order
     profile, so the crest heights inherit the profile's smooth expansion in h (and Richardson extrapolation
     over grids works on them); the parabola alone carries an O(h³) term. Crests too near an end keep the
     parabola.

@@ -115,7 +115,8 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     or "symmetric" (the paper's loads at both ends); ``length`` / ``spacing`` override the scene;
     ``initial`` = (x, u) adds a warm start; ``refine=False`` skips the refinement solves (then
     ``error_estimate`` holds NaN); ``maxiter`` and ``time_limit`` (s, per minimisation) cap the
-    minimisers — reaching a cap gives ``converged=False`` and says so in ``message``.
+    minimisers — reaching a cap gives ``converged=False`` and says so in ``message``; ``fit_window`` =
+    (x_first, x_last) measures the fields in that window (another solution's ``info['fit_window']``).
 
     ``info`` keys: state ('buckled' | 'straight'), onset_load, phi_c_asymptotic,
     onset_minus_phi_c, problem, scene, iterations (per level), gradient_norm, newton_step,
@@ -182,7 +183,7 @@ class _Run:
         return _phase_warp(self.params, self.est, h_from, h_to)
 
 
-_OPTIONS = ("maxiter", "time_limit", "gtol", "observed_order", "warm_only")
+_OPTIONS = ("maxiter", "time_limit", "gtol", "observed_order", "warm_only", "fit_window")
 
 
 def _check_options(method, problem, tol, length, spacing, options):
@@ -367,7 +368,7 @@ def _extrapolate(d_fine, r_fine, d_coarse, r_coarse, window=None) -> dict:
     """Richardson extrapolation over two nested grids (h, 2h): Q_R = Q_h + (Q_h − Q_2h)/3.
 
     The discretisation's error expands in even powers of h, at every node and in every field measured in one
-    fit window (the crests are located to O(h⁵), see :func:`mtlib.analysis.peaks`), so Q_R is fourth order.
+    fit window (the crests are located to O(h⁷), see :func:`mtlib.analysis.peaks`), so Q_R is fourth order.
     ``fields``: energy, amplitude, envelope prefactor, decay length, wavenumber so extrapolated, with the fit
     window and crest count of the fine grid; ``v``: the axial displacement extrapolated at the fine nodes (the
     coarse one carried there by a cubic spline), so the force along the rod is fourth order too.
@@ -396,7 +397,8 @@ def _resolve(run: _Run, d_s, best, scene, tol, length, spacing, max_length, refi
     grid, state = d_s, best
     for halvings in range(MAX_REFINEMENTS + 1):
         seq = _sequence_grids(run, grid, state, scene, tol, length, max_length)
-        ext = _extrapolate(seq.d_f, seq.r_f, seq.d_c, seq.r_c)
+        # fit_window=(x_first, x_last): measure in another solution's window (a reference for it)
+        ext = _extrapolate(seq.d_f, seq.r_f, seq.d_c, seq.r_c, run.options.get("fit_window"))
         msgs: list = []
         err, levels = _refinement(run, seq, ext["fields"], tol, refine, msgs)
         levels["halvings"] = halvings
