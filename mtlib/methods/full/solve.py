@@ -359,8 +359,9 @@ def _stability(run: _Run, d_s, best, d_f, r_f, msgs) -> dict:
 #: the order of the discretised energy, and of its Richardson extrapolation over two nested grids
 ORDER, EXTRAPOLATED_ORDER = 2, 4
 #: the error estimate of the extrapolated fields: this times Richardson's point estimate |R_h − R_2h|/15. Checked
-#: against solve_bvp references by benchmarks/bvp_comparison.py (RESULTS.md): the estimate is 1.4–4x the actual
-#: error in 21 of 24 checks, below it in 3 (max|u|, by up to 3.2x): not yet a bound everywhere
+#: against solve_bvp references by benchmarks/bvp_comparison.py (RESULTS.md): at or above the actual error in 23 of
+#: 24 checks (E and max|u|, three cases, tol 1e-4 .. 1e-10); below it once (max|u| near onset at 1e-8, by 3x, where
+#: the reference itself is uncertain by 7e-9)
 EXTRAPOLATION_SAFETY = 3.0
 
 
