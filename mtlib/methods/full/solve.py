@@ -359,9 +359,9 @@ def _stability(run: _Run, d_s, best, d_f, r_f, msgs) -> dict:
 #: the order of the discretised energy, and of its Richardson extrapolation over two nested grids
 ORDER, EXTRAPOLATED_ORDER = 2, 4
 #: the error estimate of the extrapolated fields: this times Richardson's point estimate |R_h − R_2h|/15. Checked
-#: against solve_bvp references by benchmarks/bvp_comparison.py (RESULTS.md): at or above the actual error in 23 of
-#: 24 checks (E and max|u|, three cases, tol 1e-4 .. 1e-10); below it once (max|u| near onset at 1e-8, by 3x, where
-#: the reference itself is uncertain by 7e-9)
+#: against solve_bvp references by benchmarks/bvp_comparison.py (RESULTS.md): at or above the actual error in 22 of
+#: 24 checks (E and max|u|, three cases, tol 1e-4 .. 1e-10); the two others are near onset (max|u| at 1e-8, E at
+#: 1e-10, by 2-3x), within the reference's own uncertainty there (1.9e-9 in E, 6.8e-9 in max|u|)
 EXTRAPOLATION_SAFETY = 3.0
 
 
