@@ -10,8 +10,8 @@ The pipeline of one solve (``solve_full`` is a short driver over one module-leve
 1. **Scene** (``_scene``, from :func:`.scene.choose_scene`): the expected decay length Λ = √(12η/ε)
    (η the medium's effective quartic coefficient, corrected for the geometric nonlinearity) and the
    wavelength 2π fix the domain L = Λ ln(10/tol) + 2·2π (so the envelope has fallen below tol/10 of the
-   amplitude at the far end) and the grid: h = min(0.2, 5√tol) for the coarse level, h/2 for the
-   reported one (the second-order error constant is ≈ 0.1–0.2 h² in relative terms).
+   amplitude at the far end) and the grid: 2h = min(0.2, (tol/7e-3)^¼) for the coarse level, h for the
+   reported one (``_resolve`` halves both while the error estimate exceeds tol).
 2. **Onset** (``onset_load``): if φ does not exceed the load at which the discretised straight
    rod loses stability, the answer is u ≡ 0 (``info['state'] = 'straight'``, converged; ``_straight``).
 3. **Starts** (``_starts``, ``_screen_starts``) on a cheap grid (h = 0.2): the asymptotic ansatz
@@ -23,9 +23,10 @@ The pipeline of one solve (``solve_full`` is a short driver over one module-leve
    the rod exceeds tol·amplitude, L is doubled (up to ``max_length``).
 5. **Stability** on the reported grid (``_stability``): the start grid's soft mode's Rayleigh quotient,
    and an O(N) positive-definiteness certificate (else that grid's own smallest eigenvalue).
-6. **Error estimate** (``_refinement``): the coarse grid (h), the reported grid (h/2) and a doubled
-   domain (2L at h) give, for every quantity Q, |Q_{h/2} − Q_h|/3 (Richardson, second order) +
-   |Q_{2L} − Q_L|, all analysed in the same fit window.
+6. **Extrapolation and error estimate** (``_extrapolate``, ``_refinement``): the fields and v are
+   Richardson-extrapolated over the nested grids (h, 2h) — fourth order —; the same extrapolation over
+   (2h, 4h) and a doubled domain (2L at 2h) give, for every quantity Q, 3·|R_h − R_2h|/15 + |Q_{2L} − Q_L|,
+   all analysed in the same fit window.
 7. **Report** (``_messages``, ``_info``): the message and the ``info`` dict of the Solution.
 
 >>> from mtlib.model import Params
@@ -275,16 +276,12 @@ class _Sequence:
     u_f: np.ndarray
     far: float
     doublings: int
-    #: the scene's spacings of the coarse and the reported grid
-    h_coarse: float
-    h_fine: float
 
 
 def _sequence_grids(run: _Run, d_s, best, scene, tol, length, max_length) -> _Sequence:
     """Carry the start-grid state to the coarse and the reported grids; double L while the far end is loud
     (an explicit ``length`` is kept)."""
-    L, h_start = scene["length"], _start_spacing(scene)
-    h_coarse, h_fine = scene["coarse_spacing"], scene["spacing"]
+    L, h_coarse = scene["length"], scene["coarse_spacing"]
     doublings = 0
     x_prev, u_prev, h_prev = d_s.x, d_s.full_u(best["y"]), d_s.h
     while True:
@@ -296,7 +293,7 @@ def _sequence_grids(run: _Run, d_s, best, scene, tol, length, max_length) -> _Se
         u_f = d_f.full_u(r_f["y"])
         far = _far_end_ratio(d_f, u_f, run.problem)
         if far <= tol or 2 * L > max_length or length is not None:
-            return _Sequence(L, n0, d_c, r_c, d_f, r_f, u_f, far, doublings, d_c.h, d_f.h)
+            return _Sequence(L, n0, d_c, r_c, d_f, r_f, u_f, far, doublings)
         doublings += 1
         x_prev, u_prev, h_prev = d_f.x, u_f, d_f.h
         L = 2 * L
@@ -382,10 +379,14 @@ def _extrapolate(d_fine, r_fine, d_coarse, r_coarse, window=None) -> dict:
     factor = (d_coarse.h / d_fine.h) ** ORDER - 1.0
     qf = _quantities(d_fine, r_fine, window)
     qc = _quantities(d_coarse, r_coarse, qf["fit_window"])
-    fields = dict(qf, **{k: qf[k] + (qf[k] - qc[k]) / factor for k in ERROR_FIELDS})
     v_f = d_fine.v(r_fine["y"])
     v_c = CubicSpline(d_coarse.x, d_coarse.v(r_coarse["y"]))(d_fine.x)
-    return {"fields": fields, "v": v_f + (v_f - v_c) / factor}
+    return {"fields": _richardson(qf, qc, factor), "coarse": qc, "v": v_f + (v_f - v_c) / factor}
+
+
+def _richardson(fine: dict, coarse: dict, factor: float) -> dict:
+    """The fields of ``fine`` with Q + (Q − Q_coarse)/factor for each error field (window and crest count kept)."""
+    return dict(fine, **{k: fine[k] + (fine[k] - coarse[k]) / factor for k in ERROR_FIELDS})
 
 
 #: at most this many halvings of the scene's spacings when the error estimate exceeds tol
@@ -401,7 +402,7 @@ def _resolve(run: _Run, d_s, best, scene, tol, length, spacing, max_length, refi
         # fit_window=(x_first, x_last): measure in another solution's window (a reference for it)
         ext = _extrapolate(seq.d_f, seq.r_f, seq.d_c, seq.r_c, run.options.get("fit_window"))
         msgs: list = []
-        err, levels = _refinement(run, seq, ext["fields"], tol, refine, msgs)
+        err, levels = _refinement(run, seq, ext, tol, refine, msgs)
         levels["halvings"] = halvings
         if not (refine and spacing is None and _worst_relative(err, ext["fields"]) > tol):
             break
@@ -415,10 +416,11 @@ def _worst_relative(err, q) -> float:
     return max(rel) if rel else math.nan
 
 
-def _refinement(run: _Run, seq: _Sequence, qf, tol, refine, msgs):
+def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs):
     """(error_estimate, levels): the extrapolation repeated one level down (grids 2h and 4h) against the
     reported one, |R_h − R_2h|/15 times a safety factor, plus the doubled domain's change (at 2h); every level
     analysed in the reported fit window (NaN without ``refine``)."""
+    qf, qc = ext["fields"], ext["coarse"]
     err = {k: math.nan for k in ERROR_FIELDS}
     levels = {"reported": dict(length=seq.L, intervals=seq.d_f.N, **{k: qf[k] for k in ERROR_FIELDS})}
     if not refine:
@@ -427,8 +429,7 @@ def _refinement(run: _Run, seq: _Sequence, qf, tol, refine, msgs):
     d_c, r_c = seq.d_c, seq.r_c
     d_0 = run.level(seq.L, seq.n0, 0)
     r_0 = run.minimise(d_0, _resample(d_c.x, d_c.full_u(r_c["y"]), d_0, run.warp(d_c.h, d_0.h)))
-    qlow = _extrapolate(d_c, r_c, d_0, r_0, window)["fields"]
-    qc = _quantities(d_c, r_c, window)
+    qlow = _richardson(qc, _quantities(d_0, r_0, window), (d_0.h / d_c.h) ** ORDER - 1.0)
     d_2L = run.level(2 * seq.L, seq.n0, 2)  # the coarse spacing on twice the length
     r_2L = run.minimise(d_2L, _extend(d_c.x, d_c.full_u(r_c["y"]), d_2L))
     q2L = _quantities(d_2L, r_2L, window)
@@ -450,7 +451,7 @@ def _refinement(run: _Run, seq: _Sequence, qf, tol, refine, msgs):
 def _observed_order(run: _Run, seq: _Sequence):
     """The order observed in the energies of the grids h, h/2 and h/4."""
     d_f = seq.d_f
-    d_q = run.grid(seq.L, seq.h_fine / 2)
+    d_q = run.level(seq.L, seq.n0, 3)
     r_q = run.minimise(d_q, _resample(d_f.x, seq.u_f, d_q, run.warp(d_f.h, d_q.h)))
     e1, e2, e3 = seq.r_c["energy"], seq.r_f["energy"], r_q["energy"]
     return math.log2(abs(e1 - e2) / abs(e2 - e3)) if e2 != e3 else math.inf
