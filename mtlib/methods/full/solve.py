@@ -429,7 +429,8 @@ def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs):
     d_c, r_c = seq.d_c, seq.r_c
     d_0 = run.level(seq.L, seq.n0, 0)
     r_0 = run.minimise(d_0, _resample(d_c.x, d_c.full_u(r_c["y"]), d_0, run.warp(d_c.h, d_0.h)))
-    qlow = _richardson(qc, _quantities(d_0, r_0, window), (d_0.h / d_c.h) ** ORDER - 1.0)
+    # level 0 in the crests the coarse level used (qc's window), as the extrapolation of each pair does
+    qlow = _richardson(qc, _quantities(d_0, r_0, qc["fit_window"]), (d_0.h / d_c.h) ** ORDER - 1.0)
     d_2L = run.level(2 * seq.L, seq.n0, 2)  # the coarse spacing on twice the length
     r_2L = run.minimise(d_2L, _extend(d_c.x, d_c.full_u(r_c["y"]), d_2L))
     q2L = _quantities(d_2L, r_2L, window)
