@@ -16,7 +16,7 @@ from functools import lru_cache
 
 from ..model import Params
 from . import registry
-from .conditions import coupled, first, stiffening
+from .conditions import coupled, first, quartic_first_term, stiffening
 from .variational import POINTS_PER_WAVELENGTH, sampled_solution, straight_ansatz
 
 NAME = "asymptotic"
@@ -76,4 +76,4 @@ def solve_asymptotic(params: Params, *, tol: float = 1e-4, points_per_wavelength
 registry.register(registry.Method(
     name=NAME, rank=4, family="reduced", run=solve_asymptotic, interactive=True, auto_tols=(1e-4,),
     summary="the paper's closed formulas Λ = √(12η/ε), ψ = √(4(φ−φc)/(3η)), φc = 2 + 4/Λ² (~1 ms)",
-    supports=lambda p: first(stiffening(p), coupled(p, NAME)), style=dict(linestyle="--", label="asymptotic")))
+    supports=lambda p: first(stiffening(p), quartic_first_term(p, NAME), coupled(p, NAME)), style=dict(linestyle="--", label="asymptotic")))

@@ -8,9 +8,19 @@ from ..model import Params
 from ..symbolic import asymptotic_eta
 
 
+def quartic_leading(params: Params) -> bool:
+    """Whether the medium's first nonlinear term is quartic (or, with the geometric shortening, its u⁴ term
+    vanishes and the geometric one, (φc/2)u⁴/4, leads): the paper's asymptotics then hold with η_eff."""
+    lead = params.medium_type.leading_term(params)
+    return lead is not None and (lead[1] == 4 or (params.geometric and lead[1] > 4))
+
+
 def stiffening(params: Params) -> str | None:
-    """The medium stiffens at small u (effective η > 0, with the geometric correction): the buckling is
-    supercritical, with a small-amplitude branch to start from and to size the scene by."""
+    """The medium stiffens at small u (its first nonlinear term c|u|^p has c > 0; for a quartic first term the
+    effective η with the geometric correction > 0): the buckling is supercritical, with a small-amplitude
+    branch to start from and to size the scene by."""
+    if not quartic_leading(params):
+        return params.medium_type.supercritical(params)
     eta = asymptotic_eta(params)
     if eta > 0:
         return None
@@ -19,6 +29,15 @@ def stiffening(params: Params) -> str | None:
             "subcritical: no small-amplitude buckled branch psi ~ sqrt((phi - phi_c)/eta) exists, and the bounded "
             "states of the discretised energy have max|u| >> 1 (outside the small-slope model); "
             "allowed: a medium with effective eta > 0")
+
+
+def quartic_first_term(params: Params, method: str) -> str | None:
+    """The medium's first nonlinear term is quartic: a method built on η_eff (ψ, Λ of the paper) applies."""
+    if quartic_leading(params):
+        return None
+    c, p = params.medium_type.leading_term(params)
+    return (f"method {method!r} is built on a quartic first nonlinear term (η u⁴/4); medium {params.medium!r} "
+            f"starts with {c:.4g}*|u|**{p:g}: use method='newton' (any medium), see mtlib.describe")
 
 
 def coupled(params: Params, method: str) -> str | None:

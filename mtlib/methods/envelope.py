@@ -57,7 +57,7 @@ import scipy.sparse.linalg as spla
 from ..analysis import profile as analysis
 from ..model import Params, check_tol
 from . import newton, registry
-from .conditions import coupled, first, stiffening
+from .conditions import coupled, first, quartic_first_term, stiffening
 from .solution import ERROR_FIELDS as _FIELDS
 from .solution import Solution, refinement_error
 
@@ -625,4 +625,4 @@ def _pick(res):
 registry.register(registry.Method(
     name=NAME, rank=5, family="reduced", run=solve_envelope, interactive=True, auto_tols=(1e-2, 1e-4),
     summary="the reduced envelope model on the slow scale, u = A(x) sin x (15–80 ms)",
-    supports=lambda p: first(stiffening(p), coupled(p, NAME))))
+    supports=lambda p: first(stiffening(p), quartic_first_term(p, NAME), coupled(p, NAME))))

@@ -24,7 +24,7 @@ import sys
 from dataclasses import dataclass
 from typing import Callable
 
-from ..model import Params, StrainLimitError, check_tol
+from ..model import Params, StrainLimitError, check_tol, parse
 
 __all__ = ["Method", "register", "unregister", "get", "names", "solve"]
 
@@ -177,7 +177,8 @@ def solve(phi, eps, eta=None, medium="quartic", us=None, geometric=False, method
     tol : float
         The target relative accuracy, 0 < tol < 1.
     **options
-        Passed to the method (e.g. ``problem="symmetric"`` for the full numerics).
+        The medium's own parameters by name (``medium="u**2/2 + a*u**4/4", a=0.5``); every other keyword is
+        passed to the method (e.g. ``problem="symmetric"`` for the full numerics).
 
     Returns
     -------
@@ -191,5 +192,14 @@ def solve(phi, eps, eta=None, medium="quartic", us=None, geometric=False, method
         problem (saying why), or — as :class:`mtlib.model.StrainLimitError` — a state beyond the medium's
         strain limit.
     """
-    params = Params(phi=phi, eps=eps, eta=eta, medium=medium, us=us, geometric=geometric)
+    own, options = split_medium_parameters(medium, options)
+    params = Params(phi=phi, eps=eps, eta=eta, medium=medium, us=us, geometric=geometric, medium_params=own)
     return run(method, params, tol=tol, **options)
+
+
+def split_medium_parameters(medium, keywords: dict) -> tuple[dict, dict]:
+    """(the medium's own parameters, the rest) of ``keywords``: a keyword named like one of the medium's own
+    parameters is that parameter's value."""
+    own_names = set(parse(medium).own_parameters)
+    own = {k: v for k, v in keywords.items() if k in own_names}
+    return own, {k: v for k, v in keywords.items() if k not in own_names}

@@ -25,7 +25,7 @@ import numpy as np
 from ..analysis import profile as analysis
 from ..model import Params
 from . import registry
-from .conditions import coupled, first, polynomial_up_to_quartic, stiffening
+from .conditions import coupled, first, polynomial_up_to_quartic, quartic_first_term, stiffening
 from .solution import Solution
 
 NAME = "variational"
@@ -193,5 +193,6 @@ registry.register(registry.Method(
     name=NAME, rank=3, family="reduced", run=solve_variational, interactive=True, auto_tols=(1e-4,),
     warm_start=lambda info: {"guess": (info["Lambda"], info["q"])},
     summary="the exact energy of the ansatz ψ e^{−x/Λ} sin(qx), minimised over ψ, Λ, q (~3 ms)",
-    supports=lambda p: first(stiffening(p), polynomial_up_to_quartic(p, NAME), coupled(p, NAME)),
+    supports=lambda p: first(stiffening(p), quartic_first_term(p, NAME), polynomial_up_to_quartic(p, NAME),
+                             coupled(p, NAME)),
     style=dict(marker="o", markersize=9, linestyle="none", markerfacecolor="none", label="variational")))

@@ -22,6 +22,7 @@ No module tests a medium by its name: they ask the medium.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -29,7 +30,7 @@ import sympy as sp
 
 from .energy import FOUNDATION, NONLINEARITY, PARAMETER_SYMBOLS, eta, u, us
 
-__all__ = ["Medium", "MEDIA", "parse", "parse_medium", "medium_parameters", "effective_eta",
+__all__ = ["Medium", "MEDIA", "parse", "parse_medium", "medium_parameters", "effective_eta", "resolve_abs_positive",
            "remove_abs_near_zero", "StrainLimitError"]
 
 
@@ -106,16 +107,45 @@ class Medium:
 
     @property
     def parameters(self) -> tuple[str, ...]:
-        """Names of the parameters W uses, in the order of ``PARAMETER_SYMBOLS``."""
-        free = self.expression.free_symbols
-        return tuple(n for n, s in PARAMETER_SYMBOLS.items() if s in free)
+        """Names of the parameters W uses: the model's (``eta``, ``us``) first, then its own, sorted."""
+        return tuple(self.symbols)
+
+    @property
+    def own_parameters(self) -> tuple[str, ...]:
+        """The parameters of the medium's own (not ``eta`` or ``us``), sorted by name."""
+        return tuple(n for n in self.symbols if n not in PARAMETER_SYMBOLS)
+
+    @property
+    def symbols(self) -> dict:
+        """Parameter name -> its SymPy symbol, in the order of :attr:`parameters`."""
+        return _symbols(self.expression)
 
     def values(self, params) -> dict:
         """SymPy symbol -> value of the parameters this medium uses."""
-        return {PARAMETER_SYMBOLS[n]: getattr(params, n) for n in self.parameters}
+        return {s: params.parameter(n) for n, s in self.symbols.items()}
 
     def _key(self, params) -> tuple:
-        return (self, tuple(getattr(params, n) for n in self.parameters))
+        return (self, tuple(params.parameter(n) for n in self.parameters))
+
+    def leading_term(self, params) -> tuple[float, float] | None:
+        """(c, p) of the first nonlinear term of W at ``params``: W − u²/2 ≈ c|u|^p as u → 0 (p > 2).
+
+        None when W − u²/2 vanishes to order 12 (a linear medium: nothing bounds the buckling).
+        """
+        return _leading_term(*self._key(params))
+
+    def supercritical(self, params) -> str | None:
+        """None when the medium stiffens at small u (c > 0: a small-amplitude buckled branch exists); else why not."""
+        lead = self.leading_term(params)
+        if lead is None:
+            return (f"medium {self.name!r} is linear up to order u**12 at these parameters: nothing bounds the "
+                    "buckling; allowed: a medium whose first nonlinear term c*|u|**p has c > 0")
+        c, p = lead
+        if c > 0:
+            return None
+        return (f"medium {self.name!r} softens: its first nonlinear term is {c:.4g}*|u|**{p:g} (coefficient <= 0), "
+                "so the buckling is subcritical (no small-amplitude buckled branch; the bounded states have "
+                "max|u| >> 1, outside the small-slope model); allowed: a medium whose first nonlinear term has c > 0")
 
     def eta_effective(self, params) -> float:
         """The quartic coefficient of the small-u expansion, W ≈ ½u² + (η_eff/4)u⁴, at ``params``."""
@@ -133,24 +163,79 @@ class Medium:
             return False
 
 
+def _symbols(expression) -> dict:
+    known = {s: n for n, s in PARAMETER_SYMBOLS.items()}
+    free = expression.free_symbols - {u}
+    ordered = [known[s] for s in PARAMETER_SYMBOLS.values() if s in free]
+    own = sorted(str(s) for s in free if s not in known)
+    by_name = {str(s): s for s in free}
+    return {n: PARAMETER_SYMBOLS[n] if n in PARAMETER_SYMBOLS else by_name[n] for n in ordered + own}
+
+
+def resolve_abs_positive(w: sp.Expr, t: sp.Symbol) -> sp.Expr:
+    """Replace each |f(t)| by ±f(t) with the sign f has for small t > 0, and each Piecewise by its branch
+    there (numbers substituted already)."""
+    def branch(*pairs):
+        for expr, cond in pairs:
+            c = sp.sympify(cond).subs(t, sp.Rational(1, 10**9))
+            if c == sp.true:
+                return expr
+            if c != sp.false:
+                raise ValueError("cannot decide which Piecewise branch holds for small u > 0")
+        raise ValueError("no Piecewise branch holds for small u > 0")
+
+    w = w.replace(sp.Piecewise, lambda *args: branch(*args))
+    def repl(arg):
+        a0 = arg.subs(t, 0)
+        near = a0 if (a0.is_number and a0 != 0) else arg.subs(t, sp.Rational(1, 10**6))
+        if not near.is_number:
+            raise ValueError(f"cannot resolve |{arg}| for small u > 0: its sign depends on a parameter")
+        val = complex(sp.N(near))
+        if not val.real or abs(val.imag) > 1e-12 * abs(val):
+            raise ValueError(f"cannot resolve |{arg}| for small u > 0")
+        return arg if val.real > 0 else -arg
+
+    return w.replace(sp.Abs, repl)
+
+
+@lru_cache(maxsize=1024)
+def _leading_term(medium: Medium, values: tuple) -> tuple[float, float] | None:
+    # exact rationals: a float parameter leaves rounding residue in the cancelled u² term
+    subs = {s: sp.Rational(v) for s, v in zip(medium.symbols.values(), values)}
+    t = sp.Symbol("t", positive=True)
+    try:
+        w = resolve_abs_positive(sp.sympify(medium.expression.subs(subs)).subs(u, t), t) - t**2 / 2
+        series = sp.expand(sp.series(w, t, 0, 13).removeO())
+    except Exception as exc:  # noqa: BLE001  (SymPy cannot expand it: say so, never guess)
+        raise ValueError(f"medium {medium.name!r}: SymPy cannot expand W(u) near u = 0 ({type(exc).__name__}); "
+                         "write it with functions that have a series at 0 (powers, |u|**p, exp, cosh, log, ...)") from None
+    terms = []
+    for term in sp.Add.make_args(series):
+        coeff, power = term.as_coeff_exponent(t)
+        if coeff.free_symbols or not coeff.is_number or coeff == 0:
+            continue
+        terms.append((float(power), float(coeff)))
+    if not terms:
+        return None
+    p, c = min(terms)
+    return (c, p)
+
+
 # Evaluated for every solve (the methods' supports and the strain-limit check): cached by the parameter values.
 @lru_cache(maxsize=1024)
 def _eta_effective(medium: Medium, values: tuple) -> float:
-    subs = dict(zip((PARAMETER_SYMBOLS[n] for n in medium.parameters), values))
-    return float(_fourth_coefficient(medium.expression).subs(subs))
+    lead = _leading_term(medium, values)
+    if lead is None or lead[1] > 4:
+        return 0.0
+    return 4 * lead[0] if lead[1] == 4 else math.nan  # p < 4: no quartic expansion
 
 
 @lru_cache(maxsize=1024)
 def _strain_limit(medium: Medium, values: tuple) -> float | None:
-    subs = dict(zip((PARAMETER_SYMBOLS[n] for n in medium.parameters), values))
+    subs = dict(zip(medium.symbols.values(), values))
     if medium.limit is not None:
         return float(medium.limit.subs(subs))
     return _singular_strain(medium.expression.subs(subs))
-
-
-@lru_cache(maxsize=64)
-def _fourth_coefficient(W: sp.Expr) -> sp.Expr:
-    return sp.diff(W, u, 4).subs(u, 0) / 6  # W(0)/4! times 4
 
 
 @lru_cache(maxsize=256)
@@ -180,36 +265,73 @@ MEDIA = {m.name: m for m in (
 )}
 
 
+#: names a medium's own parameter may not take: the problem's other inputs and the model's local symbols
+RESERVED_NAMES = frozenset({"phi", "eps", "epsilon", "geometric", "medium", "method", "tol", "x", "v", "u_x", "u_xx",
+                            "t", "pi", "E", "I", "oo", "nan", "zoo"})
+
+
+def _sympify(text: str) -> sp.Expr:
+    """The SymPy expression of ``text`` with ``u``, ``eta``, ``us`` as the model's symbols and every other
+    name a real symbol (a parameter of the medium's own)."""
+    expr = sp.sympify(text, locals={"u": u, "eta": eta, "us": us, "u_s": us})
+    if not isinstance(expr, sp.Expr):
+        raise TypeError("not an expression")
+    known = {u, eta, us}
+    return expr.xreplace({s: sp.Symbol(str(s), real=True) for s in expr.free_symbols if s not in known})
+
+
 @lru_cache(maxsize=64)
 def parse(text: str) -> Medium:
     """The medium named or written by ``text``: a built-in name or a SymPy expression in ``u``.
 
-    The expression may use the parameter names ``eta`` and ``us``. It must vanish with its slope at
-    u = 0 and have W''(0) = 1.
+    Every name other than ``u`` is a parameter: ``eta`` and ``us`` are the model's (``eta > 0``, ``us > 0``);
+    any other (``a``, ``k2``, ...) is the medium's own, a real number given by name when solving. W must be
+    even (W(−u) = W(u): the rod has no preferred side), vanish with its slope at u = 0 and have W''(0) = 1.
+
+    >>> parse("u**2/2 + a*u**4/4 + b*u**6/6").parameters
+    ('a', 'b')
     """
     if not isinstance(text, str):
         raise ValueError(f"parameter medium={text!r} must be a string: a name {sorted(MEDIA)} or an expression in u")
     if text in MEDIA:
         return MEDIA[text]
+    example = "e.g. 'u**2/2 + eta*u**4/4' or 'u**2/2 + a*u**6/6'"
     try:
-        expr = sp.sympify(text, locals={"u": u, "eta": eta, "us": us, "u_s": us})
-    except (sp.SympifyError, SyntaxError, TypeError) as exc:
-        raise ValueError(
-            f"unknown medium {text!r}: give one of {sorted(MEDIA)} or a SymPy expression in u "
-            f"(parameters eta, us), e.g. 'u**2/2 + eta*u**4/4' ({exc})"
-        ) from None
-    if not isinstance(expr, sp.Expr) or u not in expr.free_symbols:
-        raise ValueError(f"unknown medium {text!r}: a medium must be an expression in u, e.g. 'u**2/2 + eta*u**4/4'")
-    extra = expr.free_symbols - {u, eta, us}
-    if extra:
-        raise ValueError(f"medium {text!r} uses unknown symbols {sorted(map(str, extra))}; allowed: u, eta, us")
-    w0, w1, w2 = (sp.simplify(sp.diff(expr, u, k).subs(u, 0)) for k in range(3))
-    if w0 != 0 or w1 != 0 or w2 != 1:
-        raise ValueError(
-            f"medium {text!r} must satisfy W(0)=0, W'(0)=0, W''(0)=1 (got {w0}, {w1}, {w2}); "
-            "rescale it so that its small-u form is u**2/2"
-        )
+        expr = _sympify(text)
+    except (sp.SympifyError, SyntaxError, TypeError, ValueError, AttributeError) as exc:
+        raise ValueError(f"unknown medium {text!r}: give one of {sorted(MEDIA)} or a SymPy expression in u, "
+                         f"{example} ({type(exc).__name__})") from None
+    if u not in expr.free_symbols:
+        raise ValueError(f"unknown medium {text!r}: a medium must be an expression in u, {example}")
+    bad = sorted(str(s) for s in expr.free_symbols - {u, eta, us} if str(s) in RESERVED_NAMES)
+    if bad or expr.has(sp.I) or expr.has(sp.zoo, sp.oo, sp.nan):
+        raise ValueError(f"medium {text!r} uses {bad or 'complex or infinite numbers'}: a medium is real and its "
+                         f"parameters may not be named {sorted(RESERVED_NAMES)}")
+    _check_normalised(text, expr)
     return Medium(text, expr)
+
+
+def _check_normalised(text: str, expr: sp.Expr) -> None:
+    """W(0) = W'(0) = 0, W''(0) = 1 and W even, at trial values of its parameters; else a ValueError that says
+    what to change."""
+    trial = {s: sp.Rational(7 + 3 * k, 10) for k, s in enumerate(sorted(expr.free_symbols - {u}, key=str))}
+    t = sp.Symbol("t", positive=True)
+    try:
+        w = resolve_abs_positive(expr.subs(trial).subs(u, t), t)
+        ser = sp.expand(sp.series(w, t, 0, 3).removeO())
+    except Exception as exc:  # noqa: BLE001  (no series at 0: refuse with the reason)
+        raise ValueError(f"medium {text!r}: SymPy cannot expand W(u) near u = 0 ({type(exc).__name__}); write it "
+                         "with functions that have a series at 0 (powers, Abs(u)**p, exp, cosh, log, ...)") from None
+    got = [ser.coeff(t, k) for k in range(3)]
+    if got != [0, 0, sp.Rational(1, 2)]:
+        raise ValueError(f"medium {text!r} must satisfy W(0)=0, W'(0)=0, W''(0)=1 (its series at trial parameter "
+                         f"values {ser} + ...); rescale it so that its small-u form is u**2/2")
+    w = sp.lambdify(u, expr.subs(trial), modules="mpmath")
+    for x0 in (0.0123, 0.0456, 0.0789):
+        a, b = complex(w(x0)), complex(w(-x0))
+        if abs(a - b) > 1e-12 * max(abs(a), 1e-300):
+            raise ValueError(f"medium {text!r} is not even (W({x0}) != W(-{x0}) at trial parameter values): the "
+                             "rod has no preferred side; allowed: a W with W(-u) = W(u), e.g. powers of u**2 or Abs(u)")
 
 
 def parse_medium(text: str) -> sp.Expr:

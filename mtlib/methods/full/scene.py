@@ -17,6 +17,8 @@ from scipy.interpolate import CubicSpline
 
 from ...model import Params, check_tol
 from ...symbolic import asymptotic_eta
+from ..adiabatic import adiabatic_state
+from ..conditions import quartic_leading
 from .discretisation import Discretisation
 from .stability import onset_load
 
@@ -41,20 +43,28 @@ def _asymptotic_functions():
 
 
 def asymptotic_estimates(params: Params) -> dict:
-    """The asymptotic Λ, ψ and φc for ``params`` (η: the medium's effective quartic coefficient).
+    """The asymptotic Λ, ψ and φc for ``params``.
 
-    ψ is NaN below the asymptotic threshold; Λ is infinite for ε = 0.
+    A medium whose first nonlinear term is quartic (η its effective coefficient, with the geometric
+    correction) has the paper's closed forms; ψ is NaN below the asymptotic threshold, Λ infinite for ε = 0.
+    Any other (first term c|u|^p, p ≠ 4) is read from its adiabatic state (:mod:`mtlib.methods.adiabatic`):
+    ψ the amplitude at the load, Λ the distance over which it falls by e, φc = 2; ``adiabatic`` is then True.
 
     >>> e = asymptotic_estimates(Params(phi=2.5, eps=0.01, eta=1.0))
     >>> round(e["Lambda"], 3), round(e["phi_c"], 5)
     (34.641, 2.00333)
+    >>> e = asymptotic_estimates(Params(phi=2.5, eps=0.1, medium="u**2/2 + u**6/6"))
+    >>> e["adiabatic"], round(e["psi"], 4), round(e["Lambda"], 2)
+    (True, 0.974, 9.89)
     """
+    reason = params.medium_type.supercritical(params)
+    if reason:
+        raise ValueError(reason)
+    if not quartic_leading(params):
+        st = adiabatic_state(params)
+        return {"Lambda": st.length_to(math.exp(-1)), "psi": float(st.A[0]), "phi_c": 2.0, "eta": math.nan,
+                "adiabatic": True}
     f = _asymptotic_functions()
-    eta = params.eta_effective
-    if eta <= 0:
-        raise ValueError(f"medium {params.medium!r} softens (effective eta = {eta:g} <= 0): the buckling is subcritical "
-                         "and the small-slope model has no bounded buckled state to size a scene for; use a medium "
-                         "that stiffens (effective eta > 0), see mtlib.describe")
     eta = asymptotic_eta(params)
     if params.eps == 0:
         lam, phic = math.inf, 2.0
@@ -62,7 +72,7 @@ def asymptotic_estimates(params: Params) -> dict:
         lam = float(f["Lambda"](params.phi, params.eps, eta))
         phic = float(f["phi_c"](params.phi, params.eps, eta))
     psi = math.sqrt(4 * (params.phi - phic) / (3 * eta)) if params.phi > phic else math.nan
-    return {"Lambda": lam, "psi": psi, "phi_c": phic, "eta": eta}
+    return {"Lambda": lam, "psi": psi, "phi_c": phic, "eta": eta, "adiabatic": False}
 
 
 def choose_scene(params: Params, tol: float, *, max_length=2e4) -> dict:
@@ -75,6 +85,8 @@ def choose_scene(params: Params, tol: float, *, max_length=2e4) -> dict:
     check_tol(tol)
     est = asymptotic_estimates(params)
     lam = est["Lambda"]
+    if est["adiabatic"]:
+        return _adiabatic_scene(params, tol, est, max_length)
     # Near the onset the decay length is set by the distance to it, not by ε/η: the envelope's
     # curvature term A'² against (φ−2)A²/4 gives a length ~2/√(φ−2), which outgrows √(12η/ε) for
     # φ − 2 ≲ ε/(3η). A domain sized from √(12η/ε) alone is then too short, and its own (L-dependent)
@@ -86,6 +98,22 @@ def choose_scene(params: Params, tol: float, *, max_length=2e4) -> dict:
     coarse = min(START_SPACING, (tol / ERROR_CONSTANT) ** 0.25)
     return {"length": float(length), "coarse_spacing": coarse, "spacing": coarse / 2,
             "expected_decay_length": lam, "wavelength": wavelength, "max_length": max_length}
+
+
+def _adiabatic_scene(params, tol, est, max_length) -> dict:
+    """The scene of a medium without a quartic first term: the domain reaches where the adiabatic amplitude
+    has fallen to tol/10 of the load's (a finite buckled zone: its end and an exponential tail over its
+    e-folding length Λ), plus two wavelengths."""
+    st = adiabatic_state(params)
+    wavelength = 2 * math.pi
+    reach = st.length_to(tol / 10)
+    if st.tail == "finite zone":  # beyond the zone the rod is nearly straight and u decays exponentially,
+        reach = st.zone_end + est["Lambda"] * math.log(10 / tol)  # measured: over about the zone's e-length
+    length = min(reach + 2 * wavelength, max_length)
+    coarse = min(START_SPACING, (tol / ERROR_CONSTANT) ** 0.25)
+    return {"length": float(length), "coarse_spacing": coarse, "spacing": coarse / 2,
+            "expected_decay_length": est["Lambda"], "wavelength": wavelength, "max_length": max_length,
+            "tail": st.tail}
 
 
 def adiabatic_profile(x, phi, eps, eta, spacing=0.0, *, onset=2.0, stretch=1.0, amplitude_cap=None) -> dict:
@@ -119,21 +147,14 @@ def adiabatic_profile(x, phi, eps, eta, spacing=0.0, *, onset=2.0, stretch=1.0, 
     A = np.sqrt(16 * r / (3 * eta)) / (1 - r)
     if amplitude_cap is not None:
         A = np.minimum(A, amplitude_cap)
-    Q = P / 2
-    if spacing > 0:
-        q = (2 / spacing) * np.arcsin(np.minimum(0.5 * spacing * np.sqrt(Q), 1.0))
-    else:
-        q = np.sqrt(Q)
-    theta = np.concatenate([[0.0], np.cumsum(0.5 * (q[1:] + q[:-1]) * np.diff(x))]) if x.size > 1 else 0 * x
-    return {"u": A * np.sin(theta), "A": A, "q": q, "theta": theta, "P": P, "decay_length": 2 * ell}
+    return _wave(x, P, A, spacing) | {"decay_length": 2 * ell}
 
 
 def _adiabatic_start(d: Discretisation, params: Params, est: dict, onset: float, stretch=1.0):
     """The adiabatic profile on d's grid as an optimisation vector (mirrored for the symmetric problem)."""
     limit = params.medium_type.strain_limit(params)
     cap = 0.8 * limit if limit is not None else None
-    prof = adiabatic_profile(d.x, params.phi, _eps_for_scene(params, est, d.length), est["eta"], d.h,
-                             onset=onset, stretch=stretch, amplitude_cap=cap)["u"]
+    prof = _profile(params, est, d.x, d.h, d.length, onset=onset, stretch=stretch, amplitude_cap=cap)["u"]
     if d.problem == "symmetric":
         prof = prof + prof[::-1]
     prof[[0, -1]] = 0.0
@@ -141,9 +162,35 @@ def _adiabatic_start(d: Discretisation, params: Params, est: dict, onset: float,
     return np.concatenate([y, [0.0]]) if d.free_shift else y.copy()
 
 
+def _profile(params, est, x, spacing, length, *, onset=2.0, stretch=1.0, amplitude_cap=None) -> dict:
+    """The adiabatic profile at ``x``: the quartic closed form, or the medium's tabulated adiabatic state."""
+    if not est["adiabatic"]:
+        return adiabatic_profile(x, params.phi, _eps_for_scene(params, est, length), est["eta"], spacing,
+                                 onset=onset, stretch=stretch, amplitude_cap=amplitude_cap)
+    scene_params = params if params.eps > 0 else replace(params, eps=_eps_for_scene(params, est, length))
+    st = adiabatic_state(scene_params, onset=min(onset, 2.0), stretch=stretch)
+    A = st.amplitude(x)
+    if amplitude_cap is not None:
+        A = np.minimum(A, amplitude_cap)
+    return _wave(x, st.compression(x), A, spacing)
+
+
+def _wave(x, P, A, spacing) -> dict:
+    """u = A sin θ with the local wavenumber of the compression P (the grid's own for ``spacing`` > 0)."""
+    Q = P / 2
+    if spacing > 0:
+        q = (2 / spacing) * np.arcsin(np.minimum(0.5 * spacing * np.sqrt(Q), 1.0))
+    else:
+        q = np.sqrt(Q)
+    theta = np.concatenate([[0.0], np.cumsum(0.5 * (q[1:] + q[:-1]) * np.diff(x))]) if x.size > 1 else 0 * x
+    return {"u": A * np.sin(theta), "A": A, "q": q, "theta": theta, "P": P}
+
+
 def _eps_for_scene(params, est, length):
     # without coupling (ε = 0) nothing sets a decay length: use one that fits the domain
-    return params.eps if params.eps > 0 else 12 * est["eta"] / (length / 4) ** 2
+    if params.eps > 0:
+        return params.eps
+    return 12 * (est["eta"] if not est["adiabatic"] else 1.0) / (length / 4) ** 2
 
 
 def _phase_warp(params, est, h_from, h_to):
@@ -158,9 +205,8 @@ def _phase_warp(params, est, h_from, h_to):
         return None
 
     def warp(x):
-        eps = _eps_for_scene(params, est, max(float(x[-1]), 1.0))
-        ratio = (adiabatic_profile(x, params.phi, eps, est["eta"], h_to)["q"]
-                 / adiabatic_profile(x, params.phi, eps, est["eta"], h_from)["q"])
+        length = max(float(x[-1]), 1.0)
+        ratio = _profile(params, est, x, h_to, length)["q"] / _profile(params, est, x, h_from, length)["q"]
         return x[0] + np.concatenate([[0.0], np.cumsum(0.5 * (ratio[1:] + ratio[:-1]) * np.diff(x))])
 
     return warp

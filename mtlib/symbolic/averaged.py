@@ -1,0 +1,202 @@
+"""The averaged medium of a wave, M(A) = ⟨W(A sin θ)⟩_θ, and the leading-order laws it implies.
+
+A buckled rod is locally a wave u = A sin θ with a slowly varying amplitude A and wavenumber q. Averaged
+over a period, its energy per unit length is ¼A²(q⁴ − Pq²) + M(A) under the local compression P; at
+q² = P/2 the amplitude A(P) solves
+
+    G(A) = 8 M'(A) / A = P²,        G(0) = 4 (the linear medium buckles at P = 2),
+
+and the wave's shortening ⟨½u'²⟩ = (P/8)A² closes the force balance P'' = ε (P/8) A(P)². The quartic
+medium has M = A²/4 + (3/32)ηA⁴ and everything is in closed form (the paper's ψ and Λ); here it is
+derived for any W.
+
+``averaged_medium(W)`` is M(A) in closed form where the averages are elementary: sums of c|u|^p (with
+⟨|sin θ|^p⟩ = Γ((p+1)/2)/(√π Γ(p/2+1))), exp(ku) (⟨e^{kA sin θ}⟩ = I₀(kA)) and exp(ku²)
+(⟨e^{kA² sin²θ}⟩ = e^{kA²/2} I₀(kA²/2)), cosh and sinh rewritten as exponentials. Otherwise None,
+and :func:`averaged_kernel` integrates W(A sin θ) by Gauss–Legendre quadrature instead.
+
+``leading_laws(c, p)`` are the laws of a medium whose first nonlinear term is c|u|^p: the amplitude at
+the load A₀ = ((φ² − 4)/(8cp m_p))^{1/(p−2)} ∝ (φ − 2)^{1/(p−2)} (m_p = ⟨|sin θ|^p⟩), and the tail of the
+force: exponential for p = 4 (decay length of A: Λ = √(12η/ε) with η = 4c), a buckled zone of finite length
+for p > 4 (the force reaches P = 2 at a finite distance), an algebraic tail for p < 4.
+
+>>> averaged_medium(u**2/2 + eta*u**4/4)
+3*A**4*eta/32 + A**2/4
+>>> averaged_medium(u**2/2 + u**6/6)
+5*A**6/96 + A**2/4
+>>> laws = leading_laws(sp.Rational(1, 4), 4)
+>>> laws["tail"], sp.simplify(laws["decay_length"].subs(eta, 1) - sp.sqrt(12 / eps))
+('exponential', 0)
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import sympy as sp
+
+from ..model import eps, eta, phi, u
+from ..model.medium import resolve_abs_positive
+
+__all__ = ["A", "sine_moment", "averaged_medium", "averaged_kernel", "leading_laws", "medium_laws"]
+
+#: the wave's amplitude
+A = sp.Symbol("A", positive=True)
+_t = sp.Symbol("t", positive=True)
+
+
+def sine_moment(p) -> sp.Expr:
+    """⟨|sin θ|^p⟩ over a period: Γ((p+1)/2)/(√π Γ(p/2+1)).
+
+    >>> sine_moment(4), sine_moment(3)
+    (3/8, 4/(3*pi))
+    """
+    p = sp.sympify(p)
+    return sp.simplify(sp.gamma((p + 1) / 2) / (sp.sqrt(sp.pi) * sp.gamma(p / 2 + 1)))
+
+
+def _average_term(term: sp.Expr) -> sp.Expr | None:
+    coeff, rest = term.as_independent(_t, as_Add=False)
+    if rest == 1:
+        return coeff
+    base, power = rest.as_base_exp()
+    if base == _t and power.is_number:
+        return coeff * sine_moment(power) * A**power
+    if isinstance(rest, sp.exp):
+        k2 = sp.simplify(rest.args[0] / _t**2)
+        if not k2.has(_t):
+            return coeff * sp.exp(k2 * A**2 / 2) * sp.besseli(0, k2 * A**2 / 2)
+        k1 = sp.simplify(rest.args[0] / _t)
+        if not k1.has(_t):
+            return coeff * sp.besseli(0, k1 * A)
+    return None
+
+
+@lru_cache(maxsize=64)
+def averaged_medium(W: sp.Expr) -> sp.Expr | None:
+    """M(A) = ⟨W(A sin θ)⟩_θ in closed form, or None where it is not elementary (see the module docstring).
+
+    W is even, so the average over a period is that over θ ∈ [0, π/2], where u = A sin θ ≥ 0 and |·| resolves.
+
+    >>> averaged_medium(u**2/2 + sp.Abs(u)**3/3)
+    4*A**3/(9*pi) + A**2/4
+    >>> averaged_medium((sp.cosh(sp.sqrt(6 * eta) * u) - 1) / (6 * eta))
+    besseli(0, sqrt(6)*A*sqrt(eta))/(6*eta) - 1/(6*eta)
+    """
+    try:
+        w = sp.expand(resolve_abs_positive(sp.sympify(W).subs(u, _t), _t).rewrite(sp.exp))
+    except ValueError:
+        return None
+    total = sp.Integer(0)
+    for term in sp.Add.make_args(w):
+        avg = _average_term(term)
+        if avg is None:
+            return None
+        total += avg
+    return sp.expand(total)
+
+
+#: Gauss–Legendre nodes on θ ∈ [0, π/2] for media without a closed-form average (exact to machine precision
+#: for W analytic on the positive axis within its strain limit: the integrand is smooth and periodic-like)
+QUADRATURE_NODES = 64
+
+
+def averaged_kernel(W: sp.Expr, values: dict) -> tuple:
+    """(M, dM) as NumPy functions of A for W with its parameters set to ``values``: the closed form where
+    :func:`averaged_medium` has one, else Gauss–Legendre quadrature of W(A sin θ) and W'(A sin θ) sin θ.
+
+    >>> M, dM = averaged_kernel(u**2/2 + eta*u**4/4, {eta: 1.0})
+    >>> float(M(0.5)), float(dM(0.5))
+    (0.068359375, 0.296875)
+    """
+    closed = averaged_medium(W)
+    if closed is not None:
+        m = closed.subs(values)
+        return (sp.lambdify(A, m, modules=["scipy", "numpy"]), sp.lambdify(A, sp.diff(m, A), modules=["scipy", "numpy"]))
+    w = sp.sympify(W).subs(values)
+    fw = sp.lambdify(u, w, modules="numpy")
+    fdw = sp.lambdify(u, sp.diff(w, u), modules="numpy")
+    nodes, weights = np.polynomial.legendre.leggauss(QUADRATURE_NODES)
+    theta = np.pi / 4 * (nodes + 1)
+    weights = weights / 2  # (2/π)·(π/4) = 1/2: the mean over [0, π/2]
+    s = np.sin(theta)
+
+    def M(a):
+        a = np.asarray(a, dtype=float)
+        return np.tensordot(fw(a[..., None] * s) + 0 * a[..., None], weights, axes=([-1], [0]))
+
+    def dM(a):
+        a = np.asarray(a, dtype=float)
+        return np.tensordot((fdw(a[..., None] * s) + 0 * a[..., None]) * s, weights, axes=([-1], [0]))
+
+    return M, dM
+
+
+def leading_laws(c, p) -> dict:
+    """The leading-order laws of a medium whose first nonlinear term is c|u|^p (c > 0, p > 2).
+
+    Returns SymPy expressions in φ, ε: ``amplitude`` A₀(φ) at the load, its ``exponent`` 1/(p − 2) in φ − 2,
+    ``tail`` ('exponential' | 'finite zone' | 'algebraic'), and per tail: ``decay_length`` of the amplitude
+    (exponential), ``zone_length`` (finite zone: where the force reaches P = 2), ``force_exponent`` n with
+    P − 2 ∝ x^(−n) (algebraic).
+
+    >>> laws = leading_laws(sp.Rational(1, 6), 6)
+    >>> laws["exponent"], laws["tail"]
+    (1/4, 'finite zone')
+    >>> leading_laws(sp.Rational(1, 3), 3)["force_exponent"]
+    2
+    """
+    c, p = sp.nsimplify(c), sp.nsimplify(p)
+    K = 2 * c * p * sine_moment(p)            # G(A) − 4 ≈ 4K A^(p−2) = P² − 4, so A^(p−2) ≈ (P − 2)/K near P = 2
+    beta = 2 / (p - 2)                        # P'' ≈ (ε/4) ((P − 2)/K)^β
+    out = {"coefficient": c, "power": p, "K": sp.simplify(K), "beta": sp.simplify(beta),
+           "amplitude": sp.simplify(((phi**2 - 4) / (4 * K)) ** (1 / (p - 2))),
+           "exponent": sp.simplify(1 / (p - 2))}
+    if beta == 1:
+        out.update(tail="exponential", decay_length=sp.simplify(2 * sp.sqrt(4 * K / eps)))
+    elif beta < 1:
+        out.update(tail="finite zone", zone_length=sp.simplify(
+            2 / (1 - beta) * sp.sqrt(2 * (beta + 1) * K**beta / eps) * (phi - 2) ** ((1 - beta) / 2)))
+    else:
+        out.update(tail="algebraic", force_exponent=sp.simplify(2 / (beta - 1)))
+    return out
+
+
+def medium_laws(medium, values: dict | None = None) -> dict:
+    """Everything derived for one medium (a :class:`mtlib.model.Medium`): W, M(A) (or None), the first
+    nonlinear term and its laws; ``values`` (symbol -> number) fixes the parameters the leading term needs.
+
+    >>> from mtlib.model import parse
+    >>> d = medium_laws(parse("u**2/2 + u**6/6"))
+    >>> d["leading_term"], d["laws"]["tail"]
+    ('u**6/6', 'finite zone')
+    """
+    from ..model import Params
+
+    W = medium.expression
+    params = Params(phi=3.0, eps=0.1, medium=medium.name, **{n: float(values[s]) for n, s in medium.symbols.items()
+                                                             if n in ("eta", "us")},
+                    medium_params={n: float(values[s]) for n, s in medium.symbols.items()
+                                   if n in medium.own_parameters}) if values else None
+    lead = medium.leading_term(params) if params is not None else _symbolic_leading(W)
+    out = {"W": W, "averaged": averaged_medium(W), "leading_term": None, "laws": None}
+    if lead is not None:
+        c, p = lead
+        c, p = sp.nsimplify(c), sp.nsimplify(p)
+        out["leading_term"] = str(c * (u**p if p.is_even else sp.Abs(u) ** p))
+        if (c.is_positive if isinstance(c, sp.Basic) else c > 0):
+            out["laws"] = leading_laws(c, p)
+    return out
+
+
+def _symbolic_leading(W):
+    """(c, p) of the first nonlinear term with the parameters left symbolic (None if SymPy cannot tell)."""
+    try:
+        w = sp.expand(sp.series(resolve_abs_positive(W.subs(u, _t), _t) - _t**2 / 2, _t, 0, 13).removeO())
+    except Exception:  # noqa: BLE001
+        return None
+    terms = [t.as_coeff_exponent(_t) for t in sp.Add.make_args(w) if t != 0]
+    if not terms:
+        return None
+    c, p = min(terms, key=lambda cp: cp[1])
+    return (c, p)
