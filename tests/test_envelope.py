@@ -83,8 +83,10 @@ def test_error_estimate_bounds_the_discretisation_error():
                           refine=False)
     for k in ("energy", "amplitude", "decay_length"):
         actual = abs(getattr(r, k) - getattr(fine, k))
-        assert actual <= r.error_estimate[k], (k, actual, r.error_estimate[k])
-        assert r.error_estimate[k] < 1e-3 * abs(getattr(r, k))
+        assert actual <= r.info["discretisation_error"][k], (k, actual, r.info["discretisation_error"][k])
+        assert r.info["discretisation_error"][k] < 1e-3 * abs(getattr(r, k))
+        # the reported estimate adds the model's own truncation, ~(φ − 2)/2 relative
+        assert r.error_estimate[k] > 0.05 * abs(getattr(r, k))
 
 
 # --- the exact limit: A'' negligible (φ − 2 ≫ ε/η) --------------------------------------------------------------
@@ -210,10 +212,16 @@ def test_bad_input_is_refused_clearly(kwargs, words):
         mtlib.solve(method="envelope", **kwargs)
 
 
-def test_other_media_and_the_geometric_shortening_enter_through_an_effective_eta():
+def test_other_media_enter_exactly_and_the_geometric_shortening_through_an_effective_eta():
+    # the stiffening medium at us = 10 (amplitude ~ us/2): its exact averaged nonlinearity, not its u⁴ truncation
     s = mtlib.solve(phi=2.5, eps=0.01, medium="stiffening", us=10.0, method="envelope")
     q = mtlib.solve(phi=2.5, eps=0.01, eta=2 / 10.0**2, method="envelope")
-    assert "effective eta" in s.message and s.info["eta_used"] == pytest.approx(0.02)
-    assert s.amplitude == pytest.approx(q.amplitude, rel=1e-9)
+    n = mtlib.solve(phi=2.5, eps=0.01, medium="stiffening", us=10.0, tol=1e-6)
+    assert "exact averaged nonlinearity" in s.message
+    # stiffer than its quartic truncation: a smaller amplitude, nearer the full numerics (what remains is the
+    # envelope's own truncation, ~(φ − 2)/2 relative, the same as for the quartic medium)
+    assert s.amplitude < q.amplitude and abs(s.amplitude - n.amplitude) < abs(q.amplitude - n.amplitude)
+    for k in ("energy", "amplitude", "decay_length"):
+        assert abs(getattr(s, k) - getattr(n, k)) <= s.error_estimate[k], k
     g = mtlib.solve(phi=2.5, eps=0.01, eta=1.0, geometric=True, method="envelope")
     assert "geometric" in g.message and g.info["eta_used"] == pytest.approx(1.0 + 1.0 + 0.01 / 6)

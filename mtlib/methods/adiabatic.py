@@ -72,13 +72,13 @@ def _lead(params: Params):
 def _amplitude_table(params: Params, top: float):
     """(log Y, log A) with Y = G(A) − 4 on a grid reaching Y = ``top`` (= P(0)² − 4)."""
     m = params.medium_type
-    _, dM = averaged_kernel(m.expression, m.values(params))
+    _, dN, _ = averaged_kernel(m.expression, m.values(params))
     c, p = _lead(params)
     K = float(leading_laws(c, p)["K"])
     limit = m.strain_limit(params)
     hi = 0.999 * limit if limit is not None else ((top / (4 * K)) ** (1 / (p - 2)))
     grow = 0
-    while limit is None and 8 * float(dM(hi)) / hi - 4 < top * 1.01:
+    while limit is None and 8 * float(dN(hi)) / hi < top * 1.01:
         hi *= 2
         grow += 1
         if grow > 60:
@@ -87,8 +87,9 @@ def _amplitude_table(params: Params, top: float):
     amps = np.geomspace(hi * 1e-12, hi, _POINTS)
     law = 4 * K * amps ** (p - 2)
     with np.errstate(all="ignore"):
-        exact = 8 * np.asarray(dM(amps), dtype=float) / amps - 4
-    Y = np.where(law < 1e-6, law, exact)  # the exact form loses digits to cancellation below that
+        exact = 8 * np.asarray(dN(amps), dtype=float) / amps
+    # W'(u) − u loses digits to cancellation at small u (a closed form does not): the first term's law there
+    Y = np.where((law < 1e-7) | ~(exact > 0), law, exact)
     Y = np.maximum.accumulate(np.where(np.isfinite(Y), Y, np.inf))
     keep = np.concatenate([[True], np.diff(Y) > 0])
     return np.log(Y[keep]), np.log(amps[keep]), K, p

@@ -71,6 +71,11 @@ NAME = "envelope"
 #: the envelope's refinement estimate keeps the whole coarse–reported difference (3× Richardson's point
 #: estimate for its second order): a margin for the stretched grid, whose error constant varies along the rod
 REFINEMENT_SAFETY = 3.0
+#: the model's own truncation enters every field's error estimate as this times the relative energy gain of a
+#: local wavenumber shift, ∫A²(φ − εW − 2)²/16 / |F| (≈ (φ − 2)/2): measured against the full numerics (φ = 2.05–4,
+#: ε = 0.01 and 0.1; quartic, quartic + sextic, exponential media) every field's actual relative error is at most
+#: 0.29 of it (energy; amplitude 0.19, decay length 0.18, wavenumber 0.1), so 1 keeps a factor > 3
+MODEL_ERROR_SAFETY = 1.0
 
 
 # --- kernels from the symbolic envelope energy ------------------------------------------------------------
@@ -102,6 +107,8 @@ def _kernels():
         "C": lam(coup, V), "C_V": lam(sp.diff(coup, V), V), "C_VV": lam(sp.diff(coup, V, 2), V),
         "G": lam(short, a), "G_a": lam(sp.diff(short, a), a), "G_aa": lam(sp.diff(short, a, 2), a),
     }
+    # a medium other than the quartic polynomial replaces D's η-term, which must be exactly 3ηA⁴/32
+    k["eta_term_is_quartic"] = sp.simplify(sp.diff(dens, model.eta) - 3 * a**4 / 32) == 0
     exp = se.envelope_without_curvature()
     k["plateau"] = lam(exp["amplitude"])
     k["decay"] = lam(exp["decay_length"])
@@ -112,6 +119,37 @@ def _kernels():
     k["u"] = sp.lambdify((model.x, A_sym), to_num(fields[model.u]), "numpy")
     k["u_x"] = sp.lambdify((model.x, A_sym, A1_sym), to_num(fields[model.u_x]), "numpy")
     return k
+
+
+@lru_cache(maxsize=64)
+def _medium_kernels(params: Params):
+    """The kernels for ``params``'s medium: the derivation's own for a quartic polynomial W (exact); for any
+    other W the quartic term 3ηA⁴/32 of D is replaced by the medium's exact averaged nonlinearity N(A) =
+    ⟨W(A sin θ)⟩ − A²/4 (:func:`mtlib.symbolic.averaged.averaged_kernel`), and η in D keeps only the geometric
+    shortening's share η_geo − η_eff."""
+    base = _kernels()
+    if params.medium_type.is_polynomial(4):
+        return base
+    if not base["eta_term_is_quartic"]:
+        raise NotImplementedError("the envelope density's η-term is not 3ηA⁴/32: another medium cannot replace it")
+    from ..symbolic.averaged import averaged_kernel
+
+    N, dN, d2N = averaged_kernel(params.medium_type.expression, params.medium_type.values(params))
+    extra = _geometric_share(params)
+    k = dict(base)
+    k["D"] = lambda a, d, phi, eps, eta: base["D"](a, d, phi, eps, extra) + N(a)  # noqa: E731
+    k["D_a"] = lambda a, d, phi, eps, eta: base["D_a"](a, d, phi, eps, extra) + dN(a)  # noqa: E731
+    k["D_aa"] = lambda a, d, phi, eps, eta: base["D_aa"](a, d, phi, eps, extra) + d2N(a)  # noqa: E731
+    return k
+
+
+def _geometric_share(params: Params) -> float:
+    """η_geo − η_eff: what the geometric shortening adds to the quartic coefficient (0 without it)."""
+    if not params.geometric:
+        return 0.0
+    import mtlib.symbolic as symbolic
+
+    return symbolic.asymptotic_eta(params) - params.eta_effective
 
 
 def _call(f, shape, *args):
@@ -201,7 +239,7 @@ class EnvelopeProblem:
         self.h = np.diff(self.X)
         self.M = self.X.size - 1
         self.pars = (params.phi, params.eps, params.eta_effective if eta is None else eta)
-        self.k = _kernels()
+        self.k = _medium_kernels(params)
 
     # elements: midpoint value and slope
     def _elements(self, A):
@@ -466,18 +504,20 @@ def _straight(params, t0, onset, message, info=None):
 
 
 def _effective_eta(params: Params):
-    """η of the envelope energy for these params, and a note on what was substituted (or a ValueError)."""
+    """η of the envelope's scales (plateau amplitude, decay length) and a note on how the medium enters.
+
+    A quartic polynomial W is its own expansion: η = η_eff (with the geometric shortening, η_geo = η_eff + φc/2,
+    its leading effect near threshold). Any other W enters exactly through its averaged nonlinearity N(A)
+    (``_medium_kernels``); η is then the local one, 8N'(a₀)/(3a₀³) at the plateau amplitude a₀ (N'(a₀)/a₀ =
+    (φ − 2)/2): the quartic with the same restoring force there, used only to size the grid and the start.
+    """
     notes = []
-    if params.medium_type.is_polynomial(4):  # W is its own quartic expansion: nothing is approximated
+    if params.medium_type.is_polynomial(4):
         eta = params.eta_effective
     else:
-        try:
-            eta = params.eta_effective
-        except (TypeError, ValueError):
-            raise ValueError(f"method 'envelope' needs a medium with a finite u⁴ coefficient at u = 0; "
-                             f"medium {params.medium!r} has none: use method='newton'") from None
-        notes.append(f"medium {params.medium!r} enters through its effective eta={eta:.6g} (the u⁴ coefficient "
-                     "of its small-u expansion): valid only while max|u| is small on the medium's own scale")
+        eta = _local_eta(params)
+        notes.append(f"medium {params.medium!r} enters through its exact averaged nonlinearity <W(A sin θ)> − A²/4 "
+                     f"(local eta {eta:.6g} at the plateau sizes the grid)")
     if params.geometric:
         import sympy as sp
 
@@ -487,11 +527,21 @@ def _effective_eta(params: Params):
         eta_geo = symbolic.asymptotic_eta(params)
         notes.append(f"geometric shortening enters as eta -> {sp.sstr(expr)} = {eta_geo:.6g} (its leading "
                      "effect near threshold)")
-        eta = eta_geo
+        eta = eta_geo if params.medium_type.is_polynomial(4) else eta + _geometric_share(params)
     if not (math.isfinite(eta) and eta > 0):
         raise ValueError(f"method 'envelope' needs an effective eta > 0 (a stiffening medium); medium "
                          f"{params.medium!r} has eta_effective={eta}: use method='newton'")
     return eta, "; ".join(notes)
+
+
+def _local_eta(params: Params) -> float:
+    from ..symbolic.averaged import averaged_kernel
+    from .adiabatic import _amplitude_of
+
+    excess = max(params.phi - 2.0, 1e-12)
+    a0 = float(_amplitude_of(params, np.array([4 * excess]), 4 * excess)[0])
+    _, dN, _ = averaged_kernel(params.medium_type.expression, params.medium_type.values(params))
+    return 8 * float(dN(a0)) / (3 * a0**3)
 
 
 def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | None = None,
@@ -502,9 +552,10 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
     ``tol`` sets the domain length (the envelope falls to ~tol/100 of its start at the far end) and the
     resolution (the coarse level's nodes per local scale, n ≈ 0.35/√tol, at least ``NODES_PER_SCALE``).
     Three solves: the coarse level (n), the reported level (2n: every spacing halved) and the doubled
-    domain (n, 2L); ``error_estimate`` is |reported − coarse| + |doubled − coarse| for each field — the
-    *discretisation* error of the envelope model, not the model's own truncation error (its size against
-    the full numerics is measured in ``tests/test_envelope.py`` and ``benchmarks/RESULTS.md``).
+    domain (n, 2L); ``error_estimate`` is, for each field, the discretisation error |reported − coarse| +
+    |doubled − coarse| *plus* the model's own truncation, ``MODEL_ERROR_SAFETY`` × the relative
+    wavenumber-shift gain × |field| (≈ (φ − 2)/2 relative: the envelope is an expansion about the threshold,
+    and its estimate says so).
     ``grid_points`` is the node count of the reported solve (the cost), not the size of the sampled
     profile ``x`` (``info['sample_points']``).
 
@@ -516,7 +567,8 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
     the reduced Hessian over the lumped mass nearest 0: > 0 at a minimum), A (the envelope at the
     nodes X), X, slope_at_load (A'(0) from the nodes: → 0), fit_window, n_peaks, sample_points,
     model_error (``energy``: ∫A²(φ − εW − 2)²/16, the energy a local wavenumber shift would gain — the
-    model's leading truncation, which this model does not have; measured 3–5× the actual energy error).
+    model's leading truncation, which this model does not have; measured 3–5× the actual energy error),
+    discretisation_error (the refinement part of ``error_estimate``, per field).
 
     >>> from mtlib.model import Params
     >>> solve_envelope(Params(phi=1.9, eps=0.01, eta=1.0)).info["state"]
@@ -541,6 +593,9 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
         err, more, it_L = _refinement(params, eta, L, xi, lam, n, (prob_c, A_c), res, points_per_wavelength)
         levels.update(more)
         converged = converged and it_L["converged"]
+    model_error = _wavenumber_shift_gain(params, prob, A)
+    discretisation = dict(err)
+    err = {k: err[k] + MODEL_ERROR_SAFETY * model_error / abs(res["energy"]) * abs(res[k]) for k in _FIELDS}
     lam_min = prob.smallest_eigenvalue(A)
     stable = lam_min > 0
     info = {"state": "buckled" if res["amplitude"] > 0 else "straight", "onset_load": onset, "eta_used": eta,
@@ -548,7 +603,7 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
             "iterations": it["iterations"], "gradient_norm": it["gradient_norm"], "lambda_min": lam_min,
             "X": prob.X, "A": A, "slope_at_load": float((A[1] - A[0]) / prob.h[0]), "fit_window": res["fit_window"],
             "n_peaks": res["n_peaks"], "sample_points": int(x.size),
-            "model_error": {"energy": _wavenumber_shift_gain(params, prob, A)}}
+            "model_error": {"energy": model_error}, "discretisation_error": discretisation}
     return Solution.from_profile(params, NAME, x, u, v, energy=res["energy"], measured=res, error_estimate=err,
                                  converged=bool(converged and stable), message=_message(it, prob, L, lam_min, note),
                                  info=info,

@@ -102,34 +102,33 @@ QUADRATURE_NODES = 64
 
 
 def averaged_kernel(W: sp.Expr, values: dict) -> tuple:
-    """(M, dM) as NumPy functions of A for W with its parameters set to ``values``: the closed form where
-    :func:`averaged_medium` has one, else Gauss–Legendre quadrature of W(A sin θ) and W'(A sin θ) sin θ.
+    """(N, N', N'') as NumPy functions of A: the averaged nonlinearity N(A) = M(A) − A²/4 of W with its
+    parameters set to ``values`` — the closed form where :func:`averaged_medium` has one, else Gauss–Legendre
+    quadrature of the nonlinear part W(u) − u²/2 at u = A sin θ (and of its derivatives times sin θ, sin²θ).
 
-    >>> M, dM = averaged_kernel(u**2/2 + eta*u**4/4, {eta: 1.0})
-    >>> float(M(0.5)), float(dM(0.5))
-    (0.068359375, 0.296875)
+    >>> N, dN, d2N = averaged_kernel(u**2/2 + eta*u**4/4, {eta: 1.0})
+    >>> float(N(0.5)), float(dN(0.5)), float(d2N(0.5))
+    (0.005859375, 0.046875, 0.28125)
     """
     closed = averaged_medium(W)
     if closed is not None:
-        m = closed.subs(values)
-        return (sp.lambdify(A, m, modules=["scipy", "numpy"]), sp.lambdify(A, sp.diff(m, A), modules=["scipy", "numpy"]))
-    w = sp.sympify(W).subs(values)
-    fw = sp.lambdify(u, w, modules="numpy")
-    fdw = sp.lambdify(u, sp.diff(w, u), modules="numpy")
+        n = sp.expand(closed.subs(values) - A**2 / 4)
+        return tuple(sp.lambdify(A, sp.diff(n, A, k), modules=["scipy", "numpy"]) for k in range(3))
+    # on θ ∈ [0, π/2] the argument u = A sin θ is >= 0: |·| resolved there (no sign/DiracDelta in the derivatives)
+    w = resolve_abs_positive(sp.sympify(W).subs(values).subs(u, _t), _t) - _t**2 / 2
+    f = [sp.lambdify(_t, sp.diff(w, _t, k), modules="numpy") for k in range(3)]
     nodes, weights = np.polynomial.legendre.leggauss(QUADRATURE_NODES)
-    theta = np.pi / 4 * (nodes + 1)
+    s = np.sin(np.pi / 4 * (nodes + 1))
     weights = weights / 2  # (2/π)·(π/4) = 1/2: the mean over [0, π/2]
-    s = np.sin(theta)
 
-    def M(a):
-        a = np.asarray(a, dtype=float)
-        return np.tensordot(fw(a[..., None] * s) + 0 * a[..., None], weights, axes=([-1], [0]))
+    def average(k):
+        def fn(a):
+            a = np.asarray(a, dtype=float)[..., None]
+            vals = np.broadcast_to(np.asarray(f[k](a * s), dtype=float), a.shape[:-1] + s.shape)
+            return np.tensordot(vals * s**k, weights, axes=([-1], [0]))
+        return fn
 
-    def dM(a):
-        a = np.asarray(a, dtype=float)
-        return np.tensordot((fdw(a[..., None] * s) + 0 * a[..., None]) * s, weights, axes=([-1], [0]))
-
-    return M, dM
+    return average(0), average(1), average(2)
 
 
 def leading_laws(c, p) -> dict:
