@@ -20,6 +20,10 @@ from .conditions import coupled, first, quartic_first_term, stiffening
 from .variational import POINTS_PER_WAVELENGTH, sampled_solution, straight_ansatz
 
 NAME = "asymptotic"
+#: the first-order corrections estimate the formulas' truncation only in size: measured against the full numerics
+#: (η = 1; ε = 0.001, 0.01, 0.1; φ = 2.1 … 4) the actual error is up to 8.8× them (energy, ε = 0.1, φ = 2.2) and
+#: 6.7× (amplitude, ε = 0.001, φ = 2.1); the estimate is this factor times them
+TRUNCATION_SAFETY = 10.0
 
 
 @lru_cache(maxsize=1)
@@ -43,8 +47,10 @@ def solve_asymptotic(params: Params, *, tol: float = 1e-4, points_per_wavelength
 
     A medium other than the quartic one enters through its effective η (the u⁴ coefficient of its
     small-u expansion). ``error_estimate`` includes the size of the first-order corrections
-    (``symbolic.first_order_corrections``): the truncation error of the formulas themselves, not a
-    rounding error — it is what separates them from the exact ansatz minimum.
+    (``symbolic.first_order_corrections``, the energy at the corrected parameters): the truncation error of the
+    formulas themselves — what separates them from the exact ansatz minimum —, and for a medium other than the
+    quartic polynomial the relative size of its beyond-quartic terms at the amplitude ψ. Between φ = 2 and the
+    asymptotic threshold φc the formulas cannot decide (a ValueError says so); below 2 the rod is straight.
     """
     from ..symbolic import asymptotic_eta
     from ..symbolic.kernels import ansatz_coefficient_kernels
@@ -55,9 +61,14 @@ def solve_asymptotic(params: Params, *, tol: float = 1e-4, points_per_wavelength
     eta_asym = asymptotic_eta(params)  # the geometric shortening acts, near threshold, as η → η + φc/2
     (lam_fn, psi_fn, pc_fn), first = _asymptotic_kernels()
     phi_c = float(pc_fn(params.phi, params.eps, eta_asym))
+    if params.phi <= 2.0:
+        return straight_ansatz(params, NAME, t0, 2.0,
+                               f"phi={params.phi} <= 2: the straight rod is stable (its linearised operator "
+                               "d4 + phi d2 + 1 does not depend on the coupling)")
     if params.phi <= phi_c:
-        return straight_ansatz(params, NAME, t0, phi_c,
-                         f"phi={params.phi} <= phi_c={phi_c:.6g}: below the asymptotic threshold the rod is straight")
+        raise ValueError(f"method 'asymptotic' cannot decide phi={params.phi}: it lies between 2 and the asymptotic "
+                         f"threshold phi_c = 2 + 4/Lambda**2 = {phi_c:.6g}, where the expansion in 1/Lambda does not "
+                         "hold (the full numerics buckle there); use method='newton'")
     lam, psi, q = float(lam_fn(params.phi, params.eps, eta_asym)), float(psi_fn(params.phi, params.eps, eta_asym)), 1.0
     # the leading-order energy at its minimum: E = a2 ψ² + a4 ψ⁴ evaluated with the exact coefficients
     k = ansatz_coefficient_kernels("quartic", params.geometric)
@@ -65,12 +76,31 @@ def solve_asymptotic(params: Params, *, tol: float = 1e-4, points_per_wavelength
     extra = {}
     if not params.geometric:
         lam1, psi1, q1 = (float(f(params.phi, params.eps, eta)) for f in first)
-        extra = {"decay_length": abs(lam1 - lam), "wavenumber": abs(q1 - q),
-                 "amplitude": abs(psi1 - psi), "envelope_prefactor": abs(psi1 - psi)}
+        e1 = float(k["a2"](lam1, q1, params.phi, params.eps, eta) * psi1**2
+                   + k["a4"](lam1, q1, params.phi, params.eps, eta) * psi1**4)
+        extra = {k: TRUNCATION_SAFETY * v for k, v in (
+            ("decay_length", abs(lam1 - lam)), ("wavenumber", abs(q1 - q)), ("energy", abs(e1 - energy)),
+            ("amplitude", abs(psi1 - psi)), ("envelope_prefactor", abs(psi1 - psi)))}
+    beyond = _beyond_quartic(params, psi, eta)
+    if beyond:
+        fields = {"decay_length": lam, "wavenumber": q, "energy": energy, "amplitude": psi, "envelope_prefactor": psi}
+        extra = {f: extra.get(f, 0.0) + beyond * abs(v) for f, v in fields.items()}
     info = {"psi": psi, "Lambda": lam, "q": q, "phi_c": phi_c, "eta_used": eta_asym}
     return sampled_solution(params, NAME, psi, lam, q, energy, tol, points_per_wavelength, info, t0,
                              extra_error=extra,
                              message="error_estimate includes the truncation error (first-order corrections)")
+
+
+def _beyond_quartic(params: Params, psi: float, eta: float) -> float:
+    """How much a medium other than the quartic polynomial differs from its u⁴ truncation at the amplitude ψ:
+    |N(ψ) − 3ηψ⁴/32| / (3ηψ⁴/32), N the exact averaged nonlinearity (0 for the quartic polynomial)."""
+    if params.medium_type.is_polynomial(4):
+        return 0.0
+    from ..symbolic.averaged import averaged_kernel
+
+    N, _, _ = averaged_kernel(params.medium_type.expression, params.medium_type.values(params))
+    quartic = 3 * eta * psi**4 / 32
+    return abs(float(N(psi)) - quartic) / quartic
 
 
 registry.register(registry.Method(
