@@ -38,16 +38,49 @@ def _fail(message: str) -> int:
 def _cmd_solve(args) -> int:
     from ..methods.registry import solve
 
+    own = _own_parameters(args.param)
     res = solve(phi=args.phi, eps=args.eps, eta=args.eta, medium=args.medium, us=args.us,
-                geometric=args.geometric, method=args.method, tol=args.tol)
+                geometric=args.geometric, method=args.method, tol=args.tol, **own)
     return _report(res.summary(), args.json)
 
 
-def _cmd_derive(args) -> int:
-    from ..symbolic import asymptotic_results
+def _own_parameters(pairs) -> dict:
+    """``--param NAME=VALUE`` (repeatable) -> {name: value}; a malformed pair is a ValueError."""
+    out = {}
+    for text in pairs or ():
+        name, sep, value = text.partition("=")
+        if not sep or not name.strip():
+            raise ValueError(f"--param {text!r} must be NAME=VALUE, e.g. --param a=0.5")
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:
+            raise ValueError(f"--param {text!r}: {value!r} is not a number") from None
+    return out
 
-    results = {k: str(v) for k, v in asymptotic_results().items()}
-    return _report(results, args.json, sep=" =")
+
+def _cmd_derive(args) -> int:
+    if args.medium is None:
+        from ..symbolic import asymptotic_results
+
+        results = {k: str(v) for k, v in asymptotic_results().items()}
+        return _report(results, args.json, sep=" =")
+    from ..model import parse
+    from ..symbolic.averaged import medium_laws
+
+    medium = parse(args.medium)
+    given = _own_parameters(args.param)
+    values = {s: given[n] for n, s in medium.symbols.items() if n in given}
+    if given and len(values) != len(medium.parameters):
+        missing = [n for n in medium.parameters if n not in given]
+        raise ValueError(f"--param: give every parameter of the medium or none; missing {missing}")
+    laws = medium_laws(medium, values or None)
+    out = {"W": str(laws["W"]), "averaged_medium": str(laws["averaged"]) if laws["averaged"] is not None
+           else "no closed form (Gauss quadrature of W(A sin θ))", "leading_term": laws["leading_term"]}
+    for k, v in (laws["laws"] or {}).items():
+        out[k] = v if isinstance(v, str) else str(v)
+    if laws["leading_term"] is not None and laws["laws"] is None:
+        out["note"] = laws["note"]
+    return _report(out, args.json, sep=" =")
 
 
 #: how ``mtlib units`` prints each quantity: key -> (label, scale, unit)
@@ -109,8 +142,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--eps", type=float, required=True, help="longitudinal coupling α∥/α⊥ (>= 0)")
     s.add_argument("--eta", type=float, default=None, help="quartic nonlinearity (> 0)")
     s.add_argument("--medium", default="quartic",
-                   help=f"{' | '.join(MEDIA)} | a SymPy expression in u (parameters eta, us)")
+                   help=f"{' | '.join(MEDIA)} | a SymPy expression in u (parameters eta, us, or its own)")
     s.add_argument("--us", type=float, default=None, help="strain-stiffening scale (> 0)")
+    s.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="a parameter of the medium's own, e.g. --medium 'u**2/2 + a*u**4/4' --param a=0.5")
     s.add_argument("--geometric", action="store_true", help="exact shortening √(1+u'²) − 1")
     s.add_argument("--method", default=registry.DEFAULT, choices=registry.names(), metavar="METHOD",
                    help=f"{' | '.join(registry.names())} (default {registry.DEFAULT}; see below)")
@@ -118,7 +153,11 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.set_defaults(func=_cmd_solve)
 
-    d = sub.add_parser("derive", help="the asymptotic results derived by SymPy")
+    d = sub.add_parser("derive", help="the asymptotic results derived by SymPy (of the paper, or of --medium)")
+    d.add_argument("--medium", default=None, help="a medium (name or expression in u): its averaged nonlinearity "
+                   "<W(A sin θ)>, first nonlinear term and leading-order laws")
+    d.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="fix the medium's parameters (all of them) for its first nonlinear term")
     d.add_argument("--json", action="store_true", help="print one JSON object of SymPy strings")
     d.set_defaults(func=_cmd_derive)
 

@@ -29,22 +29,26 @@ def offered_methods() -> list[str]:
     return [m.name for m in ms if m.interactive] + [m.name for m in ms if m.family == "full"][:1]
 
 
-def draw(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None, fig=None):
+def draw(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None, fig=None, **own):
     """Solve and draw three panels: u(x) with its envelope, the force F(x), Λ against ε/η.
 
+    ``own``: the values of the medium's own parameters (``medium="u**2/2 + a*u**6/6", a=1.0``).
     Returns (figure, Solution). Bad parameters raise ValueError as everywhere in mtlib.
     """
     import matplotlib.pyplot as plt
 
     method = method or offered_methods()[0]
-    needs = parse(medium).parameters
-    given = {k: val for k, val in (("eta", eta), ("us", us)) if k in needs}
+    m = parse(medium)
+    given = {k: val for k, val in (("eta", eta), ("us", us)) if k in m.parameters}
+    given.update({k: val for k, val in own.items() if k in m.own_parameters})
     sol = registry.solve(phi=phi, eps=eps, medium=medium, method=method, **given)
+    needs = m.parameters
     if fig is None:
         fig = plt.figure(figsize=(10, 6.5))
     fig.clear()
     ax_u, ax_f, ax_l = fig.add_subplot(2, 2, (1, 2)), fig.add_subplot(2, 2, 3), fig.add_subplot(2, 2, 4)
-    title = f"{method}: φ={phi:g}, ε={eps:g}, " + (f"η={eta:g}" if "eta" in needs else f"{medium}, us={us:g}")
+    title = f"{method}: φ={phi:g}, ε={eps:g}, " + (f"η={eta:g}" if medium == "quartic" else
+                                                 f"{medium}, " + ", ".join(f"{k}={v:g}" for k, v in given.items()))
     if sol.info.get("state") == "straight":
         ax_u.set_title(title + " — straight rod (below onset)")
         for ax in (ax_u, ax_f, ax_l):
@@ -68,7 +72,8 @@ def draw(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None, fig=
     eta_eff = sol.params.eta_effective
     r = np.geomspace(1e-4, 0.3, 50)
     ax_l.loglog(r, np.sqrt(12 / r), "k--", lw=0.8, label=r"$\sqrt{12\eta/\varepsilon}$")
-    ax_l.loglog([eps / eta_eff], [sol.decay_length], "o", color="C0", label="this solution")
+    if eta_eff > 0:  # a medium without a quartic first term has no ε/η_eff
+        ax_l.loglog([eps / eta_eff], [sol.decay_length], "o", color="C0", label="this solution")
     ax_l.set_xlabel(r"$\varepsilon/\eta_{\rm eff}$")
     ax_l.set_ylabel(r"decay length $\Lambda$")
     ax_l.legend(fontsize=8)
@@ -76,8 +81,9 @@ def draw(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None, fig=
     return fig, sol
 
 
-def explorer(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None):
-    """ipywidgets sliders around :func:`draw` (log sliders for ε and η); returns the widget."""
+def explorer(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None, **own):
+    """ipywidgets sliders around :func:`draw` (log sliders for ε and η, one slider per parameter of the
+    medium's own, starting at ``own``'s values); returns the widget."""
     import ipywidgets as w
     import matplotlib.pyplot as plt
 
@@ -87,10 +93,15 @@ def explorer(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None):
         phi=w.FloatSlider(value=phi, min=1.5, max=5.0, step=0.01, description="φ", continuous_update=False),
         eps=w.FloatLogSlider(value=eps, base=10, min=-4, max=-0.5, step=0.05, description="ε", continuous_update=False),
         eta=w.FloatLogSlider(value=eta, base=10, min=-0.5, max=2.5, step=0.05, description="η", continuous_update=False),
-        medium=w.Dropdown(options=MEDIA, value=medium, description="medium"),
+        medium=w.Dropdown(options=tuple(dict.fromkeys(MEDIA + (medium,))), value=medium, description="medium"),
         us=w.FloatSlider(value=us, min=0.8, max=3.0, step=0.05, description="us", continuous_update=False),
         method=w.Dropdown(options=offered_methods(), value=method or offered_methods()[0], description="method"),
     )
+    for name in parse(medium).own_parameters:
+        val = float(own.get(name, 1.0))
+        span = 2 * abs(val) + 1.0
+        controls[name] = w.FloatSlider(value=val, min=val - span, max=val + span, step=span / 200, description=name,
+                                       continuous_update=False)
     message = w.HTML()
 
     def redraw(_=None):
@@ -107,6 +118,8 @@ def explorer(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None):
     for c in controls.values():
         c.observe(redraw, names="value")
     redraw()
-    return w.VBox([w.HBox([controls["phi"], controls["eps"], controls["eta"]]),
-                   w.HBox([controls["medium"], controls["us"], controls["method"]]), message, out])
+    rows = [w.HBox([controls["phi"], controls["eps"], controls["eta"]]),
+            w.HBox([controls["medium"], controls["us"], controls["method"]])]
+    own_sliders = [c for k, c in controls.items() if k in parse(medium).own_parameters]
+    return w.VBox(rows + ([w.HBox(own_sliders)] if own_sliders else []) + [message, out])
 

@@ -178,13 +178,18 @@ def medium_laws(medium, values: dict | None = None) -> dict:
                     medium_params={n: float(values[s]) for n, s in medium.symbols.items()
                                    if n in medium.own_parameters}) if values else None
     lead = medium.leading_term(params) if params is not None else _symbolic_leading(W)
-    out = {"W": W, "averaged": averaged_medium(W), "leading_term": None, "laws": None}
+    out = {"W": W, "averaged": averaged_medium(W), "leading_term": None, "laws": None, "note": None}
     if lead is not None:
         c, p = lead
         c, p = sp.nsimplify(c), sp.nsimplify(p)
         out["leading_term"] = str(c * (u**p if p.is_even else sp.Abs(u) ** p))
-        if (c.is_positive if isinstance(c, sp.Basic) else c > 0):
+        positive = c.is_positive if isinstance(c, sp.Basic) else c > 0
+        if positive:
             out["laws"] = leading_laws(c, p)
+        else:
+            out["note"] = ("the first nonlinear term softens: subcritical buckling, no small-amplitude laws"
+                           if positive is False else "the sign of the first nonlinear term depends on the "
+                           "parameters: fix them (mtlib derive --param NAME=VALUE) for its laws")
     return out
 
 
