@@ -57,7 +57,7 @@ import scipy.sparse.linalg as spla
 from ..analysis import profile as analysis
 from ..model import Params, check_tol
 from . import newton, registry
-from .conditions import coupled, first, quartic_first_term, stiffening
+from .conditions import coupled, first, quartic_leading, stiffening
 from .solution import ERROR_FIELDS as _FIELDS
 from .solution import Solution, refinement_error
 
@@ -582,6 +582,13 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
         return _straight(params, t0, onset, f"phi={params.phi} <= {onset}: the envelope energy is minimised by the "
                          "straight rod (A ≡ 0)" + (f"; {note}" if note else ""), {"eta_used": eta})
     a0, lam, xi = _scales(params, eta)
+    if length is None and not quartic_leading(params):
+        # a finite buckled zone and then an exponential tail (measured): the medium's adiabatic state sets the extent
+        from .adiabatic import adiabatic_state
+
+        st = adiabatic_state(params)
+        lam = st.length_to(math.exp(-1))
+        length = max(st.zone_end + lam * math.log(100 / tol), 8 * math.pi)
     L, n = _extent(tol, length, nodes_per_scale, lam, xi)
     prob_c, A_c, it_c = _level(params, eta, L, xi, lam, n, guess)
     prob, A, it = _level(params, eta, L, xi, lam, n, (prob_c.X, A_c), refinements=1)
@@ -677,7 +684,18 @@ def _pick(res):
     return {k: res[k] for k in _FIELDS}
 
 
+def _exponential_or_finite_tail(params: Params) -> str | None:
+    """A first nonlinear term c|u|^p with p >= 4: the force has an exponential tail (p = 4) or a finite buckled
+    zone (p > 4). For p < 4 it decays algebraically over thousands of wavelengths, beyond this model's grid."""
+    c, p = params.medium_type.leading_term(params)
+    if p >= 4:
+        return None
+    return (f"method {NAME!r} needs a first nonlinear term c|u|^p with p >= 4; medium {params.medium!r} starts with "
+            f"{c:.4g}*|u|**{p:g}, whose force decays algebraically (P - 2 ~ x**(-2/(beta-1)), see mtlib derive "
+            "--medium): use method='newton'")
+
+
 registry.register(registry.Method(
     name=NAME, rank=5, family="reduced", run=solve_envelope, interactive=True, auto_tols=(1e-2, 1e-4),
     summary="the reduced envelope model on the slow scale, u = A(x) sin x (15–80 ms)",
-    supports=lambda p: first(stiffening(p), quartic_first_term(p, NAME), coupled(p, NAME))))
+    supports=lambda p: first(stiffening(p), _exponential_or_finite_tail(p), coupled(p, NAME))))
