@@ -1,0 +1,116 @@
+"""The media gallery through every method: the full numerics checked against an independent solver of the
+Euler–Lagrange equation, every reduced method within its reported error or refused with the reason.
+
+The independent solver is scipy's ``solve_bvp`` (4th-order collocation, adaptive mesh) on
+u'''' + (P u')' + W'(u) = 0, P = φ − εw, w' = v, v' = −½u'² — another equation form, another discretisation —
+on the same finite rod [0, L] (hinged ends, v(L) = 0), started from the newton profile.
+"""
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+from scipy.integrate import solve_bvp
+from scipy.interpolate import make_interp_spline
+
+import mtlib
+from mtlib.model import Params, parse, u
+
+PHI, EPS, LENGTH = 2.5, 0.1, 150.0
+GALLERY = {
+    "sextic": ("u**2/2 + u**6/6", {}),
+    "quartic + sextic": ("u**2/2 + eta*u**4/4 + u**6/6", {"eta": 0.01}),
+    "own parameters": ("u**2/2 + a*u**4/4 + b*u**6/6", {"a": 0.5, "b": 0.2}),
+    "|u|^3": ("u**2/2 + Abs(u)**3/3", {}),
+    "cosh": ("(cosh(sqrt(6*eta)*u) - 1)/(6*eta)", {"eta": 1.0}),
+    "Fung": ("(exp(k*u**2) - 1)/(2*k)", {"k": 0.5}),
+}
+REDUCED = ("envelope", "asymptotic", "variational")
+
+
+def _force_law(medium, kw):
+    """W'(u) and W(u) as NumPy functions (|u| resolved as SymPy's Abs: sign(u)|u|²)."""
+    p = Params(phi=PHI, eps=EPS, medium=medium, **{k: v for k, v in kw.items() if k in ("eta", "us")},
+               medium_params={k: v for k, v in kw.items() if k not in ("eta", "us")})
+    W = parse(medium).expression.subs(p.medium_type.values(p))
+    return sp.lambdify(u, sp.diff(W, u), "numpy"), sp.lambdify(u, W, "numpy")
+
+
+def _euler_lagrange(medium, kw, newton):
+    dW, W = _force_law(medium, kw)
+
+    def fun(x, y):
+        uu, u1, u2, u3, w, v = y
+        P = PHI - EPS * w
+        return np.vstack([u1, u2, u3, -P * u2 + EPS * v * u1 - dW(uu) + 0 * x, v, -0.5 * u1**2])
+
+    def bc(ya, yb):
+        return np.array([ya[0], ya[2], ya[4], yb[0], yb[2], yb[5]])
+
+    x = newton.x
+    spline = make_interp_spline(x, newton.u, k=5)
+    v = newton.v
+    w = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(x))])
+    y0 = np.vstack([spline(x, k) for k in range(4)] + [w, v])
+    sol = solve_bvp(fun, bc, x, y0, tol=1e-9, max_nodes=500000)
+    assert sol.status == 0, sol.message
+    xf = np.linspace(0.0, LENGTH, 400001)
+    yf = sol.sol(xf)
+    dens = 0.5 * yf[2] ** 2 + W(yf[0]) + 0.5 * EPS * yf[5] ** 2
+    energy = -PHI * yf[5][0] + float(np.trapezoid(dens, xf))
+    return float(np.max(np.abs(yf[0]))), energy
+
+
+@pytest.fixture(scope="module", params=sorted(GALLERY))
+def case(request):
+    medium, kw = GALLERY[request.param]
+    newton = mtlib.solve(phi=PHI, eps=EPS, medium=medium, tol=1e-7, length=LENGTH, **kw)
+    return request.param, medium, kw, newton
+
+
+def test_newton_converges_and_agrees_with_an_independent_euler_lagrange_solve(case):
+    name, medium, kw, newton = case
+    assert newton.converged, newton.message
+    amp, energy = _euler_lagrange(medium, kw, newton)
+    # the collocation's own error is ~1e-9; the trapezoid energy on 4e5 points ~1e-9
+    assert abs(newton.amplitude - amp) <= newton.error_estimate["amplitude"] + 1e-8, (name, newton.amplitude, amp)
+    assert abs(newton.energy - energy) <= newton.error_estimate["energy"] + 1e-7 * abs(energy), (name, newton.energy,
+                                                                                              energy)
+    # |u|³ has a third derivative that jumps at u = 0: the extrapolation's h⁴ needs a smooth density, so three
+    # halvings reach 6e-6 there (measured), 1e-7 for the smooth media
+    assert newton.error_estimate["amplitude"] < (1e-5 if name == "|u|^3" else 1e-6) * newton.amplitude
+
+
+def test_reduced_methods_land_within_their_error_or_refuse_with_the_reason(case):
+    name, medium, kw, newton = case
+    reference = None
+    answered = 0
+    for method in REDUCED:
+        try:
+            s = mtlib.solve(phi=PHI, eps=EPS, medium=medium, method=method, tol=1e-3, **kw)
+        except ValueError as exc:
+            assert "use method='newton'" in str(exc) or "allowed" in str(exc), (name, method, str(exc))
+            continue
+        answered += 1
+        if reference is None:
+            reference = mtlib.solve(phi=PHI, eps=EPS, medium=medium, tol=1e-6, **kw)  # the semi-infinite rod
+        for f in ("energy", "amplitude", "decay_length"):
+            actual = abs(getattr(s, f) - getattr(reference, f))
+            assert actual <= s.error_estimate[f] + reference.error_estimate[f], (name, method, f, actual,
+                                                                                   s.error_estimate[f])
+    assert answered >= (1 if name != "|u|^3" else 0)
+
+
+def test_the_amplitude_exponent_of_the_sextic_is_a_quarter():
+    """A₀ = ((φ² − 4)/(4K))^{1/(p−2)} for a first term c|u|^p (K = 2cp⟨|sin θ|^p⟩): exponent 1/4 for u⁶/6 (the
+    quartic's is 1/2), the law of the local wave — it holds where the buckled zone is long against the load's
+    boundary layer, φ − 2 ≫ ε^{2/3} (measured at ε = 0.1 near onset: slope 0.97, the curvature-dominated regime)."""
+    loads = np.array([2.1, 2.2, 2.4])
+    amps = np.array([mtlib.solve(phi=float(p), eps=1e-3, medium="u**2/2 + u**6/6", tol=1e-4).amplitude
+                     for p in loads])
+    laws = mtlib.symbolic.averaged.leading_laws(sp.Rational(1, 6), 6)
+    assert laws["exponent"] == sp.Rational(1, 4)
+    law = sp.lambdify(mtlib.model.phi, laws["amplitude"])(loads)
+    slope = np.polyfit(np.log(loads**2 - 4), np.log(amps), 1)[0]
+    assert slope == pytest.approx(0.25, abs=0.02)           # measured 0.263 (0.253 at ε = 1e-4)
+    assert np.all(np.abs(amps / law - 1) < 0.04)            # measured 1.8–3.6 % below the law
