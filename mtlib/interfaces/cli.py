@@ -79,10 +79,17 @@ def _cmd_units(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from ..workflows.sweep import run_spec
+    from ..workflows.sweep import SweepAborted, run_spec
 
-    summary = run_spec(args.spec, out=args.out, workers=args.workers, scheduler=args.scheduler,
-                       progress=not args.no_progress, overrides=args.set)
+    try:
+        summary = run_spec(args.spec, out=args.out, workers=args.workers, scheduler=args.scheduler,
+                           progress=not args.no_progress, overrides=args.set, retry_errors=args.retry_errors)
+    except SweepAborted as exc:  # a worker killed, a cluster lost: not bad input (exit 1)
+        sys.stderr.write(f"mtlib: error: {str(exc).splitlines()[0]}\n")
+        return 1
+    except OSError as exc:  # the records could not be written (disk full, a directory made read-only)
+        sys.stderr.write(f"mtlib: error: sweep stopped, its finished points are on disk: {exc}\n")
+        return 1
     return _report(summary, args.json)
 
 
@@ -144,6 +151,8 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--scheduler", default=None, help="address of a dask.distributed scheduler (instead of processes)")
     sw.add_argument("--set", action="append", default=[], metavar="KEY=JSON",
                     help="override a spec entry, e.g. --set method='\"asymptotic\"' (repeatable)")
+    sw.add_argument("--retry-errors", action="store_true",
+                    help="solve again the points that failed before (default: only the transient failures)")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     sw.add_argument("--json", action="store_true", help="print one JSON object")
     sw.set_defaults(func=_cmd_sweep)

@@ -3,8 +3,15 @@
 A sweep is a :class:`SweepSpec`: axes (``grid``, their Cartesian product), ``fixed`` parameters
 common to every point, a ``method`` and solver ``options``. :func:`run` solves every point that is
 not on disk yet and writes one JSON record per point into the output directory, each atomically
-(temporary file + ``os.replace``), as soon as it is known. A sweep that is killed therefore keeps
-every finished point, and running it again computes only the rest.
+(temporary file + ``os.replace``), as soon as its task comes back: the driver keeps only a bounded
+window of tasks in flight and writes each task's records before it submits more. A sweep that is
+killed therefore keeps every finished task's points — in-process (``workers=1``) every task is one
+point, so every finished point — and running it again computes only the rest. Worker processes die
+with the driver (they are never left computing for nobody).
+
+A point that fails is a result too, with an ``error_kind``: "refused" (the same point would fail
+the same way: a bad parameter, a method that cannot treat it — kept on resume) or "transient" (the
+environment failed: OSError, MemoryError, TimeoutError — solved again on resume).
 
 Records are keyed by a hash of the point's full parameters (method, options included), not by
 position, so a directory can be shared by sweeps that overlap and a changed grid reuses what matches.
@@ -12,8 +19,8 @@ position, so a directory can be shared by sweeps that overlap and a changed grid
 **Warm starts.** Along ``warm_axis`` the points form chains (all other axes fixed); each point
 starts from its predecessor's solution where the method supports it (the variational solver takes
 ``guess=(Λ, q)``; about 2× faster per point). A chain runs in order, in chunks of ``chunk_size``
-points, so a resumed chain picks up from the last point on disk with exactly the guess the
-uninterrupted run would have used: the results are bit-for-bit the same.
+points (in-process: one point per task), so a resumed chain picks up from the last point on disk
+with exactly the guess the uninterrupted run would have used: the results are bit-for-bit the same.
 
 **Parallelism.** Chains (or single points, without warm starts) go to an executor with the
 ``concurrent.futures`` interface: in-process for ``workers=1``, a ``ProcessPoolExecutor`` for
@@ -39,20 +46,34 @@ faster choice (they fork with the driver's kernels and cost no scheduler round t
 """
 from __future__ import annotations
 
+import builtins
+import collections
 import concurrent.futures as cf
 import hashlib
 import itertools
 import json
 import math
+import multiprocessing
 import os
+import re
+import signal
 import sys
 import tempfile
+import threading
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 #: the parameters of mtlib.solve a sweep point may set (everything else is a solver option)
 POINT_PARAMETERS = ("phi", "eps", "eta", "medium", "us", "geometric", "tol")
+#: the most points a sweep (and any one axis) may have: 1e5 records are ~1 GB of JSON at most, and a
+#: `{"linspace": [a, b, 1e9]}` is refused before it allocates 7.5 GB
+MAX_POINTS = 100_000
+#: a sweep's name: also the directory of its records under results/sweeps/, so no separators, no "..",
+#: no leading dot
+NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
+#: the failures of the environment, not of the point: solved again when the sweep resumes
+TRANSIENT_ERRORS = (OSError, MemoryError)  # OSError covers PermissionError, TimeoutError, ConnectionError
 
 def _warm_start(method: str):
     """function(previous record) -> extra keyword arguments for the next point of a chain, or None (the
@@ -71,9 +92,12 @@ def _is_buckled(rec) -> bool:
 
 @dataclass
 class SweepSpec:
-    """What to sweep: ``grid`` axis -> values (Cartesian product, first axis slowest), ``fixed``
-    parameters for every point, ``method``, solver ``options`` (e.g. ``points_per_wavelength``),
-    ``warm_axis`` (an axis of ``grid`` or None) and ``chunk_size`` (points of a chain per task).
+    """What to sweep: ``grid`` axis -> values (Cartesian product, first axis slowest; at most
+    :data:`MAX_POINTS` points), ``fixed`` parameters for every point, ``method``, solver ``options``
+    (e.g. ``points_per_wavelength``), ``warm_axis`` (an axis of ``grid`` or None), ``chunk_size``
+    (points of a chain per task sent to a pool or a cluster; in-process each task is one point) and
+    ``name`` (:data:`NAME_PATTERN`: the directory of the records under results/sweeps/).
+    Anything else is refused with a ValueError saying what to change.
 
     >>> SweepSpec(grid={"eta": [1, 2]}, fixed={"phi": 2.5, "eps": 0.01}).points()
     [{'phi': 2.5, 'eps': 0.01, 'eta': 1.0}, {'phi': 2.5, 'eps': 0.01, 'eta': 2.0}]
@@ -96,9 +120,13 @@ class SweepSpec:
 
         if self.method is None:  # the cheapest interactive method: a sweep of thousands of points stays quick
             self.method = next(m.name for m in registry.methods() if m.interactive)
+        if not isinstance(self.name, str) or not NAME_PATTERN.fullmatch(self.name):
+            raise ValueError(f"sweep name={self.name!r} is not allowed; allowed: 1 to 100 letters, digits, "
+                             f"'.', '_' or '-', starting with a letter or digit (it names the output directory)")
         if not isinstance(self.grid, dict) or not self.grid:
             raise ValueError(f"sweep grid={self.grid!r} must be a non-empty mapping axis -> values")
         self.grid = {k: _axis_values(k, v) for k, v in self.grid.items()}
+        _check_grid_size(self.grid)
         if not isinstance(self.fixed, dict):
             raise ValueError(f"sweep fixed={self.fixed!r} must be a mapping parameter -> value")
         for key in list(self.grid) + list(self.fixed):
@@ -109,12 +137,20 @@ class SweepSpec:
             raise ValueError(f"sweep parameters {sorted(both)} are both on the grid and fixed; give each once")
         if not isinstance(self.method, str) or self.method not in registry.names():
             raise ValueError(f"sweep method={self.method!r} is unknown; allowed: {registry.names()}")
+        self._check_run_fields()
+
+    def _check_run_fields(self):
+        """``options``, ``warm_axis`` and ``chunk_size``: a ValueError saying what to change."""
         if not isinstance(self.options, dict):
             raise ValueError(f"sweep options={self.options!r} must be a mapping")
-        if self.warm_axis is not None and self.warm_axis not in self.grid:
+        clash = sorted(k for k in self.options if k in POINT_PARAMETERS or k == "method")
+        if clash:
+            raise ValueError(f"sweep options {clash} are not solver options; give point parameters in "
+                             f"'fixed' or 'grid' and the method as 'method'")
+        if self.warm_axis is not None and (not isinstance(self.warm_axis, str) or self.warm_axis not in self.grid):
             raise ValueError(f"sweep warm_axis={self.warm_axis!r} is not an axis of the grid; allowed: "
                              f"{sorted(self.grid)} or null")
-        if not (isinstance(self.chunk_size, int) and self.chunk_size >= 1):
+        if not (isinstance(self.chunk_size, int) and not isinstance(self.chunk_size, bool) and self.chunk_size >= 1):
             raise ValueError(f"sweep chunk_size={self.chunk_size!r} is out of range; allowed: an integer >= 1")
 
     def points(self) -> list[dict]:
@@ -155,24 +191,60 @@ class SweepSpec:
 
 
 def _axis_values(name, values) -> list:
-    """An axis as a list of plain values (numbers as floats)."""
-    import numpy as np
-
+    """An axis as a list of plain values (numbers as floats), at most :data:`MAX_POINTS` of them."""
     if isinstance(values, dict):
-        if len(values) != 1 or next(iter(values)) not in ("linspace", "geomspace"):
-            raise ValueError(f"sweep axis {name}={values!r}: give a list or {{'linspace'|'geomspace': [a, b, n]}}")
-        kind, args = next(iter(values.items()))
-        try:
-            a, b, n = args
-            values = list(getattr(np, kind)(float(a), float(b), int(n)))
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"sweep axis {name}={values!r}: [a, b, n] with numbers a, b and an integer n ({exc})") from None
+        values = _range_axis(name, values)
     if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
         raise ValueError(f"sweep axis {name}={values!r} must be a list of values")
-    values = [float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v for v in values]
+    values = list(itertools.islice(values, MAX_POINTS + 1))
+    if len(values) > MAX_POINTS:
+        raise ValueError(f"sweep axis {name} has more than {MAX_POINTS} values; allowed: at most {MAX_POINTS} "
+                         f"points in a sweep (split it into several sweeps)")
+    try:
+        values = [float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v for v in values]
+    except OverflowError:
+        raise ValueError(f"sweep axis {name} has an integer too large for a double") from None
     if not values:
         raise ValueError(f"sweep axis {name} has no values")
     return values
+
+
+def _range_axis(name, spec: dict) -> list:
+    """``{"linspace"|"geomspace": [a, b, n]}`` as a list: finite numbers a, b and a whole n in [1, MAX_POINTS]."""
+    import numpy as np
+
+    if len(spec) != 1 or next(iter(spec)) not in ("linspace", "geomspace"):
+        raise ValueError(f"sweep axis {name}={spec!r}: give a list or {{'linspace'|'geomspace': [a, b, n]}}")
+    kind, args = next(iter(spec.items()))
+    usage = f"sweep axis {name}={spec!r}: give [a, b, n] with finite numbers a, b and a whole number n"
+    if not isinstance(args, (list, tuple)) or len(args) != 3 \
+            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in args):
+        raise ValueError(usage)
+    try:
+        a, b, n = (float(x) for x in args)
+    except OverflowError:
+        raise ValueError(usage) from None
+    if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(n) and n == int(n)):
+        raise ValueError(usage)
+    if not 1 <= n <= MAX_POINTS:
+        raise ValueError(f"sweep axis {name}={spec!r} asks for {n:g} points; allowed: 1 to {MAX_POINTS} "
+                         f"(a sweep holds at most {MAX_POINTS} points: lower n or split the sweep)")
+    if kind == "geomspace" and not a * b > 0:
+        raise ValueError(f"sweep axis {name}={spec!r}: a geomspace needs a and b non-zero and of one sign")
+    with np.errstate(all="ignore"):
+        values = getattr(np, kind)(a, b, int(n))
+    if not np.all(np.isfinite(values)):
+        raise ValueError(f"sweep axis {name}={spec!r}: the values overflow a double; give a smaller range")
+    return [float(v) for v in values]
+
+
+def _check_grid_size(grid: dict) -> None:
+    """Refuse a grid of more than :data:`MAX_POINTS` points (the Cartesian product of its axes)."""
+    total = math.prod(len(v) for v in grid.values())
+    if total > MAX_POINTS:
+        sizes = " x ".join(f"{k} {len(v)}" for k, v in grid.items())
+        raise ValueError(f"sweep grid has {total} points ({sizes}); allowed: at most {MAX_POINTS} "
+                         f"(use fewer values or split the sweep)")
 
 
 def point_key(method: str, params: dict, options: dict) -> str:
@@ -230,7 +302,8 @@ def solve_chain(method: str, points: list, options: dict, seed: dict | None = No
     """Solve ``points`` in order (each a dict with ``key`` and ``params``), warm-starting each from
     the previous one's record (the first from ``seed``, a record, when given). Returns the records.
 
-    Runs in the worker: it receives only plain data and imports mtlib there.
+    Runs in the worker: it receives only plain data and imports mtlib there. A point that raises is
+    recorded with ``status`` "error", the exception's first line and its ``error_kind``.
     """
     from ..methods import registry
 
@@ -247,12 +320,69 @@ def solve_chain(method: str, points: list, options: dict, seed: dict | None = No
         try:
             sol = registry.solve(method=method, **kwargs)
             rec.update(status="ok", result=sol.summary())
-        except Exception as exc:  # a point that cannot be solved is a result too (kept, not retried)
-            rec.update(status="error", error=f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}")
+        except Exception as exc:  # a point that cannot be solved is a result too
+            rec.update(status="error", error=f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}",
+                       error_kind="transient" if isinstance(exc, TRANSIENT_ERRORS) else "refused")
         rec["wall_time_s"] = time.perf_counter() - t0
         records.append(rec)
         prev = rec
     return records
+
+
+def error_kind(rec: dict) -> str | None:
+    """None for a solved record; for a failed one "transient" (the environment failed: solved again on
+    resume) or "refused" (the point fails the same way each time: kept). Records written before the
+    field existed are classified by the exception class their ``error`` starts with.
+
+    >>> error_kind({"status": "error", "error": "PermissionError: [Errno 13] ..."}), error_kind({"status": "ok"})
+    ('transient', None)
+    """
+    if rec.get("status") == "ok":
+        return None
+    if rec.get("error_kind") in ("transient", "refused"):
+        return rec["error_kind"]
+    name = str(rec.get("error", "")).partition(":")[0].strip()
+    cls = getattr(builtins, name, None)
+    transient = (isinstance(cls, type) and issubclass(cls, TRANSIENT_ERRORS)) or name.endswith("MemoryError")
+    return "transient" if transient else "refused"  # numpy's _ArrayMemoryError is no builtin
+
+
+def _die_with_parent(driver_pid: int, start_method: str) -> None:
+    """Initializer of the worker processes: end this worker when the driver ends, however it ends.
+
+    The process to outlive is the parent: the driver itself (fork, spawn) or the fork server, which
+    exits when the driver does (the kernel closes the pipe it waits on). On Linux the kernel ends the
+    worker: ``prctl(PR_SET_PDEATHSIG, SIGKILL)`` kills it the moment its parent thread dies — SIGKILL
+    included, and even while the worker is inside native code that holds the GIL for minutes (a large
+    sparse factorisation), where a watchdog thread could not run; the driver's thread that forks the
+    workers is the one inside :func:`run`, which shuts the pool down before it returns. Where prctl is
+    missing, a daemon thread polls ``os.getppid()`` every 0.5 s and exits when the parent has gone.
+    A driver that died before this ran is caught by the parent's pid having changed already.
+    """
+    parent = os.getppid()
+    if start_method != "forkserver" and parent != driver_pid:
+        os._exit(1)  # reparented: the driver is gone
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            if ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0:
+                if os.getppid() != parent:  # the parent died between the check and prctl
+                    os._exit(1)
+                return
+        except (OSError, AttributeError):
+            pass
+    threading.Thread(target=_watch_parent, args=(parent,), name="mtlib-sweep-watchdog", daemon=True).start()
+
+
+_PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+
+
+def _watch_parent(parent_pid: int) -> None:
+    """Exit this process as soon as its parent is no longer ``parent_pid`` (the driver died)."""
+    while os.getppid() == parent_pid:
+        time.sleep(0.5)
+    os._exit(1)
 
 
 class _InlineExecutor(cf.Executor):
@@ -267,23 +397,56 @@ class _InlineExecutor(cf.Executor):
         return fut
 
 
+#: the most local worker processes a sweep starts (more than the CPUs only adds contention)
+MAX_WORKERS = 4 * (os.cpu_count() or 1)
+
+
 def _make_executor(workers, client, scheduler):
-    """(executor, owned): an executor and whether run() must shut it down."""
+    """(executor, owned, width): an executor, what run() must shut down (or None) and how many tasks
+    to keep in flight on it."""
     if client is not None or scheduler is not None:
         if client is not None and scheduler is not None:
             raise ValueError("give either client or scheduler, not both")
+        owned = None
         if client is None:
             from dask.distributed import Client
 
-            client = Client(scheduler)
-            return client.get_executor(), client
-        return client.get_executor(), None
+            client = owned = Client(scheduler)
+        return client.get_executor(), owned, 2 * max(1, sum(client.nthreads().values()))
+    _check_workers(workers)
     if workers is None or workers == 1:
-        return _InlineExecutor(), None
-    if not (isinstance(workers, int) and workers >= 1):
-        raise ValueError(f"parameter workers={workers!r} is out of range; allowed: an integer >= 1")
-    ex = cf.ProcessPoolExecutor(max_workers=workers)
-    return ex, ex
+        return _InlineExecutor(), None, 1
+    ctx = multiprocessing.get_context()  # the default start method, named to the workers' initializer
+    ex = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_die_with_parent,
+                                initargs=(os.getpid(), ctx.get_start_method()))
+    ex.submit(os.getpid).result()  # forks every worker now, before the progress bar starts a thread
+    return ex, ex, 2 * workers
+
+
+def _check_workers(workers) -> None:
+    """A ValueError unless ``workers`` is None or an integer from 1 to :data:`MAX_WORKERS`."""
+    if workers is not None and not (isinstance(workers, int) and not isinstance(workers, bool)
+                                    and 1 <= workers <= MAX_WORKERS):
+        raise ValueError(f"parameter workers={workers!r} is out of range; allowed: an integer from 1 to "
+                         f"{MAX_WORKERS} (4 per CPU)")
+
+
+def _width(executor) -> int:
+    """How many tasks to keep in flight on an executor given to run(): 1 for one that computes at
+    submit, else two per worker (none waits while the driver writes)."""
+    if isinstance(executor, _InlineExecutor):
+        return 1
+    return 2 * (getattr(executor, "_max_workers", None) or os.cpu_count() or 1)
+
+
+def _release(owned) -> None:
+    """Shut down what run() started: a process pool (its queued tasks cancelled) or a dask Client."""
+    if owned is None:
+        return
+    if isinstance(owned, cf.Executor):
+        owned.shutdown(wait=True, cancel_futures=True)
+    else:
+        owned.close()
 
 
 # --- the driver --------------------------------------------------------------------------------
@@ -292,32 +455,68 @@ def run(spec: SweepSpec, out, *, workers: int | None = 1, executor=None, client=
         progress: bool = True, retry_errors: bool = False) -> list[dict]:
     """Solve every point of ``spec`` not yet in ``out``; return all records in grid order.
 
+    The driver keeps a bounded window of tasks (each: the next points of one chain) in flight, writes
+    each task's records as soon as it completes and only then submits more; in-process a task is one
+    point, so every finished point is on disk before the next one starts.
+
     Parameters
     ----------
     spec, out : SweepSpec or dict, path
         What to sweep; the directory of per-point records (atomic JSON files: a sweep resumes).
+        ``out`` is created if need be; an existing file there is refused.
     workers, executor, client, scheduler
-        Local processes (1: in this process); or any ``concurrent.futures.Executor`` (used as given, not
-        shut down), a ``dask.distributed.Client`` or a scheduler's address.
+        Local processes (1: in this process; they die with this process); or any
+        ``concurrent.futures.Executor`` (used as given, not shut down), a ``dask.distributed.Client``
+        or a scheduler's address.
     progress, retry_errors : bool
-        A tqdm bar on stderr; solve again the points that failed before.
+        A tqdm bar on stderr; solve again every point that failed before (without it only the
+        transient failures are solved again, the refusals are kept).
 
     Returns
     -------
     list of dict
-        Every point's record (``status`` "ok" with ``summary()``, or "error"; ``resumed`` when read from disk).
+        Every point's record (``status`` "ok" with ``summary()``, or "error" with ``error`` and
+        ``error_kind``; ``resumed`` when read from disk).
     """
     if not isinstance(spec, SweepSpec):
         spec = SweepSpec.from_dict(spec)
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    points = spec.points()
-    keyed = [{"index": i, "params": p, "key": point_key(spec.method, p, spec.options)} for i, p in enumerate(points)]
+    if executor is None and client is None and scheduler is None:
+        _check_workers(workers)  # before anything is written
+    out = _output_directory(out)
+    keyed = [{"index": i, "params": p, "key": point_key(spec.method, p, spec.options)}
+             for i, p in enumerate(spec.points())]
     _write_spec(out, spec)
     results = _resumed(out, keyed, retry_errors)
+    pending = _pending_tasks(spec, keyed, results)
 
-    # each chain: its missing points in order, seeded by the record just before the first of them
-    tasks = []
+    owned = None
+    if executor is None:  # before the progress bar: worker processes fork before its monitor thread starts
+        executor, owned, width = _make_executor(workers, client, scheduler)
+    else:
+        width = _width(executor)
+    per_task = 1 if isinstance(executor, _InlineExecutor) else spec.chunk_size
+    bar = _progress_bar(len(keyed), len(results), progress, spec.name)
+    inflight: dict = {}
+    try:
+        while pending or inflight:
+            _submit_window(executor, spec, pending, inflight, width, per_task)
+            finished, _ = cf.wait(list(inflight), return_when=cf.FIRST_COMPLETED)
+            for fut in finished:
+                _write_task(out, _task_records(fut, results, len(keyed)), inflight.pop(fut), pending, results, bar)
+    except BaseException:
+        for fut in inflight:
+            fut.cancel()
+        raise
+    finally:
+        bar.close()
+        _release(owned)
+    return [results[i] for i in range(len(keyed))]
+
+
+def _pending_tasks(spec: SweepSpec, keyed: list, results: dict) -> collections.deque:
+    """One task per chain with points to solve: its missing points in order (``todo``), seeded by the
+    record just before the first of them (``seed``, None at the start of the chain)."""
+    tasks = collections.deque()
     for chain in spec.chains():
         todo = [i for i in chain if i not in results]
         if not todo:
@@ -325,52 +524,74 @@ def run(spec: SweepSpec, out, *, workers: int | None = 1, executor=None, client=
         pos = chain.index(todo[0])
         seed = results.get(chain[pos - 1]) if pos > 0 else None
         tasks.append({"todo": [keyed[i] for i in todo], "seed": seed})
+    return tasks
 
-    owned = None
-    if executor is None:  # before the progress bar: worker processes fork before its monitor thread starts
-        executor, owned = _make_executor(workers, client, scheduler)
-    bar = _progress_bar(len(points), len(results), progress, spec.name)
-    inflight = {}
 
-    def submit(task):
-        chunk, task["todo"] = task["todo"][:spec.chunk_size], task["todo"][spec.chunk_size:]
-        fut = executor.submit(solve_chain, spec.method, chunk, spec.options, task["seed"])
-        inflight[fut] = task
+def _submit_window(executor, spec: SweepSpec, pending, inflight: dict, width: int, per_task: int) -> None:
+    """Submit from the front of ``pending`` until ``width`` tasks are in flight: each the next
+    ``per_task`` points of one chain (an executor that computes at submit returns a finished future)."""
+    while pending and len(inflight) < width:
+        task = pending.popleft()
+        chunk, task["todo"] = task["todo"][:per_task], task["todo"][per_task:]
+        inflight[executor.submit(solve_chain, spec.method, chunk, spec.options, task["seed"])] = task
 
+
+class SweepAborted(RuntimeError):
+    """A task failed in its executor (a worker process killed, a lost cluster): the sweep stops; the
+    finished points are on disk and running it again resumes."""
+
+
+def _task_records(fut, results: dict, total: int) -> list:
+    """A finished task's records; a :class:`SweepAborted` if the task itself failed (solve_chain records
+    a point's own failure, so this is the executor's: a worker killed, a cluster lost)."""
+    exc = fut.exception()
+    if exc is None:
+        return fut.result()
+    if not isinstance(exc, Exception):  # KeyboardInterrupt, SystemExit: as they are
+        raise exc
+    first = str(exc).splitlines()[0] if str(exc) else ""
+    raise SweepAborted(f"sweep stopped with {len(results)} of {total} points on disk: a task failed in its "
+                       f"executor ({type(exc).__name__}: {first}); run the sweep again to resume") from exc
+
+
+def _write_task(out: Path, records: list, task: dict, pending, results: dict, bar) -> None:
+    """Write a finished task's records (each atomically) and put the rest of its chain first in line,
+    seeded by the record just written."""
+    for rec in records:
+        write_record(out, rec)
+        results[rec["index"]] = dict(rec, resumed=False)
+        bar.update(1)
+    if task["todo"]:
+        task["seed"] = records[-1]
+        pending.appendleft(task)
+
+
+def _output_directory(out) -> Path:
+    """``out`` as a writable directory, created if need be; a ValueError saying why it cannot be."""
+    out = Path(out)
     try:
-        for task in tasks:
-            submit(task)
-        while inflight:
-            finished, _ = cf.wait(list(inflight), return_when=cf.FIRST_COMPLETED)
-            for fut in finished:
-                task = inflight.pop(fut)
-                for rec in fut.result():
-                    write_record(out, rec)
-                    results[rec["index"]] = dict(rec, resumed=False)
-                    bar.update(1)
-                if task["todo"]:  # the chain goes on from the record just written
-                    task["seed"] = rec
-                    submit(task)
-    except BaseException:
-        for fut in inflight:
-            fut.cancel()
-        raise
-    finally:
-        bar.close()
-        if owned is not None:
-            if isinstance(owned, cf.Executor):
-                owned.shutdown(wait=True, cancel_futures=True)
-            else:
-                owned.close()
-    return [results[i] for i in range(len(points))]
+        is_file = out.exists() and not out.is_dir()
+        if not is_file:
+            out.mkdir(parents=True, exist_ok=True)
+    except (OSError, ValueError) as exc:  # ValueError: a NUL in the path
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise ValueError(f"sweep output directory {str(out)!r} cannot be created: {reason}") from None
+    if is_file:
+        raise ValueError(f"sweep output {str(out)!r} is an existing file; give a directory for the records")
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise ValueError(f"sweep output directory {str(out)!r} is not writable")
+    return out
 
 
 def _resumed(out, keyed, retry_errors) -> dict:
-    """index -> record for the points already in ``out`` (marked ``resumed``; failed ones dropped with
-    ``retry_errors``)."""
-    done = load_records(out)
-    if retry_errors:
-        done = {k: r for k, r in done.items() if r.get("status") == "ok"}
+    """index -> record (marked ``resumed``) for the points in ``out`` that are not solved again: the
+    solved ones and the refusals; a transient error is solved again, and with ``retry_errors`` every
+    error."""
+    done = {}
+    for key, rec in load_records(out).items():
+        kind = error_kind(rec)
+        if kind is None or (kind == "refused" and not retry_errors):
+            done[key] = rec if kind is None else dict(rec, error_kind=kind)
     return {pt["index"]: dict(done[pt["key"]], resumed=True) for pt in keyed if pt["key"] in done}
 
 
@@ -393,9 +614,14 @@ def _progress_bar(total, initial, enabled, name):
 def _write_spec(out: Path, spec: SweepSpec) -> None:
     """spec.json beside the records: what was asked for (atomic, like the records)."""
     fd, tmp = tempfile.mkstemp(dir=out, prefix=".spec.", suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(spec.to_dict(), fh, indent=1)
-    os.replace(tmp, out / "spec.json")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            json.dump(spec.to_dict(), fh, indent=1, default=str)
+        os.replace(tmp, out / "spec.json")
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
 
 
 # --- tables and the command line ---------------------------------------------------------------
@@ -414,6 +640,7 @@ def table(records: list[dict], fields=TABLE_FIELDS) -> list[dict]:
             row[f] = res.get(f, math.nan)
         if rec["status"] != "ok":
             row["error"] = rec.get("error", "")
+            row["error_kind"] = error_kind(rec)
         rows.append(row)
     return rows
 
@@ -434,16 +661,18 @@ def parse_override(text: str) -> tuple[str, object]:
     return key.strip(), value
 
 
-def run_spec(path, *, out=None, workers=None, scheduler=None, progress=True, overrides=()) -> dict:
+def run_spec(path, *, out=None, workers=None, scheduler=None, progress=True, overrides=(),
+             retry_errors=False) -> dict:
     """Run the JSON spec file ``path`` (the ``mtlib sweep`` command) and write results.csv beside the records.
 
     Parameters
     ----------
     path : path
-        The spec: ``{"grid": {axis: values}, "fixed": {...}, "method": ..., "options": {...}, ...}``.
+        The spec: ``{"grid": {axis: values}, "fixed": {...}, "method": ..., "options": {...}, ...}``;
+        without a ``name``, the file's stem (characters outside :data:`NAME_PATTERN` as "_").
     out : path, optional
         The records' directory (default ``results/sweeps/<spec name>``).
-    workers, scheduler, progress
+    workers, scheduler, progress, retry_errors
         As for :func:`run`.
     overrides : sequence of str
         ``KEY=JSON`` entries replacing entries of the spec (``mtlib sweep --set``).
@@ -451,21 +680,12 @@ def run_spec(path, *, out=None, workers=None, scheduler=None, progress=True, ove
     Returns
     -------
     dict
-        A JSON-ready summary: name, points, computed, resumed, errors (counts), out and table (paths),
-        wall_time_s.
+        A JSON-ready summary: name, points, computed, resumed, errors and transient_errors (counts),
+        out and table (paths), wall_time_s.
     """
-    from ..paths import output_dir
-
     path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except OSError as exc:
-        raise ValueError(f"sweep spec {str(path)!r} cannot be read: {exc.strerror}") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"sweep spec {str(path)!r} is not valid JSON: {exc}") from None
-    if not isinstance(data, dict):
-        raise ValueError(f"sweep spec {str(path)!r} must be a JSON object")
-    data.setdefault("name", path.stem)
+    data = _read_spec_file(path)
+    data.setdefault("name", _name_from(path.stem))
     for text in overrides:
         key, value = parse_override(text)
         section, _, sub = key.partition(".")
@@ -478,16 +698,67 @@ def run_spec(path, *, out=None, workers=None, scheduler=None, progress=True, ove
             data[key] = value
     spec_workers = data.get("workers", 1)
     spec = SweepSpec.from_dict(data)
-    out = Path(out) if out else output_dir("results") / "sweeps" / spec.name
+    out = Path(out) if out else _default_out(spec.name)
     t0 = time.perf_counter()
-    records = run(spec, out, workers=workers or spec_workers, scheduler=scheduler, progress=progress)
+    records = run(spec, out, workers=workers or spec_workers, scheduler=scheduler, progress=progress,
+                  retry_errors=retry_errors)
     wall = time.perf_counter() - t0
     rows = table(records)
     csv_path = out / "results.csv"
     _write_csv(rows, csv_path)
     return {"name": spec.name, "points": len(records), "computed": sum(not r["resumed"] for r in records),
             "resumed": sum(r["resumed"] for r in records), "errors": sum(r["status"] != "ok" for r in records),
+            "transient_errors": sum(error_kind(r) == "transient" for r in records),
             "out": str(out), "table": str(csv_path), "wall_time_s": wall}
+
+
+#: the largest spec file read (a spec of MAX_POINTS values is ~2 MB)
+MAX_SPEC_BYTES = 16 * 2**20
+
+
+def _read_spec_file(path: Path) -> dict:
+    """The JSON object in ``path``; a one-line ValueError if it cannot be read, is too large or is not one."""
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_SPEC_BYTES + 1)
+    except OSError as exc:
+        raise ValueError(f"sweep spec {str(path)!r} cannot be read: {exc.strerror or exc}") from None
+    except ValueError as exc:  # a NUL in the path
+        raise ValueError(f"sweep spec {str(path)!r} cannot be read: {exc}") from None
+    if len(raw) > MAX_SPEC_BYTES:
+        raise ValueError(f"sweep spec {str(path)!r} is larger than {MAX_SPEC_BYTES // 2**20} MB; a sweep of "
+                         f"at most {MAX_POINTS} points needs far less (use linspace/geomspace axes)")
+    try:
+        data = json.loads(raw)
+    except RecursionError:
+        raise ValueError(f"sweep spec {str(path)!r} is nested too deeply") from None
+    except ValueError as exc:  # JSONDecodeError, bad UTF-8, an integer of more than 4300 digits
+        raise ValueError(f"sweep spec {str(path)!r} is not valid JSON: {str(exc).splitlines()[0]}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"sweep spec {str(path)!r} must be a JSON object")
+    return data
+
+
+def _name_from(stem: str) -> str:
+    """A valid sweep name made from a file's stem: other characters as "_", at most 100, "sweep" if none.
+
+    >>> _name_from("my sweep (v2)"), _name_from("..."), _name_from("eta-scan.v1")
+    ('my_sweep__v2_', 'sweep', 'eta-scan.v1')
+    """
+    name = re.sub(r"[^A-Za-z0-9._-]", "_", stem).lstrip("._-")[:100]
+    return name if NAME_PATTERN.fullmatch(name) else "sweep"
+
+
+def _default_out(name: str) -> Path:
+    """results/sweeps/<name>; a ValueError if that would lie outside results/sweeps/ (``name`` is
+    checked against :data:`NAME_PATTERN` already: this is the second lock)."""
+    from ..paths import output_dir
+
+    root = os.path.abspath(output_dir("results") / "sweeps")
+    out = os.path.abspath(os.path.join(root, name))
+    if os.path.dirname(out) != root:
+        raise ValueError(f"sweep name={name!r} would write outside {root}; give a plain name")
+    return Path(out)
 
 
 def _write_csv(rows, path):
