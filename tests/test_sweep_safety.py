@@ -215,6 +215,8 @@ SMALL = {"grid": {"eta": [1.0, 2.0]}, "fixed": {"phi": 2.5, "eps": 0.01}}
     ({"name": 3}, ["name"]),
     ({"method": ["a", "b"]}, ["method", "allowed"]),
     ({"fixed": [2.5]}, ["fixed", "mapping"]),
+    ({"fixed": list(range(100000))}, ["fixed", "..."]),
+    ({"method": "m" * 10 ** 6}, ["method", "..."]),
     ({"options": {"phi": 3}}, ["options", "fixed"]),
     ({"warm_axis": ["eta"]}, ["warm_axis"]),
     ({"chunk_size": True}, ["chunk_size"]),
@@ -235,7 +237,8 @@ def test_bad_spec_is_refused_saying_what_to_change(change, words):
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
-    assert all(w in str(exc.value) for w in words) and "\n" not in str(exc.value)
+    message = str(exc.value)
+    assert all(w in message for w in words) and "\n" not in message and len(message) < 400, message
     assert peak < 50e6  # refused before anything of the grid's size is allocated
 
 

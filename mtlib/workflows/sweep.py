@@ -56,6 +56,7 @@ import math
 import multiprocessing
 import os
 import re
+import reprlib
 import signal
 import sys
 import tempfile
@@ -74,6 +75,15 @@ MAX_POINTS = 100_000
 NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
 #: the failures of the environment, not of the point: solved again when the sweep resumes
 TRANSIENT_ERRORS = (OSError, MemoryError)  # OSError covers PermissionError, TimeoutError, ConnectionError
+
+_REPR = reprlib.Repr()
+_REPR.maxstring = _REPR.maxother = 80
+
+
+def _short(value) -> str:
+    """``repr(value)`` abbreviated (long strings, lists and nesting cut with "..."): an error message stays one short line."""
+    return _REPR.repr(value)
+
 
 def _warm_start(method: str):
     """function(previous record) -> extra keyword arguments for the next point of a chain, or None (the
@@ -121,37 +131,37 @@ class SweepSpec:
         if self.method is None:  # the cheapest interactive method: a sweep of thousands of points stays quick
             self.method = next(m.name for m in registry.methods() if m.interactive)
         if not isinstance(self.name, str) or not NAME_PATTERN.fullmatch(self.name):
-            raise ValueError(f"sweep name={self.name!r} is not allowed; allowed: 1 to 100 letters, digits, "
+            raise ValueError(f"sweep name={_short(self.name)} is not allowed; allowed: 1 to 100 letters, digits, "
                              f"'.', '_' or '-', starting with a letter or digit (it names the output directory)")
         if not isinstance(self.grid, dict) or not self.grid:
-            raise ValueError(f"sweep grid={self.grid!r} must be a non-empty mapping axis -> values")
-        self.grid = {k: _axis_values(k, v) for k, v in self.grid.items()}
-        _check_grid_size(self.grid)
+            raise ValueError(f"sweep grid={_short(self.grid)} must be a non-empty mapping axis -> values")
         if not isinstance(self.fixed, dict):
-            raise ValueError(f"sweep fixed={self.fixed!r} must be a mapping parameter -> value")
+            raise ValueError(f"sweep fixed={_short(self.fixed)} must be a mapping parameter -> value")
         for key in list(self.grid) + list(self.fixed):
             if key not in POINT_PARAMETERS:
-                raise ValueError(f"sweep parameter {key!r} is unknown; allowed: {sorted(POINT_PARAMETERS)}")
+                raise ValueError(f"sweep parameter {_short(key)} is unknown; allowed: {sorted(POINT_PARAMETERS)}")
+        self.grid = {k: _axis_values(k, v) for k, v in self.grid.items()}
+        _check_grid_size(self.grid)
         both = set(self.grid) & set(self.fixed)
         if both:
             raise ValueError(f"sweep parameters {sorted(both)} are both on the grid and fixed; give each once")
         if not isinstance(self.method, str) or self.method not in registry.names():
-            raise ValueError(f"sweep method={self.method!r} is unknown; allowed: {registry.names()}")
+            raise ValueError(f"sweep method={_short(self.method)} is unknown; allowed: {registry.names()}")
         self._check_run_fields()
 
     def _check_run_fields(self):
         """``options``, ``warm_axis`` and ``chunk_size``: a ValueError saying what to change."""
         if not isinstance(self.options, dict):
-            raise ValueError(f"sweep options={self.options!r} must be a mapping")
+            raise ValueError(f"sweep options={_short(self.options)} must be a mapping")
         clash = sorted(k for k in self.options if k in POINT_PARAMETERS or k == "method")
         if clash:
             raise ValueError(f"sweep options {clash} are not solver options; give point parameters in "
                              f"'fixed' or 'grid' and the method as 'method'")
         if self.warm_axis is not None and (not isinstance(self.warm_axis, str) or self.warm_axis not in self.grid):
-            raise ValueError(f"sweep warm_axis={self.warm_axis!r} is not an axis of the grid; allowed: "
+            raise ValueError(f"sweep warm_axis={_short(self.warm_axis)} is not an axis of the grid; allowed: "
                              f"{sorted(self.grid)} or null")
         if not (isinstance(self.chunk_size, int) and not isinstance(self.chunk_size, bool) and self.chunk_size >= 1):
-            raise ValueError(f"sweep chunk_size={self.chunk_size!r} is out of range; allowed: an integer >= 1")
+            raise ValueError(f"sweep chunk_size={_short(self.chunk_size)} is out of range; allowed: an integer >= 1")
 
     def points(self) -> list[dict]:
         """Every point's parameters (fixed ones first), in grid order."""
@@ -195,7 +205,7 @@ def _axis_values(name, values) -> list:
     if isinstance(values, dict):
         values = _range_axis(name, values)
     if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
-        raise ValueError(f"sweep axis {name}={values!r} must be a list of values")
+        raise ValueError(f"sweep axis {name}={_short(values)} must be a list of values")
     values = list(itertools.islice(values, MAX_POINTS + 1))
     if len(values) > MAX_POINTS:
         raise ValueError(f"sweep axis {name} has more than {MAX_POINTS} values; allowed: at most {MAX_POINTS} "
@@ -214,9 +224,9 @@ def _range_axis(name, spec: dict) -> list:
     import numpy as np
 
     if len(spec) != 1 or next(iter(spec)) not in ("linspace", "geomspace"):
-        raise ValueError(f"sweep axis {name}={spec!r}: give a list or {{'linspace'|'geomspace': [a, b, n]}}")
+        raise ValueError(f"sweep axis {name}={_short(spec)}: give a list or {{'linspace'|'geomspace': [a, b, n]}}")
     kind, args = next(iter(spec.items()))
-    usage = f"sweep axis {name}={spec!r}: give [a, b, n] with finite numbers a, b and a whole number n"
+    usage = f"sweep axis {name}={_short(spec)}: give [a, b, n] with finite numbers a, b and a whole number n"
     if not isinstance(args, (list, tuple)) or len(args) != 3 \
             or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in args):
         raise ValueError(usage)
@@ -227,14 +237,14 @@ def _range_axis(name, spec: dict) -> list:
     if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(n) and n == int(n)):
         raise ValueError(usage)
     if not 1 <= n <= MAX_POINTS:
-        raise ValueError(f"sweep axis {name}={spec!r} asks for {n:g} points; allowed: 1 to {MAX_POINTS} "
+        raise ValueError(f"sweep axis {name}={_short(spec)} asks for {n:g} points; allowed: 1 to {MAX_POINTS} "
                          f"(a sweep holds at most {MAX_POINTS} points: lower n or split the sweep)")
     if kind == "geomspace" and not a * b > 0:
-        raise ValueError(f"sweep axis {name}={spec!r}: a geomspace needs a and b non-zero and of one sign")
+        raise ValueError(f"sweep axis {name}={_short(spec)}: a geomspace needs a and b non-zero and of one sign")
     with np.errstate(all="ignore"):
         values = getattr(np, kind)(a, b, int(n))
     if not np.all(np.isfinite(values)):
-        raise ValueError(f"sweep axis {name}={spec!r}: the values overflow a double; give a smaller range")
+        raise ValueError(f"sweep axis {name}={_short(spec)}: the values overflow a double; give a smaller range")
     return [float(v) for v in values]
 
 
@@ -427,7 +437,7 @@ def _check_workers(workers) -> None:
     """A ValueError unless ``workers`` is None or an integer from 1 to :data:`MAX_WORKERS`."""
     if workers is not None and not (isinstance(workers, int) and not isinstance(workers, bool)
                                     and 1 <= workers <= MAX_WORKERS):
-        raise ValueError(f"parameter workers={workers!r} is out of range; allowed: an integer from 1 to "
+        raise ValueError(f"parameter workers={_short(workers)} is out of range; allowed: an integer from 1 to "
                          f"{MAX_WORKERS} (4 per CPU)")
 
 
