@@ -205,8 +205,8 @@ def test_disk_cache_reuses_and_keys_by_input(tmp_path, monkeypatch):
     assert cache.disk_cached("t", (u**2,), compute) == sp.Symbol("r")
     assert len(calls) == 1
     cache.disk_cached("t", (u**3,), compute)
-    assert len(calls) == 2 and len(list(tmp_path.glob("*.pkl"))) == 2
-    next(tmp_path.glob("*.pkl")).write_bytes(b"corrupt")
+    assert len(calls) == 2 and len(list(tmp_path.glob("*.json"))) == 2
+    next(tmp_path.glob("*.json")).write_bytes(b"corrupt")
     cache.disk_cached("t", (u**2,), compute)
     cache.disk_cached("t", (u**3,), compute)
     assert len(calls) == 3  # the corrupt file is recomputed, the other is reused

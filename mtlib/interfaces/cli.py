@@ -1,12 +1,17 @@
 """Command line: ``mtlib solve | derive | units | sweep | reproduce`` (also ``python -m mtlib``).
 
-Bad input prints one line on stderr and exits with status 2. The interface is described in
-``docs/architecture.md``; the physics in ``docs/physics.md``.
+Bad input prints one line on stderr and exits with status 2. ``--json`` prints strict JSON (RFC 8259):
+a NaN or an infinite number (an unbounded scale, an error estimate a method cannot give) is ``null``.
+The interface is described in ``docs/architecture.md``; the physics in ``docs/physics.md``.
+
+>>> _dumps({"beta": float("inf"), "eta": 1.0, "errors": [float("nan"), 2.0]})
+'{"beta": null, "eta": 1.0, "errors": [null, 2.0]}'
 """
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 
@@ -19,10 +24,27 @@ class _Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
+def _strict(value):
+    """``value`` with every NaN and infinity replaced by None (strict JSON has neither)."""
+    if isinstance(value, float):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _strict(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_strict(v) for v in value]
+    return value
+
+
+def _dumps(data) -> str:
+    """``data`` as strict JSON: NaN and infinities as null."""
+    return json.dumps(_strict(data), allow_nan=False)
+
+
 def _report(data: dict, as_json: bool, sep: str = ":") -> int:
-    """One JSON object (``--json``) or one aligned ``key: value`` line per entry."""
+    """One JSON object (``--json``, strict: NaN and infinities as null) or one aligned ``key: value`` line
+    per entry."""
     if as_json:
-        print(json.dumps(data))
+        print(_dumps(data))
     else:
         width = max((len(k) for k in data), default=0)
         for k, val in data.items():
@@ -70,7 +92,7 @@ def _cmd_units(args) -> int:
                          youngs_modulus=args.youngs_modulus, radius=args.radius)
     out = dict(p.pop("scales").summary(), **p)  # SI units throughout (lengths in m, forces in N, moduli in Pa)
     if args.json:
-        print(json.dumps(out))
+        print(_dumps(out))
     else:
         for key, (label, scale, unit) in _UNIT_ROWS.items():
             if key in out:
@@ -115,7 +137,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--method", default=registry.DEFAULT, choices=registry.names(), metavar="METHOD",
                    help=f"{' | '.join(registry.names())} (default {registry.DEFAULT}; see below)")
     s.add_argument("--tol", type=float, default=1e-4, help="target relative accuracy")
-    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.add_argument("--json", action="store_true", help="print one JSON object (NaN and infinities as null)")
     s.set_defaults(func=_cmd_solve)
 
     d = sub.add_parser("derive", help="the asymptotic results derived by SymPy")
@@ -134,7 +156,8 @@ def build_parser() -> argparse.ArgumentParser:
     un.add_argument("--force-ratio", type=float, default=None, help="load as f/fc (instead of --force)")
     un.add_argument("--youngs-modulus", type=float, default=None, help="the rod's Young's modulus [Pa]")
     un.add_argument("--radius", type=float, default=None, help="the rod's radius [m] (compressibility length)")
-    un.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+    un.add_argument("--json", action="store_true",
+                    help="print one JSON object (SI units; an infinite or undefined value as null)")
     un.set_defaults(func=_cmd_units)
 
     sw = sub.add_parser("sweep", help="solve a grid of parameter points; resumable, parallel")

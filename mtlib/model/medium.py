@@ -66,7 +66,9 @@ def effective_eta(W) -> sp.Expr:
     """
     if isinstance(W, str):
         W = parse_medium(W)
-    W = sp.sympify(W)
+    from .expression import to_expression  # never sympify (a tuple of) text: that is eval
+
+    W = to_expression(W)
     if u not in W.free_symbols:
         raise ValueError(f"medium {W} must be an expression in u")
     ser = sp.series(remove_abs_near_zero(W), u, 0, 5).removeO()
@@ -191,9 +193,11 @@ def parse(text: str) -> Medium:
         raise ValueError(f"parameter medium={text!r} must be a string: a name {sorted(MEDIA)} or an expression in u")
     if text in MEDIA:
         return MEDIA[text]
+    from .expression import parse_expression  # never sympify: that is eval
+
     try:
-        expr = sp.sympify(text, locals={"u": u, "eta": eta, "us": us, "u_s": us})
-    except (sp.SympifyError, SyntaxError, TypeError) as exc:
+        expr = parse_expression(text)
+    except ValueError as exc:
         raise ValueError(
             f"unknown medium {text!r}: give one of {sorted(MEDIA)} or a SymPy expression in u "
             f"(parameters eta, us), e.g. 'u**2/2 + eta*u**4/4' ({exc})"

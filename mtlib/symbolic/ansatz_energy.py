@@ -29,6 +29,7 @@ import sympy as sp
 import mtlib.model as model
 from ..cache import disk_cached
 from ..model import eps, eta, phi, u, u_x, u_xx, v, x
+from ..model.expression import MODEL_SYMBOLS, to_expression
 
 # --- the ansatz parameters ---------------------------------------------------------------------
 psi = sp.Symbol("psi", real=True)
@@ -36,6 +37,14 @@ Lambda = sp.Symbol("Lambda", positive=True)
 q = sp.Symbol("q", positive=True)
 #: 1/Λ, the natural variable of the closed forms (rates are integer combinations of a and iq)
 _a = sp.Symbol("a", positive=True)
+#: the names the text of a density may use: the model's symbols and the ansatz parameters
+_SYMBOLS = dict(MODEL_SYMBOLS, psi=psi, Lambda=Lambda, q=q)
+
+
+def _expr(value) -> sp.Expr:
+    """A density, shortening or boundary expression as SymPy: text is parsed safely, never sympified."""
+    return to_expression(value, symbols=_SYMBOLS)
+
 
 __all__ = [
     "psi", "Lambda", "q", "ansatz", "ansatz_integral", "ansatz_boundary_value", "energy_terms",
@@ -174,7 +183,7 @@ class _Ansatz:
 
 
 def _poly_in(expr, gens, what):
-    expr = sp.sympify(expr)
+    expr = _expr(expr)
     if not expr.is_polynomial(*gens):
         raise ValueError(
             f"{what} {expr} is not a polynomial in {', '.join(map(str, gens))}: its ansatz integral has no "
@@ -214,12 +223,12 @@ def ansatz_integral(density, shortening=model.SHORTENING) -> sp.Expr:
     >>> ansatz_integral(model.COUPLING).subs({Lambda: 1, q: 1, psi: 1})
     7*epsilon/5120
     """
-    density = sp.sympify(density)
+    density = _expr(density)
     extra = density.free_symbols & {x, psi, Lambda, q}
     if extra:
         raise ValueError(f"density {density} must be a function of u, u_x, u_xx, v and parameters, not of {extra}")
     poly = _poly_in(density, _LOCAL, "density")
-    ans = _ansatz_for(sp.sympify(shortening))
+    ans = _ansatz_for(_expr(shortening))
     total = sp.S.Zero
     for monom, coeff in poly.terms():
         if sum(monom) == 0:
@@ -235,7 +244,7 @@ def ansatz_boundary_value(expr, shortening=model.SHORTENING) -> sp.Expr:
     Lambda*psi**2*q**2/8
     """
     poly = _poly_in(expr, _LOCAL, "boundary expression")
-    ans = _ansatz_for(sp.sympify(shortening))
+    ans = _ansatz_for(_expr(shortening))
     total = sp.S.Zero
     for monom, coeff in poly.terms():
         term = _one()
@@ -540,7 +549,7 @@ def ansatz_shortening_profile(shortening=model.SHORTENING) -> sp.Expr:
     >>> sp.factor(sp.simplify(ansatz_shortening_profile()))
     psi**2*(Lambda**2*q**2 - Lambda*q*sin(2*q*x) - cos(2*q*x) + 1)*exp(-2*x/Lambda)/(8*Lambda)
     """
-    ans = _Ansatz(sp.sympify(shortening))
+    ans = _Ansatz(_expr(shortening))
     total = sp.S.Zero
     for (k1, k2, d), c in ans.v.items():
         rate = -(k1 + k2) * _a + (k1 - k2) * sp.I * q
