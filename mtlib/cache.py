@@ -27,7 +27,7 @@ True
 >>> from_srepr("__import__('os').system('true')")
 Traceback (most recent call last):
 ...
-ValueError: srepr text: a call of __import__ is not allowed (only SymPy classes of SREPR_CLASSES)
+ValueError: srepr text: attribute access (.system) is not allowed (only calls of the SymPy classes of SREPR_CLASSES)
 """
 from __future__ import annotations
 
@@ -172,8 +172,9 @@ def _srepr_node(node, names):
         # Function('A')(X): an undefined function applied
         return _srepr_node(func, names)(*[_srepr_node(a, names) for a in node.args])
     if not (isinstance(func, ast.Name) and func.id in SREPR_CLASSES):
-        called = func.id if isinstance(func, ast.Name) else type(func).__name__
-        raise ValueError(f"srepr text: a call of {called} is not allowed (only SymPy classes of SREPR_CLASSES)")
+        what = (f"a call of {func.id}" if isinstance(func, ast.Name) else
+                f"attribute access (.{func.attr})" if isinstance(func, ast.Attribute) else type(func).__name__)
+        raise ValueError(f"srepr text: {what} is not allowed (only calls of the SymPy classes of SREPR_CLASSES)")
     if func.id in ("Symbol", "Function", "Integer", "Rational", "Float"):
         return _srepr_atom(func.id, node, names)
     if node.keywords:

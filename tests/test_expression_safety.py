@@ -157,16 +157,25 @@ def _medium_payloads(sentinel):
     return [p for p in _payloads(sentinel) if len(p) <= 200][:9] + ["0*9**9**9"]
 
 
-def test_api_entry_points_refuse_the_payloads(sentinel):
+def _entry_points(text):
+    """Every API call that takes a medium or an expression's text."""
     from mtlib import symbolic
+    from mtlib.interfaces.explorer import draw
 
+    return [lambda: mtlib.solve(phi=2.5, eps=0.1, eta=1.0, medium=text),
+            lambda: Params(phi=2.5, eps=0.1, eta=1.0, medium=text), lambda: effective_eta(text),
+            lambda: symbolic.energy_terms(text), lambda: symbolic.ansatz_integral(text),
+            lambda: symbolic.ansatz_boundary_value(text), lambda: symbolic.ansatz_shortening_profile(text),
+            lambda: effective_eta((text,)), lambda: draw(medium=text)]
+
+
+def test_api_entry_points_refuse_the_payloads(sentinel):
+    for call in _entry_points("u.x"):  # the lazy imports (methods, pyplot) first: the clock and hook are for parsing
+        with pytest.raises(ValueError):
+            call()
     for text in _medium_payloads(sentinel):
         with _Watched() as seen:
-            for call in (lambda: mtlib.solve(phi=2.5, eps=0.1, eta=1.0, medium=text),
-                         lambda: Params(phi=2.5, eps=0.1, eta=1.0, medium=text),
-                         lambda: effective_eta(text), lambda: symbolic.energy_terms(text),
-                         lambda: symbolic.ansatz_integral(text), lambda: symbolic.ansatz_boundary_value(text),
-                         lambda: symbolic.ansatz_shortening_profile(text), lambda: effective_eta((text,))):
+            for call in _entry_points(text):
                 t0 = time.perf_counter()
                 with pytest.raises(ValueError):
                     call()

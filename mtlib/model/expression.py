@@ -42,13 +42,16 @@ import sympy as sp
 
 from .energy import eps, eta, phi, u, u_x, u_xx, us, v, x
 
-__all__ = ["parse_expression", "to_expression", "DEFAULT_FUNCTIONS", "DEFAULT_SYMBOLS", "MODEL_SYMBOLS", "MAX_DEPTH",
-           "MAX_EXPONENT"]
+__all__ = ["parse_expression", "to_expression", "DEFAULT_FUNCTIONS", "ARITY", "DEFAULT_SYMBOLS", "MODEL_SYMBOLS",
+           "MAX_DEPTH", "MAX_EXPONENT"]
 
 #: the functions an expression may call, by the name it calls them
 DEFAULT_FUNCTIONS = {"exp": sp.exp, "log": sp.log, "sqrt": sp.sqrt, "cosh": sp.cosh, "sinh": sp.sinh,
                      "tanh": sp.tanh, "cos": sp.cos, "sin": sp.sin, "Abs": sp.Abs, "abs": sp.Abs, "sign": sp.sign,
                      "Min": sp.Min, "Max": sp.Max}
+#: how many positional arguments a function takes (min, max; None: any number); others take one or more
+#: (SymPy's functions take options positionally too: sqrt(u, 2) would be sqrt(u, evaluate=2))
+ARITY = dict({name: (1, 1) for name in DEFAULT_FUNCTIONS}, log=(1, 2), Min=(1, None), Max=(1, None))
 #: names with a fixed meaning in a medium: ``u`` and the medium parameters, the model's own symbols (the
 #: same objects, so that equality holds), and the constants pi and E
 DEFAULT_SYMBOLS = {"u": u, "eta": eta, "us": us, "u_s": us, "pi": sp.pi, "E": sp.E}
@@ -93,7 +96,7 @@ def parse_expression(text: str, *, functions=DEFAULT_FUNCTIONS, symbols=DEFAULT_
         One line: what in ``text`` is not allowed, and what is.
     """
     if not isinstance(text, str):
-        raise ValueError(f"expression {text!r} must be a string")
+        raise ValueError(f"an expression must be a string, not {type(text).__name__}")
     shown = repr(text) if len(text) <= 60 else repr(text[:57] + "...")
     allowed = "numbers, names, + - * / ** ^, and the functions " + ", ".join(sorted(functions))
     if len(text) > max_length:
@@ -106,8 +109,9 @@ def parse_expression(text: str, *, functions=DEFAULT_FUNCTIONS, symbols=DEFAULT_
         limit = getattr(exc, "allowed", None)
         raise ValueError(f"expression {shown}: {exc}; allowed: {limit or allowed}") from None
     except Exception as exc:  # noqa: BLE001  (SymPy refusing the arguments of a function, say: still one line)
-        raise ValueError(f"expression {shown} cannot be built ({type(exc).__name__}: "
-                         f"{str(exc).splitlines()[0] if str(exc) else ''}); allowed: {allowed}") from None
+        reason = (str(exc).splitlines() or [""])[0][:100]
+        raise ValueError(f"expression {shown} cannot be built ({type(exc).__name__}: {reason}); "
+                         f"allowed: {allowed}") from None
     return expr
 
 
@@ -184,7 +188,8 @@ def _number(value, literal: str | None):
         underflow = value == 0 and re.search("[1-9]", re.split("[eE]", literal or "0")[0])
         if not (math.isfinite(value) and abs(value) <= MAX_MAGNITUDE) or underflow or (
                 value and abs(value) < 1 / MAX_MAGNITUDE):
-            raise _refuse(f"the number {literal or value!r} is out of range", "numbers of magnitude between 1e-300 and 1e300")
+            raise _refuse(f"the number {literal or value!r} is out of range",
+                          "numbers of magnitude between 1e-300 and 1e300")
         return sp.Float(literal.replace("_", "") if literal else repr(value))  # its digits, as sympify reads them
     kind = {str: "a string", bytes: "bytes", complex: "a complex number"}.get(type(value), repr(value))
     raise _refuse(f"{kind} is not allowed")
@@ -214,8 +219,10 @@ def _called(node: ast.Call, functions) -> str:
         raise _refuse(f"the function {func.id} is unknown")
     if node.keywords or any(isinstance(a, ast.Starred) for a in node.args):
         raise _refuse(f"{func.id}() is called with keyword or starred arguments", "positional arguments only")
-    if not node.args:
-        raise _refuse(f"{func.id}() is called without arguments")
+    low, high = ARITY.get(func.id, (1, None))
+    if not low <= len(node.args) <= (high or len(node.args)):
+        takes = f"{low}" if low == high else f"{low} to {high}" if high else f"{low} or more"
+        raise _refuse(f"{func.id}() is called with {len(node.args)} arguments", f"{func.id} takes {takes}")
     return func.id
 
 
@@ -242,7 +249,8 @@ def _check_power(base, exp) -> None:
     if abs(exp) > MAX_EXPONENT:
         raise _refuse(f"the exponent {_short(exp, 30)} is too large", f"powers with |exponent| <= {MAX_EXPONENT}")
     if base.is_Number and base != 0 and abs(exp) * abs(_log10(base)) > math.log10(MAX_MAGNITUDE):
-        raise _refuse(f"the power {_short(base, 30)}**{_short(exp, 30)} is too large", "powers of numbers of magnitude <= 1e300")
+        raise _refuse(f"the power {_short(base, 30)}**{_short(exp, 30)} is too large",
+                      "powers of numbers of magnitude <= 1e300")
 
 
 def _checked(value):

@@ -1,0 +1,254 @@
+"""The derivation cache holds data, not code: a pickle (old name or new) runs nothing, a foreign, tampered,
+corrupt or unreadable entry is recomputed, every value the derivations cache reads back exactly, and a
+cache directory that is read-only, cannot be made or vanishes means computing without caching, with one
+warning."""
+import json
+import os
+import pickle
+import shutil
+import subprocess
+import sys
+import textwrap
+import time
+import warnings
+
+import pytest
+import sympy as sp
+
+from mtlib import cache
+from mtlib.model import u
+
+EXPECTED_LAMBDA = "2*sqrt(3)*sqrt(eta)/sqrt(epsilon)"
+
+
+class _Evil:
+    """Unpickling this runs a shell command."""
+
+    def __init__(self, sentinel):
+        self.sentinel = str(sentinel)
+
+    def __reduce__(self):
+        return (os.system, (f"touch {self.sentinel}",))
+
+
+@pytest.fixture
+def cache_dir(tmp_path, monkeypatch):
+    d = tmp_path / "cache"
+    monkeypatch.setenv("MTLIB_CACHE_DIR", str(d))
+    monkeypatch.delenv("MTLIB_NO_CACHE", raising=False)
+    monkeypatch.setattr(cache, "_WARNED", False)
+    return d
+
+
+def _counted(value):
+    calls = []
+    return calls, (lambda: calls.append(1) or value)
+
+
+def _cache_warnings(record):
+    return [w for w in record if issubclass(w.category, RuntimeWarning) and "derivation cache" in str(w.message)]
+
+
+# --- what is stored ------------------------------------------------------------------------------
+
+def test_values_round_trip_exactly_assumptions_included():
+    X = sp.Symbol("X", nonnegative=True)
+    A = sp.Function("A")
+    values = [sp.Symbol("x", positive=True), {"d": sp.Derivative(A(X), (X, 2)), "e": sp.Eq(A(X), sp.exp(-X))},
+              (sp.Rational(-7, 3), sp.Float("0.1", 30), sp.pi, sp.oo, sp.true), [1, 2.5, float("inf"), None, "s"],
+              sp.Piecewise((X, X > 1), (0, True)), sp.Tuple(sp.Symbol("y", integer=True), sp.S.Half), {}]
+    for v in values:
+        assert cache._same(cache.decode(json.loads(json.dumps(cache.encode(v), allow_nan=False))), v), v
+    assert not cache._same(cache.decode(cache.encode(sp.Symbol("x"))), sp.Symbol("x", positive=True))
+    assert not cache._same(cache.decode(cache.encode((1, 2))), [1, 2])
+
+
+@pytest.mark.parametrize("text", [
+    "__import__('os').system('true')", "Symbol('x').__class__", "Add(Symbol('x'), lambda: 0)",
+    "Symbol('x', evil=True)", "Symbol(Symbol('x'))", "Float('1.0', precision=10**9)", "Float('1.0', precision=100000)",
+    "Pow(Integer(9), Integer(387420489))", "Mul(Integer(0), Pow(Integer(9), Pow(Integer(9), Integer(9))))",
+    "eval('1')", "Add(*[Integer(1)])", "Add(**{})", "Symbol('x')(Symbol('y'))", "Integer('1')", "x",
+    "Tuple(Integer(1))[0]", "Integer(" + "9" * 5000 + ")",
+])
+def test_srepr_reader_refuses_anything_but_sympy_constructors(text):
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError):
+        cache.from_srepr(text)
+    assert time.perf_counter() - t0 < 1.0
+
+
+def test_every_value_the_derivations_cache_reads_back_exactly(derived):
+    result, directory = derived
+    assert result["stored"] >= 15 and not result["mismatched"], result
+    assert len(list(directory.glob("*.json"))) == result["stored"]  # none was refused as not storable
+
+
+_CHILD = textwrap.dedent("""
+    import json, sys, warnings
+    warnings.simplefilter("error", RuntimeWarning)   # a value that cannot be stored exactly fails here
+    from mtlib import cache
+    seen = []
+    write = cache._write
+    cache._write = lambda d, key, value: (seen.append((d, key, value)), write(d, key, value))
+    from mtlib import symbolic as S
+    from mtlib.symbolic import envelope as SE
+    S.exact_energy(); S.exact_energy(geometric=True); S.energy_coefficients(); S.energy_coefficients(geometric=True)
+    S.energy_terms("u**2/2 + eta*u**4/4 + u**6/6"); S.threshold(); S.threshold_series(4); S.leading_order_energy()
+    S.leading_order_minimum(); S.leading_order_minimum(geometric=True); S.asymptotic_results()
+    S.first_order_corrections(); S.geometric_correction(); S.stiffening_identity()
+    SE.envelope_energy(); SE.envelope_euler_lagrange(); SE.envelope_without_curvature()
+    SE.envelope_energy_of_exponential()
+    bad = [key for d, key, value in seen if not cache._same(cache._read(d / f"{key}.json", key), value)]
+    print(json.dumps({"stored": len(seen), "mismatched": bad}))
+""")
+
+
+@pytest.fixture(scope="module")
+def derived(tmp_path_factory):
+    """A cache directory filled by the derivations, cold, in a fresh interpreter."""
+    directory = tmp_path_factory.mktemp("derived")
+    env = dict(os.environ, MTLIB_CACHE_DIR=str(directory))
+    env.pop("MTLIB_NO_CACHE", None)
+    out = subprocess.run([sys.executable, "-c", _CHILD], env=env, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    return json.loads(out.stdout.strip().splitlines()[-1]), directory
+
+
+# --- what is read --------------------------------------------------------------------------------
+
+def test_a_malicious_pickle_runs_nothing_under_either_name(cache_dir, tmp_path):
+    sentinel = tmp_path / "PWNED"
+    key = cache.cache_key("t", (u**2,))
+    cache_dir.mkdir()
+    for name in (f"{key}.pkl", f"{key}.json"):
+        (cache_dir / name).write_bytes(pickle.dumps(_Evil(sentinel)))
+    calls, compute = _counted(sp.Symbol("r"))
+    assert cache.disk_cached("t", (u**2,), compute) == sp.Symbol("r") and calls == [1]
+    assert not sentinel.exists()
+    assert json.loads((cache_dir / f"{key}.json").read_text())["key"] == key  # rewritten as data
+    assert cache.disk_cached("t", (u**2,), compute) == sp.Symbol("r") and calls == [1]  # and reused
+
+
+def _tamper(entry, how, sentinel):
+    if how == "wrong key":
+        entry["key"] = entry["key"][:-1] + ("0" if entry["key"][-1] != "0" else "1")
+    elif how == "wrong fingerprint":
+        entry["fingerprint"] = "0" * 16
+    elif how == "value changed, hash stale":
+        entry["value"] = {"dict": [["Lambda", 42]]}
+    elif how == "extra field":
+        entry["note"] = "x"
+    elif how == "code as srepr, hash recomputed":
+        entry["value"] = {"sympy": f"__import__('os').system('touch {sentinel}')"}
+        entry["sha256"] = cache._digest(entry["value"])
+    elif how == "unknown tag, hash recomputed":
+        entry["value"] = {"pickle": "gASVAAAA"}
+        entry["sha256"] = cache._digest(entry["value"])
+    elif how == "a number":
+        return "42"
+    elif how == "truncated":
+        return json.dumps(entry)[:50]
+    return json.dumps(entry)
+
+
+@pytest.mark.parametrize("how", ["wrong key", "wrong fingerprint", "value changed, hash stale", "extra field",
+                                 "code as srepr, hash recomputed", "unknown tag, hash recomputed", "a number",
+                                 "truncated"])
+def test_a_foreign_or_tampered_entry_is_recomputed_and_rewritten(cache_dir, tmp_path, how):
+    sentinel = tmp_path / "PWNED"
+    value = {"Lambda": sp.sqrt(12 * sp.Symbol("eta", positive=True)), "n": (1, "a")}
+    calls, compute = _counted(value)
+    assert cache._same(cache.disk_cached("t", (u**2,), compute), value)
+    path = next(cache_dir.glob("*.json"))
+    path.write_text(_tamper(json.loads(path.read_text()), how, sentinel))
+    assert cache._same(cache.disk_cached("t", (u**2,), compute), value) and len(calls) == 2
+    assert cache._same(cache.disk_cached("t", (u**2,), compute), value) and len(calls) == 2  # rewritten, reused
+    assert not sentinel.exists()
+
+
+def test_an_oversized_entry_is_not_read(cache_dir, monkeypatch):
+    calls, compute = _counted(sp.Symbol("r"))
+    cache.disk_cached("t", (u**2,), compute)
+    monkeypatch.setattr(cache, "MAX_ENTRY_BYTES", 10)
+    assert cache.disk_cached("t", (u**2,), compute) == sp.Symbol("r") and len(calls) == 2
+
+
+def test_a_tampered_cache_neither_runs_nor_misleads_mtlib_derive(derived, tmp_path):
+    """Every entry the derivations wrote is replaced by a malicious pickle or a foreign/tampered JSON, with a
+    malicious .pkl beside each: ``mtlib derive`` runs nothing and prints the right Λ."""
+    _, source = derived
+    directory = tmp_path / "cache"
+    shutil.copytree(source, directory)
+    sentinel = tmp_path / "PWNED"
+    ways = ["wrong key", "value changed, hash stale", "code as srepr, hash recomputed", "a number"]
+    for i, path in enumerate(sorted(directory.glob("*.json"))):
+        path.with_suffix(".pkl").write_bytes(pickle.dumps(_Evil(sentinel)))
+        if i % 5 == 4:
+            path.write_bytes(pickle.dumps(_Evil(sentinel)))
+        else:
+            path.write_text(_tamper(json.loads(path.read_text()), ways[i % 5], sentinel))
+    env = dict(os.environ, MTLIB_CACHE_DIR=str(directory))
+    env.pop("MTLIB_NO_CACHE", None)
+    out = subprocess.run([sys.executable, "-m", "mtlib", "derive", "--json"], env=env, capture_output=True,
+                         text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["Lambda"] == EXPECTED_LAMBDA
+    assert not sentinel.exists()
+
+
+# --- where it is stored --------------------------------------------------------------------------
+
+def _two_derivations():
+    calls, compute = _counted(sp.Symbol("r"))
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always")
+        results = [cache.disk_cached("t", (u**k,), compute) for k in (2, 3, 2)]
+    return results, calls, _cache_warnings(record)
+
+
+def test_a_read_only_cache_directory_means_computing_without_caching_with_one_warning(cache_dir, monkeypatch):
+    cache_dir.mkdir()
+    cache_dir.chmod(0o555)
+    if os.geteuid() == 0:  # root writes into a read-only directory anyway: fail the write as the kernel would
+        def refuse(*args, **kwargs):
+            raise PermissionError(13, "Permission denied")
+        monkeypatch.setattr(cache.tempfile, "mkstemp", refuse)
+    try:
+        results, calls, warned = _two_derivations()
+    finally:
+        cache_dir.chmod(0o755)
+    assert results == [sp.Symbol("r")] * 3 and len(calls) == 3 and len(warned) == 1
+    assert "cannot be written" in str(warned[0].message) and not list(cache_dir.iterdir())
+
+
+def test_a_cache_directory_that_cannot_be_made_means_computing_without_caching(tmp_path, monkeypatch):
+    (tmp_path / "file").write_text("not a directory")
+    monkeypatch.setenv("MTLIB_CACHE_DIR", str(tmp_path / "file" / "cache"))
+    monkeypatch.delenv("MTLIB_NO_CACHE", raising=False)
+    monkeypatch.setattr(cache, "_WARNED", False)
+    results, calls, warned = _two_derivations()
+    assert results == [sp.Symbol("r")] * 3 and len(calls) == 3 and len(warned) == 1
+    assert cache.clear_cache() == 0
+
+
+def test_a_cache_directory_deleted_mid_run(cache_dir, monkeypatch):
+    calls, compute = _counted(sp.Symbol("r"))
+    assert cache.disk_cached("t", (u**2,), compute) == sp.Symbol("r")
+    shutil.rmtree(cache_dir)  # between two derivations: the directory is made again
+    assert cache.disk_cached("t", (u**2,), compute) == sp.Symbol("r") and len(calls) == 2
+    assert len(list(cache_dir.glob("*.json"))) == 1
+    shutil.rmtree(cache_dir)  # between making the directory and writing the entry (make clean elsewhere)
+    monkeypatch.setattr(cache, "cache_dir", lambda: cache_dir)
+    results, calls, warned = _two_derivations()
+    assert results == [sp.Symbol("r")] * 3 and len(calls) == 3 and len(warned) == 1
+    assert not cache_dir.exists()
+
+
+def test_clear_cache_removes_entries_and_old_pickles_only(cache_dir):
+    calls, compute = _counted(sp.Symbol("r"))
+    cache.disk_cached("t", (u**2,), compute)
+    key = cache.cache_key("t", (u**3,))
+    (cache_dir / f"{key}.pkl").write_bytes(b"old")
+    (cache_dir / "notes.json").write_text("{}")
+    assert cache.clear_cache() == 2
+    assert [p.name for p in cache_dir.iterdir()] == ["notes.json"]

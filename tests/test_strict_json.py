@@ -1,0 +1,40 @@
+"""``--json`` prints strict JSON (RFC 8259): no NaN, no Infinity; a non-finite number is null."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def _strict(text):
+    def refuse(name):
+        raise AssertionError(f"{name} is not JSON")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def _mtlib(*argv):
+    out = subprocess.run([sys.executable, "-m", "mtlib", *argv], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+def test_units_json_is_strict_with_an_infinite_beta_as_null():
+    data = _strict(_mtlib("units", "--kappa", "2.2e-23", "--G", "1", "--eta", "1e308", "--json"))
+    assert data["eta"] == 1e308 and data["beta"] is None  # beta = eta α⊥/ℓ0² overflows a double
+
+
+def test_a_straight_rod_solve_json_is_strict_with_undefined_lengths_as_null():
+    data = _strict(_mtlib("solve", "--phi", "1.5", "--eps", "0.1", "--eta", "1", "--method", "asymptotic", "--json"))
+    assert data["info"]["state"] == "straight" and data["amplitude"] == 0.0
+    assert data["decay_length"] is None and data["wavenumber"] is None  # NaN for a straight rod
+
+
+@pytest.mark.parametrize("value, expected", [
+    (float("nan"), None), (float("inf"), None), (-float("inf"), None), (1.5, 1.5),
+    ({"a": [float("nan"), (1.0, float("inf"))]}, {"a": [None, [1.0, None]]}),
+])
+def test_non_finite_numbers_become_null(value, expected):
+    from mtlib.interfaces.cli import _dumps
+
+    assert _strict(_dumps(value)) == expected
