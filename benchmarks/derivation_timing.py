@@ -1,6 +1,7 @@
 """Wall time of the whole SymPy derivation, cold (empty cache) and warm (cache on disk).
 
-Each run is a fresh interpreter, so the warm time includes reading the cache entries (JSON, srepr decoded) but no in-memory memo.
+Each run is a fresh interpreter, so the warm time includes reading the cache entries (JSON, srepr decoded)
+but no in-memory memo.
 Writes the "Derivation timing" section of benchmarks/RESULTS.md (replacing only that section).
 
     .venv/bin/python benchmarks/derivation_timing.py [--repeat 3]

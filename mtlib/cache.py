@@ -159,7 +159,12 @@ def from_srepr(text: str):
         tree = ast.parse(text, mode="eval")
     except (SyntaxError, ValueError, MemoryError, RecursionError) as exc:
         raise ValueError(f"srepr text is not an expression ({type(exc).__name__})") from None
-    return _srepr_node(tree.body, _srepr_names())
+    try:
+        return _srepr_node(tree.body, _srepr_names())
+    except ValueError:
+        raise
+    except Exception as exc:  # noqa: BLE001  (SymPy refusing the arguments it was given: the text is not srepr's)
+        raise ValueError(f"srepr text cannot be built ({type(exc).__name__})") from None
 
 
 def _srepr_node(node, names):

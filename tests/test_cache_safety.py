@@ -14,6 +14,8 @@ import warnings
 
 import pytest
 import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from mtlib import cache
 from mtlib.model import u
@@ -75,6 +77,24 @@ def test_srepr_reader_refuses_anything_but_sympy_constructors(text):
     with pytest.raises(ValueError):
         cache.from_srepr(text)
     assert time.perf_counter() - t0 < 1.0
+
+
+_SREPR_PARTS = st.sampled_from(["Add(", "Mul(", "Pow(", "Symbol(", "Integer(", "Rational(", "Float(", "Tuple(",
+                                 "Function(", "Derivative(", "Piecewise(", "ExprCondPair(", "Equality(", "exp(",
+                                 "'x'", "'0.5'", "1", "-2", "0", "9", "387420489", ", ", ")", ")(", "positive=True",
+                                 "precision=53", "evil=1", "pi", "true", "oo", "zoo", "__import__(", ".__class__",
+                                 "[0]", "lambda: ", "*", "**"])
+
+
+@settings(max_examples=300, deadline=None, database=None)
+@given(st.lists(_SREPR_PARTS, max_size=25).map("".join))
+def test_random_srepr_like_text_raises_nothing_but_value_error(text):
+    t0 = time.perf_counter()
+    try:
+        cache.from_srepr(text)
+    except ValueError:
+        pass
+    assert time.perf_counter() - t0 < 1.0, text
 
 
 def test_every_value_the_derivations_cache_reads_back_exactly(derived):
