@@ -313,7 +313,8 @@ def disk_cached(name: str, inputs, compute):
     try:
         directory = cache_dir()
     except OSError as exc:
-        _warn_once(f"the derivation cache cannot be made ({exc.strerror or exc}): computing without caching")
+        where = f" {exc.filename}" if getattr(exc, "filename", None) else ""
+        _warn_once(f"the derivation cache{where} cannot be made ({exc.strerror or exc}): computing without caching")
         return compute()
     value = _read(directory / f"{key}.json", key)
     if value is _MISSING:

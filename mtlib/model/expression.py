@@ -272,7 +272,7 @@ def _log10(number) -> float:
         return (abs(number.p).bit_length() - number.q.bit_length()) * math.log10(2)
     if number.is_Float:
         _sign, man, exp2, bc = number._mpf_
-        return (exp2 + bc) * math.log10(2) if man else 0.0
+        return (exp2 + bc) * math.log10(2) if man else math.inf  # no mantissa: an infinity or NaN
     return math.log10(abs(complex(number))) if number.is_finite else math.inf
 
 
