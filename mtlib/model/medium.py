@@ -67,7 +67,9 @@ def effective_eta(W) -> sp.Expr:
     """
     if isinstance(W, str):
         W = parse_medium(W)
-    W = sp.sympify(W)
+    from .expression import to_expression  # never sympify (a tuple of) text: that is eval
+
+    W = to_expression(W)
     if u not in W.free_symbols:
         raise ValueError(f"medium {W} must be an expression in u")
     ser = sp.series(remove_abs_near_zero(W), u, 0, 5).removeO()
@@ -272,12 +274,11 @@ RESERVED_NAMES = frozenset({"phi", "eps", "epsilon", "geometric", "medium", "met
 
 def _sympify(text: str) -> sp.Expr:
     """The SymPy expression of ``text`` with ``u``, ``eta``, ``us`` as the model's symbols and every other
-    name a real symbol (a parameter of the medium's own)."""
-    expr = sp.sympify(text, locals={"u": u, "eta": eta, "us": us, "u_s": us})
-    if not isinstance(expr, sp.Expr):
-        raise TypeError("not an expression")
-    known = {u, eta, us}
-    return expr.xreplace({s: sp.Symbol(str(s), real=True) for s in expr.free_symbols if s not in known})
+    name a real symbol (a parameter of the medium's own), through the whitelisting parser of
+    :mod:`.expression` (no Python is evaluated)."""
+    from .expression import parse_expression  # never sympify: that is eval
+
+    return parse_expression(text)
 
 
 @lru_cache(maxsize=64)
