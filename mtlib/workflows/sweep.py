@@ -137,9 +137,10 @@ class SweepSpec:
             raise ValueError(f"sweep grid={_short(self.grid)} must be a non-empty mapping axis -> values")
         if not isinstance(self.fixed, dict):
             raise ValueError(f"sweep fixed={_short(self.fixed)} must be a mapping parameter -> value")
+        allowed = POINT_PARAMETERS + self._own_parameters()
         for key in list(self.grid) + list(self.fixed):
-            if key not in POINT_PARAMETERS:
-                raise ValueError(f"sweep parameter {_short(key)} is unknown; allowed: {sorted(POINT_PARAMETERS)}")
+            if key not in allowed:
+                raise ValueError(f"sweep parameter {_short(key)} is unknown; allowed: {sorted(allowed)}")
         self.grid = {k: _axis_values(k, v) for k, v in self.grid.items()}
         _check_grid_size(self.grid)
         both = set(self.grid) & set(self.fixed)
@@ -148,6 +149,19 @@ class SweepSpec:
         if not isinstance(self.method, str) or self.method not in registry.names():
             raise ValueError(f"sweep method={_short(self.method)} is unknown; allowed: {registry.names()}")
         self._check_run_fields()
+
+    def _own_parameters(self) -> tuple:
+        """The own parameters of the spec's media (a medium's parameter can be fixed or a sweep axis)."""
+        from ..model import parse
+
+        media = self.grid.get("medium", [self.fixed.get("medium", "quartic")])
+        if not isinstance(media, (list, tuple)):
+            return ()
+        names = []
+        for m in media:
+            if isinstance(m, str):
+                names += [n for n in parse(m).own_parameters if n not in names]
+        return tuple(names)
 
     def _check_run_fields(self):
         """``options``, ``warm_axis`` and ``chunk_size``: a ValueError saying what to change."""
