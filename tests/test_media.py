@@ -186,9 +186,13 @@ def test_user_medium_baseline_minimisers_agree_with_newton(method):
     assert s.energy == pytest.approx(n.energy, rel=1e-6)
 
 
-def test_user_medium_variational():
-    with pytest.raises(ValueError, match="degree <= 4"):
-        mtlib.solve(phi=2.5, eps=0.1, eta=1.0, medium=USER, method="variational")
+def test_user_medium_variational(user_newton):
+    # any polynomial: the ansatz energy is a closed-form polynomial in ψ, minimised over (ψ, Λ, q)
+    v = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, medium=USER, method="variational")
+    for f in ("energy", "amplitude", "decay_length"):
+        assert abs(getattr(v, f) - getattr(user_newton, f)) <= v.error_estimate[f] + user_newton.error_estimate[f]
+    with pytest.raises(ValueError, match="polynomial medium"):
+        mtlib.solve(phi=2.5, eps=0.1, eta=1.0, medium="exponential", method="variational")
     # a degree-4 user expression is the quartic model, written out: identical variational result
     a = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, medium="u**2/2 + eta*u**4/4", method="variational")
     b = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, method="variational")
@@ -201,7 +205,7 @@ def test_user_medium_asymptotic_and_envelope_see_eta_effective(user_newton):
     assert a.info["eta_used"] == 1.0 and a.amplitude == pytest.approx(q.amplitude, rel=1e-12)
     d = mtlib.describe(Params(phi=2.5, eps=0.1, eta=1.0, medium=USER))
     assert d["Lambda"] == pytest.approx(math.sqrt(12 / 0.1), rel=1e-12)
-    assert d["methods"] == ["newton", "cg", "lbfgs", "asymptotic", "envelope"]
+    assert d["methods"] == ["newton", "cg", "lbfgs", "variational", "asymptotic", "envelope"]
     e = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, medium=USER, method="envelope", tol=1e-3)
     assert e.converged and "exact averaged nonlinearity" in e.message
     assert e.decay_length == pytest.approx(user_newton.decay_length, rel=0.05)

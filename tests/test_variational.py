@@ -33,7 +33,8 @@ def test_variational_is_a_stationary_minimum_of_the_exact_energy(phi, eps, eta):
 
 
 def test_analysis_of_the_sampled_ansatz_recovers_its_parameters():
-    r = mtlib.solve(phi=2.5, eps=0.01, eta=1.0, method="variational")
+    # model_error=False: the estimate is then the minimiser's and the sampling's alone, which this test checks
+    r = mtlib.solve(phi=2.5, eps=0.01, eta=1.0, method="variational", model_error=False)
     assert r.decay_length == pytest.approx(r.info["Lambda"], rel=1e-5)
     assert r.wavenumber == pytest.approx(r.info["q"], rel=1e-5)
     assert r.error_estimate["decay_length"] < 1e-3 * r.decay_length
@@ -87,3 +88,13 @@ def test_cli_json_prints_one_object_with_the_design_fields():
     assert out.stdout.count("\n") == 1
     assert set(SCALAR_FIELDS) | {"phi", "eps", "eta"} <= set(data)
     assert data["method"] == "variational" and data["converged"] is True and data["decay_length"] > 0
+
+
+def test_the_estimate_bounds_the_ansatz_own_error_through_the_envelope_model():
+    """|variational − exact| <= |variational − envelope| + the envelope's estimate: measured 0.01–0.85 of it."""
+    for phi, medium, kw in ((2.2, "quartic", {"eta": 1.0}), (2.5, "u**2/2 + u**6/6", {})):
+        v = mtlib.solve(phi=phi, eps=0.1, medium=medium, method="variational", **kw)
+        n = mtlib.solve(phi=phi, eps=0.1, medium=medium, tol=1e-6, **kw)
+        assert "ansatz's own error" in v.message
+        for f in ("energy", "amplitude", "decay_length", "wavenumber"):
+            assert abs(getattr(v, f) - getattr(n, f)) <= v.error_estimate[f], (phi, medium, f)

@@ -56,6 +56,17 @@ def polynomial_up_to_quartic(params: Params, method: str) -> str | None:
             f"is then a2 ψ² + a4 ψ⁴); medium {params.medium!r} is not: use method='newton'")
 
 
+def polynomial(params: Params, method: str) -> str | None:
+    """W is a polynomial in u (the ansatz energy is then a closed-form polynomial in ψ); with the geometric
+    shortening (expanded to ψ⁴) only up to degree 4, the order of that expansion."""
+    degree = 4 if params.geometric else 64
+    if params.medium_type.is_polynomial(degree):
+        return None
+    why = ("with the geometric shortening (expanded to fourth order) a polynomial of degree <= 4" if params.geometric
+           and params.medium_type.is_polynomial(64) else "a polynomial medium (its ansatz energy is then in closed form)")
+    return f"method {method!r} needs {why}; medium {params.medium!r} is not: use method='newton'"
+
+
 def first(*reasons) -> str | None:
     """The first reason that is not None (checks in order of importance)."""
     return next((r for r in reasons if r), None)

@@ -25,7 +25,7 @@ import numpy as np
 from ..analysis import profile as analysis
 from ..model import Params
 from . import registry
-from .conditions import coupled, first, polynomial_up_to_quartic, quartic_first_term, stiffening
+from .conditions import coupled, first, polynomial, stiffening
 from .solution import Solution
 
 NAME = "variational"
@@ -137,12 +137,36 @@ def _scan_guess(phi: float, eps: float, eta: float, geometric: bool):
 
 
 def solve_variational(params: Params, *, tol: float = 1e-4, points_per_wavelength: int = POINTS_PER_WAVELENGTH,
-                      guess=None) -> Solution:
+                      guess=None, model_error: bool = True) -> Solution:
     """Minimise the exact ansatz energy over (ψ, Λ, q); ``info`` holds ``psi``, ``Lambda``, ``q``.
 
     Below the ansatz's onset (φ <= 2, see :func:`ansatz_onset`) the answer is the straight rod.
-    ``guess`` = (Λ, q) for warm starts along a sweep.
+    ``guess`` = (Λ, q) for warm starts along a sweep. ``error_estimate`` is the minimiser's error plus, with
+    ``model_error`` (default), the ansatz's own error bounded through the envelope model, a different reduction
+    with a measured bound: |variational − exact| <= |variational − envelope| + the envelope's estimate
+    (``_with_model_error``; it costs one envelope solve). ``model_error=False`` skips it and the message says so.
     """
+    sol = _solve(params, tol, points_per_wavelength, guess)
+    return _with_model_error(sol, params, tol) if model_error and sol.info.get("state") == "buckled" else sol
+
+
+def _with_model_error(sol: Solution, params: Params, tol: float) -> Solution:
+    from .envelope import solve_envelope
+
+    try:
+        env = solve_envelope(params, tol=max(tol, 1e-4))
+    except ValueError as exc:
+        sol.message = (sol.message + "; " if sol.message else "") + f"the ansatz's own error is not estimated ({exc})"
+        return sol
+    for f in sol.error_estimate:
+        sol.error_estimate[f] += abs(getattr(sol, f) - getattr(env, f)) + env.error_estimate[f]
+    sol.info["model_error_via"] = {"method": env.method, "wall_time_s": env.wall_time_s}
+    sol.message = ((sol.message + "; ") if sol.message else "") + (
+        "error_estimate includes the ansatz's own error, bounded through the envelope model")
+    return sol
+
+
+def _solve(params: Params, tol, points_per_wavelength, guess) -> Solution:
     from ..symbolic.kernels import minimise_ansatz
 
     t0 = time.perf_counter()
@@ -150,6 +174,8 @@ def solve_variational(params: Params, *, tol: float = 1e-4, points_per_wavelengt
     if params.phi <= onset:
         return straight_ansatz(params, NAME, t0, onset,
                          f"phi={params.phi} <= {onset}: the ansatz energy is minimised by the straight rod")
+    if not params.medium_type.is_polynomial(4):
+        return _solve_polynomial(params, tol, points_per_wavelength, t0, onset)
     eta = params.eta_effective
     extra = ()  # media with degree <= 4 reduce to the quartic form with eta_effective
     best = None
@@ -176,6 +202,44 @@ def solve_variational(params: Params, *, tol: float = 1e-4, points_per_wavelengt
                             points_per_wavelength, info, t0, parameter_error=_parameter_error(params, eta, best))
 
 
+def _solve_polynomial(params: Params, tol, ppw, t0, onset) -> Solution:
+    """A polynomial medium of any degree: E(ψ, Λ, q) = Σ a_2k ψ^2k in closed form (``symbolic.exact_energy``
+    integrates every term), minimised over (ln ψ, ln Λ, q) by Newton on the exact gradient kernel with a
+    finite-difference Hessian of it, from the medium's adiabatic state (its amplitude at the load and
+    e-folding length) and q = 1; the last Newton correction
+    is the parameter error (the minimiser's, not the ansatz's own)."""
+    from ..symbolic.kernels import ansatz_energy_kernel
+    from .adiabatic import adiabatic_state
+
+    energy, gradient = ansatz_energy_kernel(params.medium, params.geometric)
+    pars = tuple(params.parameter(n) for n in energy.args[3:])
+    st = adiabatic_state(params)  # the local wave's amplitude at the load and its e-folding length
+    z = [math.log(float(st.A[0])), math.log(st.length_to(math.exp(-1))), 1.0]
+
+    def grad(z):  # in (ln ψ, ln Λ, q)
+        psi, lam, q = math.exp(z[0]), math.exp(z[1]), z[2]
+        g = np.array(gradient(psi, lam, q, *pars), dtype=float)
+        return g * np.array([psi, lam, 1.0])
+
+    from scipy.optimize import minimize
+
+    f = lambda z: float(energy(math.exp(z[0]), math.exp(z[1]), z[2], *pars))  # noqa: E731
+    with np.errstate(over="ignore", invalid="ignore"):
+        r = minimize(f, z, jac=grad, method="BFGS", options={"gtol": 1e-13, "maxiter": 500})
+        z = r.x
+        for _ in range(3):  # polish: Newton with a central-difference Hessian of the exact gradient
+            H = np.array([(grad(z + 1e-6 * e) - grad(z - 1e-6 * e)) / 2e-6 for e in np.eye(3)])
+            step = np.linalg.solve(0.5 * (H + H.T), -grad(z))
+            z = z + step
+    if not (np.all(np.isfinite(z)) and np.all(np.linalg.eigvalsh(0.5 * (H + H.T)) > 0)):
+        raise ValueError(f"variational method found no minimum of the ansatz energy for medium {params.medium!r}; "
+                         "use method='newton'")
+    psi, lam, q = math.exp(z[0]), math.exp(z[1]), float(z[2])
+    info = {"psi": psi, "Lambda": lam, "q": q, "onset_load": onset}
+    return sampled_solution(params, NAME, psi, lam, q, f(z), tol, ppw, info, t0,
+                            parameter_error=(abs(step[1]), abs(step[2]), abs(step[0])))
+
+
 def _parameter_error(params, eta, best):
     """(δ ln Λ, δq, δψ/ψ) of the minimum found: the root solve's last Newton correction, and what it moves ψ
     (ψ² = −a2/(2a4) at the corrected (Λ, q)) by."""
@@ -193,6 +257,5 @@ registry.register(registry.Method(
     name=NAME, rank=3, family="reduced", run=solve_variational, interactive=True, auto_tols=(1e-4,),
     warm_start=lambda info: {"guess": (info["Lambda"], info["q"])},
     summary="the exact energy of the ansatz ψ e^{−x/Λ} sin(qx), minimised over ψ, Λ, q (~3 ms)",
-    supports=lambda p: first(stiffening(p), quartic_first_term(p, NAME), polynomial_up_to_quartic(p, NAME),
-                             coupled(p, NAME)),
+    supports=lambda p: first(stiffening(p), polynomial(p, NAME), coupled(p, NAME)),
     style=dict(marker="o", markersize=9, linestyle="none", markerfacecolor="none", label="variational")))

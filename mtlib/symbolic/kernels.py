@@ -20,8 +20,9 @@ def _arguments(medium: str):
     import mtlib.model as model
     from . import ansatz_energy as symbolic
 
-    names = ("phi", "eps") + tuple(n for n in model.medium_parameters(medium) if n not in ("phi", "eps"))
-    return names, [model.PARAMETER_SYMBOLS[n] for n in names], symbolic
+    symbols = model.parse(medium).symbols  # the model's parameters and the medium's own
+    names = ("phi", "eps") + tuple(n for n in symbols if n not in ("phi", "eps"))
+    return names, [model.PARAMETER_SYMBOLS.get(n) or symbols[n] for n in names], symbolic
 
 
 def _lambdify(args, expr, names):
