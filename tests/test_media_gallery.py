@@ -95,6 +95,9 @@ def test_reduced_methods_land_within_their_error_or_refuse_with_the_reason(case)
         if reference is None:
             reference = mtlib.solve(phi=PHI, eps=EPS, medium=medium, tol=1e-6, **kw)  # the semi-infinite rod
         for f in ("energy", "amplitude", "decay_length"):
+            if math.isnan(s.error_estimate[f]):  # a field the method says it cannot bound (a straight-rod answer
+                assert s.info.get("state") == "straight"  # has no decay length): NaN, never a small number
+                continue
             actual = abs(getattr(s, f) - getattr(reference, f))
             assert actual <= s.error_estimate[f] + reference.error_estimate[f], (name, method, f, actual,
                                                                                    s.error_estimate[f])

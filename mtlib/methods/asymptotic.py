@@ -50,7 +50,8 @@ def solve_asymptotic(params: Params, *, tol: float = 1e-4, points_per_wavelength
     (``symbolic.first_order_corrections``, the energy at the corrected parameters): the truncation error of the
     formulas themselves — what separates them from the exact ansatz minimum —, and for a medium other than the
     quartic polynomial the relative size of its beyond-quartic terms at the amplitude ψ. Between φ = 2 and the
-    asymptotic threshold φc the formulas cannot decide (a ValueError says so); below 2 the rod is straight.
+    asymptotic threshold φc the formulas' straight rod is returned with the amplitude and energy they give with the
+    threshold at 2 as its error (``_below_threshold``); below 2 the rod is straight, exactly.
     """
     from ..symbolic import asymptotic_eta
     from ..symbolic.kernels import ansatz_coefficient_kernels
@@ -66,9 +67,7 @@ def solve_asymptotic(params: Params, *, tol: float = 1e-4, points_per_wavelength
                                f"phi={params.phi} <= 2: the straight rod is stable (its linearised operator "
                                "d4 + phi d2 + 1 does not depend on the coupling)")
     if params.phi <= phi_c:
-        raise ValueError(f"method 'asymptotic' cannot decide phi={params.phi}: it lies between 2 and the asymptotic "
-                         f"threshold phi_c = 2 + 4/Lambda**2 = {phi_c:.6g}, where the expansion in 1/Lambda does not "
-                         "hold (the full numerics buckle there); use method='newton'")
+        return _below_threshold(params, t0, phi_c, eta_asym)
     lam, psi, q = float(lam_fn(params.phi, params.eps, eta_asym)), float(psi_fn(params.phi, params.eps, eta_asym)), 1.0
     # the leading-order energy at its minimum: E = a2 ψ² + a4 ψ⁴ evaluated with the exact coefficients
     k = ansatz_coefficient_kernels("quartic", params.geometric)
@@ -89,6 +88,28 @@ def solve_asymptotic(params: Params, *, tol: float = 1e-4, points_per_wavelength
     return sampled_solution(params, NAME, psi, lam, q, energy, tol, points_per_wavelength, info, t0,
                              extra_error=extra,
                              message="error_estimate includes the truncation error (first-order corrections)")
+
+
+def _below_threshold(params: Params, t0: float, phi_c: float, eta: float):
+    """2 < φ <= φc: the formulas predict a straight rod, but the continuum buckles from φ = 2 (its linearised
+    operator does not see the coupling). The answer is the formulas' straight rod with an honest estimate: the
+    amplitude and energy the formulas give when their threshold is moved to 2 (ψ = √(4(φ − 2)/(3η)); measured
+    at φ = 2.01, ε = 0.1, η = 1: estimate 0.115 against the true max|u| 0.033)."""
+    (lam_fn, psi_fn, _), _ = _asymptotic_kernels()
+    shifted = params.phi + (phi_c - 2.0)  # the same distance above the formulas' threshold as φ is above 2
+    from ..symbolic.kernels import ansatz_coefficient_kernels
+
+    psi = float(psi_fn(shifted, params.eps, eta))
+    lam = float(lam_fn(shifted, params.eps, eta))
+    k = ansatz_coefficient_kernels("quartic", params.geometric)
+    energy = float(k["a2"](lam, 1.0, shifted, params.eps, eta) * psi**2 + k["a4"](lam, 1.0, shifted, params.eps, eta) * psi**4)
+    sol = straight_ansatz(params, NAME, t0, phi_c,
+                          f"phi={params.phi} <= phi_c={phi_c:.6g}: the formulas predict a straight rod, but the "
+                          "continuum buckles from phi = 2; error_estimate is the amplitude and energy they give "
+                          "with the threshold at 2 (use method='newton' for the state)")
+    beyond = 1.0 + _beyond_quartic(params, psi, params.eta_effective)  # a medium other than its u⁴ truncation
+    sol.error_estimate.update(amplitude=psi * beyond, envelope_prefactor=psi * beyond, energy=abs(energy) * beyond)
+    return sol
 
 
 def _beyond_quartic(params: Params, psi: float, eta: float) -> float:

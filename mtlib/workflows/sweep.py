@@ -159,8 +159,10 @@ class SweepSpec:
             return ()
         names = []
         for m in media:
-            if isinstance(m, str):
+            try:
                 names += [n for n in parse(m).own_parameters if n not in names]
+            except ValueError:  # a bad medium is refused point by point, with the parser's reason
+                continue
         return tuple(names)
 
     def _check_run_fields(self):
