@@ -300,8 +300,8 @@ def parse(text: str) -> Medium:
     try:
         expr = _sympify(text)
     except (sp.SympifyError, SyntaxError, TypeError, ValueError, AttributeError) as exc:
-        raise ValueError(f"unknown medium {text!r}: give one of {sorted(MEDIA)} or a SymPy expression in u, "
-                         f"{example} ({type(exc).__name__})") from None
+        raise ValueError(f"unknown medium {text[:80]!r}: give one of {sorted(MEDIA)} or an expression in u, "
+                         f"{example} ({exc})") from None
     if u not in expr.free_symbols:
         raise ValueError(f"unknown medium {text!r}: a medium must be an expression in u, {example}")
     bad = sorted(str(s) for s in expr.free_symbols - {u, eta, us} if str(s) in RESERVED_NAMES)
