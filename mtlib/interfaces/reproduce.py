@@ -2,14 +2,32 @@
 
 With ``save=True`` (``mtlib reproduce --save``, ``make notebooks``) the executed notebooks are written
 back with their new outputs — what nbval then compares against — without the per-cell execution
-timestamps, so that a re-run changes only outputs that really changed.
+timestamps, so that a re-run changes only outputs that really changed. Kernels run over IPC sockets, not TCP.
 """
 from __future__ import annotations
 
+import contextlib
 import fnmatch
+import os
+import tempfile
 import time
 
 from ..paths import ROOT, output_dir
+
+
+@contextlib.contextmanager
+def _ipc_kernel():
+    """A kernel manager talking to its kernel over local IPC sockets (files in a private temporary directory),
+    not TCP: nothing listens on a network port, and the kernel has no reason to warn about unencrypted TCP."""
+    from jupyter_client.manager import KernelManager
+
+    with tempfile.TemporaryDirectory(prefix="mtlib-kernel-") as tmp:
+        km = KernelManager(kernel_name="python3", transport="ipc", ip=os.path.join(tmp, "kernel"))
+        try:
+            yield km
+        finally:
+            if km.has_kernel:
+                km.shutdown_kernel(now=True)
 
 
 def reproduce(pattern: str = "*", save: bool = False) -> dict:
@@ -24,8 +42,9 @@ def reproduce(pattern: str = "*", save: bool = False) -> dict:
     for path in notebooks:
         t0 = time.perf_counter()
         nb = nbformat.read(path, as_version=4)
-        NotebookClient(nb, timeout=600, kernel_name="python3",
-                       resources={"metadata": {"path": str(path.parent)}}).execute()
+        with _ipc_kernel() as km:
+            NotebookClient(nb, timeout=600, kernel_name="python3", km=km,
+                           resources={"metadata": {"path": str(path.parent)}}).execute()
         times[path.name] = time.perf_counter() - t0
         if save:
             for cell in nb.cells:
