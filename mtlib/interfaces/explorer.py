@@ -88,7 +88,7 @@ def explorer(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None, 
     import matplotlib.pyplot as plt
 
     out = w.Output()
-    state = {"fig": None}
+    state = {"sol": None}
     controls = dict(
         phi=w.FloatSlider(value=phi, min=1.5, max=5.0, step=0.01, description="φ", continuous_update=False),
         eps=w.FloatLogSlider(value=eps, base=10, min=-4, max=-0.5, step=0.05, description="ε", continuous_update=False),
@@ -105,19 +105,23 @@ def explorer(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None, 
     message = w.HTML()
 
     def redraw(_=None):
-        with out:
-            out.clear_output(wait=True)
-            try:
-                fig, sol = draw(fig=state["fig"], **{k: c.value for k, c in controls.items()})
-                state["fig"] = fig
-                message.value = f"{sol.method}: {sol.wall_time_s * 1e3:.0f} ms; {sol.message[:120]}"
-                plt.show()
-            except ValueError as exc:  # bad combinations are explained, not raised into the UI
-                message.value = f"<b>cannot solve:</b> {exc}"
+        # a new figure each time, handed to the Output widget as data from the kernel side: no reliance on the
+        # inline backend's show() (which closes a reused figure) or on the frontend capturing a `with out:` block
+        try:
+            fig, sol = draw(**{k: c.value for k, c in controls.items()})
+        except ValueError as exc:  # bad combinations are explained, not raised into the UI
+            message.value = f"<b>cannot solve:</b> {exc}"
+            return
+        state["sol"] = sol
+        message.value = f"{sol.method}: {sol.wall_time_s * 1e3:.0f} ms; {sol.message[:120]}"
+        out.outputs = ()
+        out.append_display_data(fig)
+        plt.close(fig)
 
     for c in controls.values():
         c.observe(redraw, names="value")
     redraw()
+    out.state = state  # the last Solution drawn (for tests and for the curious)
     rows = [w.HBox([controls["phi"], controls["eps"], controls["eta"]]),
             w.HBox([controls["medium"], controls["us"], controls["method"]])]
     own_sliders = [c for k, c in controls.items() if k in parse(medium).own_parameters]
