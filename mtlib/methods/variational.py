@@ -160,7 +160,7 @@ def _with_model_error(sol: Solution, params: Params, tol: float) -> Solution:
         return sol
     for f in sol.error_estimate:
         sol.error_estimate[f] += abs(getattr(sol, f) - getattr(env, f)) + env.error_estimate[f]
-    sol.info["model_error_via"] = {"method": env.method, "wall_time_s": env.wall_time_s}
+    sol.info["model_error_via"] = env.method
     sol.message = ((sol.message + "; ") if sol.message else "") + (
         "error_estimate includes the ansatz's own error, bounded through the envelope model")
     return sol
