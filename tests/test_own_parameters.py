@@ -57,3 +57,11 @@ def test_a_parameter_of_the_medium_is_a_sweep_axis(tmp_path):
                                                               rel=1e-10)
     with pytest.raises(ValueError, match="unknown"):
         SweepSpec(grid={"c": [1.0]}, fixed={"phi": 2.5, "eps": 0.1, "medium": OWN})
+
+
+def test_continuation_takes_the_medium_parameters_by_name():
+    from mtlib.workflows.continuation import branch
+
+    b = branch([2.3, 2.5], eps=0.1, medium=OWN, a=0.7)
+    direct = mtlib.solve(phi=2.5, eps=0.1, medium=OWN, a=0.7)
+    assert b[-1].amplitude == pytest.approx(direct.amplitude, abs=2 * direct.error_estimate["amplitude"])

@@ -33,6 +33,7 @@ import time
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from ..methods import registry
 from ..methods.full.solve import solve_full
 from ..methods.solution import Solution
 from ..model import Params
@@ -82,7 +83,8 @@ def _predict(history, phi, onset):
 def branch(phis, eps, eta=None, medium="quartic", us=None, geometric=False, tol=1e-4, **options) -> Branch:
     """Follow the buckled state through the loads ``phis`` (sorted upward) with warm starts.
 
-    ``options`` go to :func:`mtlib.methods.full.solve.solve_full` (``problem``, ``refine``, ``maxiter``, ...).
+    ``options`` go to :func:`mtlib.methods.full.solve.solve_full` (``problem``, ``refine``, ``maxiter``, ...), except
+    the medium's own parameters, given by name as in :func:`mtlib.solve` (``medium="u**2/2 + a*u**4/4", a=0.5``).
     A point whose warm start does not converge is re-solved cold (all starts), so the branch never
     silently carries a failed point; ``info['continuation']['predictor']`` then reads
     "cold (warm start failed: …)".
@@ -93,11 +95,12 @@ def branch(phis, eps, eta=None, medium="quartic", us=None, geometric=False, tol=
         raise ValueError("parameter phis is empty; allowed: a sequence of loads")
     if "initial" in options or "warm_only" in options:
         raise ValueError("branch sets the warm starts itself; options initial/warm_only are not allowed")
+    own, options = registry.split_medium_parameters(medium, options)
     out = Branch()
     history: list[tuple[float, Solution]] = []
     onset = math.nan
     for k, phi in enumerate(loads):
-        params = Params(phi=phi, eps=eps, eta=eta, medium=medium, us=us, geometric=geometric)
+        params = Params(phi=phi, eps=eps, eta=eta, medium=medium, us=us, geometric=geometric, medium_params=own)
         predictor = "cold"
         if history:
             initial, predictor = _predict(history, phi, onset)
