@@ -53,6 +53,7 @@ assembly of the Newton system reads them directly.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import NamedTuple
@@ -115,26 +116,35 @@ class Kernels:
     strain_limit: float | None = None
 
 
-@lru_cache(maxsize=32)
-def build_kernels(params: Params) -> Kernels:
-    """Lambdify the model's densities (and their derivatives) for ``params``.
+@dataclass(frozen=True)
+class _Compiled:
+    """The lambdified densities of one model structure (medium, shortening), the parameters as arguments."""
 
-    >>> k = build_kernels(Params(phi=2.5, eps=0.1, eta=1.0))
-    >>> float(k.local(np.array(1.0), np.array(0.0), np.array(2.0))[0])  # ½·2² + ½·1² + ¼·1⁴
-    2.75
-    >>> k.work
-    -2.5
-    """
-    subs = params.substitutions()
-    terms = M.model_terms(params)
-    total = sum(terms.values(), sp.Integer(0))
-    local_expr = sum((t for t in terms.values() if M.v not in t.free_symbols), sp.Integer(0))
-    v_expr = sum((t for t in terms.values() if M.v in t.free_symbols), sp.Integer(0))
+    local: object
+    local_grad: object
+    local_hess_pairs: tuple
+    local_hess: object
+    coupling: object
+    shortening: object
+    uses: tuple
+    #: the v-dependent density with the parameters as symbols (whether it vanishes depends on their values)
+    v_expr: sp.Expr
+
+
+#: the parameter arguments appended to every compiled kernel, in this order
+_PARAMETERS = tuple(M.PARAMETER_SYMBOLS.values())
+
+
+@lru_cache(maxsize=16)
+def _compile(terms: tuple, shortening: sp.Expr) -> _Compiled:
+    """Lambdify the model's densities (``terms``: (name, expression) pairs) and their derivatives once per model
+    structure, the parameters as arguments: a new parameter set of the same medium costs no SymPy work."""
+    total = sum((t for _, t in terms), sp.Integer(0))
+    local_expr = sum((t for _, t in terms if M.v not in t.free_symbols), sp.Integer(0))
+    v_expr = sum((t for _, t in terms if M.v in t.free_symbols), sp.Integer(0))
     if sp.simplify(total - local_expr - v_expr) != 0 or (v_expr.free_symbols & set(_LOCAL_SYMBOLS)):
         raise NotImplementedError("the discretisation needs every energy term to depend either on (u, u_x, u_xx) "
                                   "or on v alone; a term mixing v with u is not supported")
-    local_expr = local_expr.subs(subs)
-    v_expr = v_expr.subs(subs)
     local_d1 = [_drop_delta(sp.diff(local_expr, s)) for s in _LOCAL_SYMBOLS]
     pairs, local_d2 = [], []
     for a in range(3):
@@ -143,19 +153,48 @@ def build_kernels(params: Params) -> Kernels:
             if e != 0:
                 pairs.append((a, b))
                 local_d2.append(e)
-    g = M.shortening_density(params).subs(subs)
-    coupling = [v_expr, sp.diff(v_expr, M.v), sp.diff(v_expr, M.v, 2)]
-    uses = tuple(bool(sp.diff(local_expr, s) != 0) for s in _LOCAL_SYMBOLS)
-    return Kernels(
-        local=_lambdify(_LOCAL_SYMBOLS, [local_expr]),
-        local_grad=_lambdify(_LOCAL_SYMBOLS, local_d1),
+    g = shortening
+    largs = _LOCAL_SYMBOLS + _PARAMETERS
+    return _Compiled(
+        local=_lambdify(largs, [local_expr]),
+        local_grad=_lambdify(largs, local_d1),
         local_hess_pairs=tuple(pairs),
-        local_hess=_lambdify(_LOCAL_SYMBOLS, local_d2 or [sp.Integer(0)]),
-        coupling=_lambdify((M.v,), coupling),
-        shortening=_lambdify((M.u_x,), [g, sp.diff(g, M.u_x), sp.diff(g, M.u_x, 2)]),
+        local_hess=_lambdify(largs, local_d2 or [sp.Integer(0)]),
+        coupling=_lambdify((M.v,) + _PARAMETERS, [v_expr, sp.diff(v_expr, M.v), sp.diff(v_expr, M.v, 2)]),
+        shortening=_lambdify((M.u_x,) + _PARAMETERS, [g, sp.diff(g, M.u_x), sp.diff(g, M.u_x, 2)]),
+        uses=tuple(bool(sp.diff(local_expr, s) != 0) for s in _LOCAL_SYMBOLS),
+        v_expr=v_expr,
+    )
+
+
+def _bind(f, values):
+    return lambda *fields: f(*fields, *values)
+
+
+@lru_cache(maxsize=32)
+def build_kernels(params: Params) -> Kernels:
+    """The model's densities (and their derivatives) for ``params``: lambdified once per model structure
+    (``_compile``) and bound to the parameter values.
+
+    >>> k = build_kernels(Params(phi=2.5, eps=0.1, eta=1.0))
+    >>> float(k.local(np.array(1.0), np.array(0.0), np.array(2.0))[0])  # ½·2² + ½·1² + ¼·1⁴
+    2.75
+    >>> k.work
+    -2.5
+    """
+    subs = params.substitutions()
+    c = _compile(tuple(M.model_terms(params).items()), M.shortening_density(params))
+    values = tuple(float(subs.get(s, math.nan)) for s in _PARAMETERS)
+    return Kernels(
+        local=_bind(c.local, values),
+        local_grad=_bind(c.local_grad, values),
+        local_hess_pairs=c.local_hess_pairs,
+        local_hess=_bind(c.local_hess, values),
+        coupling=_bind(c.coupling, values),
+        shortening=_bind(c.shortening, values),
         work=float(M.WORK_COEFFICIENT.subs(subs)),
-        uses=uses,
-        has_coupling=v_expr != 0,
+        uses=c.uses,
+        has_coupling=bool(c.v_expr.subs(subs) != 0),
         strain_limit=_strain_limit(params),
     )
 
