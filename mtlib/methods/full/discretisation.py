@@ -40,9 +40,11 @@ is solved exactly through the sparse augmented (saddle-point) system
 
 which, with s and z interleaved, is a banded matrix of half-bandwidth 4: O(N) to factor.
 
-The stencils are written once, as per-node tables (:func:`node_stencils`, :func:`midpoint_stencil`):
-the sparse operators D_u, D_x, D_xx, D1 of the energy and gradient are built from them, and the band
-assembly of the Newton system reads them directly.
+The stencils are written once, as per-node tables (:func:`node_stencils`, :func:`midpoint_stencil`), and
+applied by slices (:func:`apply_stencil` and its transpose, no sparse matrices): the energy and gradient,
+the band of H_B (:meth:`Discretisation.local_band`, shared by the Hessian-vector product, the stability
+certificate and the Newton system) are all read from them. The sparse operators D_u, D_x, D_xx, D1 are
+still there, built on demand, for inspection.
 
 >>> from mtlib.model import Params
 >>> d = Discretisation(Params(phi=2.5, eps=0.1, eta=1.0), length=20.0, intervals=200)
@@ -55,7 +57,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import NamedTuple
 
 import numpy as np
@@ -226,7 +228,8 @@ def midpoint_stencil(N: int, h: float):
 
 
 def _stencil_matrix(stencil, nrows: int, N: int):
-    """The sparse (nrows × (N−1)) matrix of a stencil on the interior unknowns u_1..u_{N−1}."""
+    """The sparse (nrows × (N−1)) matrix of a stencil on the interior unknowns u_1..u_{N−1} (for inspection:
+    the numerics apply the stencils directly, :func:`apply_stencil`)."""
     rows, cols, vals = [], [], []
     i = np.arange(nrows)
     for o, coef in stencil.items():
@@ -236,6 +239,46 @@ def _stencil_matrix(stencil, nrows: int, N: int):
         cols.append(node[keep] - 1)
         vals.append(coef[:nrows][keep])
     return sps.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nrows, N - 1))
+
+
+def padded_nodes(ui) -> np.ndarray:
+    """The node values U_0..U_N (U_0 = U_N = 0) of the interior unknowns, padded by one zero each side:
+    P[i + 1] = U_i, so that a stencil's offsets −1..1 read P by slices."""
+    P = np.zeros(ui.size + 4)
+    P[2:-2] = ui
+    return P
+
+
+def apply_stencil(stencil, P, nrows: int) -> np.ndarray:
+    """(D U)_i = Σ_o coef[o][i] U_{i+o} for the rows i = 0..nrows−1, from ``P`` of :func:`padded_nodes`
+    (the offsets in ascending order, the order of a sparse row product)."""
+    out = None
+    for o in sorted(stencil):
+        term = stencil[o][:nrows] * P[1 + o: 1 + o + nrows]
+        out = term if out is None else out + term
+    return out
+
+
+def apply_stencil_transposed(stencil, w, N: int) -> np.ndarray:
+    """(Dᵀ w)_k on the interior unknowns k = 1..N−1, w given on the stencil's rows (row j feeds node j + o)."""
+    nrows = w.size
+    out = np.zeros(N - 1)
+    for o in sorted(stencil, reverse=True):
+        lo, hi = max(1, o), min(N - 1, nrows - 1 + o)  # the interior nodes k whose row k − o exists
+        if hi >= lo:
+            out[lo - 1: hi] += stencil[o][lo - o: hi - o + 1] * w[lo - o: hi - o + 1]
+    return out
+
+
+def _add_stencil_pair(B, sa, sb, w, nrows: int, N: int):
+    """B += Σ_i w_i (D_a)_{i, i+oa} (D_b)_{i, i+ob} in node-band storage (B[2 + r − c, c] is entry (r, c)),
+    interior nodes only."""
+    for oa, ca in sa.items():
+        for ob, cb in sb.items():
+            i0 = max(0, 1 - oa, 1 - ob)
+            i1 = min(nrows - 1, N - 1 - oa, N - 1 - ob)
+            if i1 >= i0:
+                B[2 + oa - ob, i0 + ob: i1 + ob + 1] += w[i0: i1 + 1] * ca[i0: i1 + 1] * cb[i0: i1 + 1]
 
 
 class AxialForce(NamedTuple):
@@ -285,13 +328,25 @@ class Discretisation:
         self.size = self.n_u + (1 if self.free_shift else 0)
         self.omega = np.ones(N + 1)
         self.omega[[0, -1]] = 0.5
-        # one table of stencils (node values from the interior unknowns); the sparse operators of the
-        # energy and gradient and the band assembly of the Newton system are both read from it
+        # one table of stencils (node values from the interior unknowns): the energy, the gradient and the
+        # band assembly of the Hessian and of the Newton system all read it
         self.node_stencils = node_stencils(N, self.h)
-        self.stencils = tuple(_stencil_matrix(st, N + 1, N) for st in self.node_stencils)
-        self.D_u, self.D_x, self.D_xx = self.stencils
         # midpoint slopes d_j = (u_{j+1} - u_j)/h, j = 0..N-1
-        self.D1 = _stencil_matrix(midpoint_stencil(N, self.h), N, N)
+        self.midpoint_stencil = midpoint_stencil(N, self.h)
+
+    @cached_property
+    def stencils(self):
+        """The sparse operators (D_u, D_x, D_xx) of the node stencils (for inspection)."""
+        return tuple(_stencil_matrix(st, self.N + 1, self.N) for st in self.node_stencils)
+
+    D_u = property(lambda self: self.stencils[0])
+    D_x = property(lambda self: self.stencils[1])
+    D_xx = property(lambda self: self.stencils[2])
+
+    @cached_property
+    def D1(self):
+        """The sparse operator of the midpoint slopes (for inspection)."""
+        return _stencil_matrix(self.midpoint_stencil, self.N, self.N)
 
     # ---------------------------------------------------------------- helpers
     def split(self, y):
@@ -308,12 +363,17 @@ class Discretisation:
 
     def fields(self, ui):
         """[u, u_x, u_xx] at the nodes from the interior unknowns."""
-        return [D @ ui for D in self.stencils]
+        P = padded_nodes(ui)
+        return [apply_stencil(st, P, self.N + 1) for st in self.node_stencils]
+
+    def slopes(self, ui):
+        """The midpoint slopes d_j = (u_{j+1} − u_j)/h, j = 0..N−1."""
+        return apply_stencil(self.midpoint_stencil, padded_nodes(ui), self.N)
 
     def axial(self, y):
         """(d, g, v): midpoint slopes, shortening densities, and v at the nodes."""
         ui, c = self.split(y)
-        d = self.D1 @ ui
+        d = self.slopes(ui)
         g = self.k.shortening(d)[0]
         v = np.empty(self.N + 1)
         v[:-1] = self.h * np.cumsum(g[::-1])[::-1]
@@ -362,7 +422,7 @@ class Discretisation:
     def axial_force(self, y) -> AxialForce:
         """The axial quantities: d, g, g', g'', v, λ_j = ∂E/∂g_j (j=0..N-1), ∂E/∂c and h ω F_v''."""
         ui, c = self.split(y)
-        d = self.D1 @ ui
+        d = self.slopes(ui)
         g, g1, g2 = self.k.shortening(d)
         h = self.h
         v = np.empty(self.N + 1)
@@ -392,66 +452,99 @@ class Discretisation:
         e = np.sum(hw * self.k.local(*fields)[0])
         grads = self.k.local_grad(*fields)
         gu = np.zeros(self.n_u)
-        for D, used, ga in zip(self.stencils, self.k.uses, grads):
+        for st, used, ga in zip(self.node_stencils, self.k.uses, grads):
             if used:
-                gu += D.T @ (hw * ga)
+                gu += apply_stencil_transposed(st, hw * ga, self.N)
         af = self.axial_force(y)
         if self.k.has_coupling:
             vv = af.v if self.free_shift else af.v[:-1]
             e += np.sum(hw[: vv.size] * self.k.coupling(vv)[0])
         e += self.k.work * self.h * af.g.sum()
-        gu += self.D1.T @ (af.g1 * af.lam)
+        gu += apply_stencil_transposed(self.midpoint_stencil, af.g1 * af.lam, self.N)
         grad = np.concatenate([gu, [af.dEdc]]) if self.free_shift else gu
         return float(e), grad
+
 
     def gradient(self, y):
         return self.energy_and_gradient(y)[1]
 
     # ---------------------------------------------------------------- Hessian
-    def local_hessian(self, y, lam=None, g2=None):
-        """H_B: the banded part (local terms and the axial-force term D1^T diag(λ g'') D1), sparse."""
-        ui, _ = self.split(y)
-        fields = self.fields(ui)
-        hw = self.h * self.omega
-        H = sps.csr_matrix((self.n_u, self.n_u))
-        for (a, b), val in zip(self.k.local_hess_pairs, self.k.local_hess(*fields)):
-            Da, Db = self.stencils[a], self.stencils[b]
-            blk = Da.T @ sps.diags(hw * val) @ Db
-            H = H + (blk if a == b else blk + blk.T)
-        if lam is None:
-            af = self.axial_force(y)
-            lam, g2 = af.lam, af.g2
-        H = H + self.D1.T @ sps.diags(g2 * lam) @ self.D1
-        return H.tocsr()
+    def local_band(self, y, af: AxialForce | None = None) -> np.ndarray:
+        """H_B, the banded part of the Hessian (the local terms and the axial-force term D1ᵀ diag(λ g'') D1), in
+        node-band storage: ``B[2 + r − c, c]`` is the entry of the nodes (r, c), zero unless both are interior.
 
-    def hessp(self, y, s):
-        """Exact Hessian-vector product H s in O(N) (cumulative sums for the coupling part)."""
-        s = np.asarray(s, dtype=float)
-        su, sc = self.split(s)
+        Assembled straight from the stencil tables, O(N) and no sparse matrix products; ``af`` (the state's
+        :meth:`axial_force`) is computed if not given."""
+        ui, _ = self.split(y)
+        hw = self.h * self.omega
+        st, N = self.node_stencils, self.N
+        B = np.zeros((5, N + 1))
+        for (a, b), val in zip(self.k.local_hess_pairs, self.k.local_hess(*self.fields(ui))):
+            _add_stencil_pair(B, st[a], st[b], hw * val, N + 1, N)
+            if a != b:
+                _add_stencil_pair(B, st[b], st[a], hw * val, N + 1, N)
+        if af is None:
+            af = self.axial_force(y)
+        _add_stencil_pair(B, self.midpoint_stencil, self.midpoint_stencil, af.lam * af.g2, N, N)
+        return B
+
+    def local_hessian(self, y, lam=None, g2=None):
+        """H_B (see :meth:`local_band`) as a sparse matrix on the interior unknowns."""
+        af = None if lam is None else AxialForce(None, None, None, g2, None, lam, 0.0, None)
+        B = self.local_band(y, af)
+        n, N = self.n_u, self.N
+        diagonals, offsets = [], []
+        for m in range(-2, 3):  # node rows r = c + m: the diagonal H[i, i + k], k = −m
+            k = -m
+            if n > abs(k):
+                diagonals.append(B[2 + m, 1 + max(k, 0): N - max(-k, 0)])
+                offsets.append(k)
+        return sps.diags(diagonals, offsets, shape=(n, n), format="csr")
+
+    def hessian_operator(self, y):
+        """s -> H s, the exact Hessian-vector product in O(N): H_B as a band (assembled once, here), the coupling
+        part Jᵀ(h²SᵀMS)J by cumulative sums."""
         af = self.axial_force(y)
-        g1, m = af.g1, af.m
-        out = self.local_hessian(y, af.lam, af.g2) @ su
-        if self.k.has_coupling:
-            h = self.h
-            dg = np.empty(self.N + 1)  # δĝ: δg_j and δc/h
-            dg[:-1] = g1 * (self.D1 @ su)
+        B = self.local_band(y, af)
+        N, h, g1, m = self.N, self.h, af.g1, af.m
+
+        def apply(s):
+            su, sc = self.split(s)
+            S = np.zeros(N + 1)
+            S[1:N] = su
+            full = np.zeros(N + 1)
+            for o in range(-2, 3):  # entry (c + o, c)
+                if o >= 0:
+                    full[o:] += B[2 + o, : N + 1 - o] * S[: N + 1 - o]
+                else:
+                    full[: N + 1 + o] += B[2 + o, -o:] * S[-o:]
+            out = full[1:N]
+            if not self.k.has_coupling:
+                return out
+            dg = np.empty(N + 1)  # δĝ: δg_j and δc/h
+            dg[:-1] = g1 * self.slopes(su)
             dg[-1] = sc / h if self.free_shift else 0.0
             dv = h * np.cumsum(dg[::-1])[::-1]  # S δĝ
             w = m * dv
             if not self.free_shift:
                 w[-1] = 0.0
             back = h * np.cumsum(w)  # S^T
-            out = out + self.D1.T @ (g1 * back[:-1])
-            if self.free_shift:
-                return np.concatenate([out, [back[-1] / h]])
-        return out
+            out = out + apply_stencil_transposed(self.midpoint_stencil, g1 * back[:-1], N)
+            return np.concatenate([out, [back[-1] / h]]) if self.free_shift else out
+
+        return apply
+
+    def hessp(self, y, s):
+        """Exact Hessian-vector product H s in O(N) (see :meth:`hessian_operator`; build that once for many s)."""
+        return self.hessian_operator(y)(s)
 
     def hessian_dense(self, y) -> np.ndarray:
         """The full Hessian as a dense matrix (small grids only: tests and checks)."""
         if self.size > 4000:
             raise ValueError(f"hessian_dense on {self.size} unknowns would be too large; use hessp")
         eye = np.eye(self.size)
-        return np.column_stack([self.hessp(y, eye[:, i]) for i in range(self.size)])
+        op = self.hessian_operator(y)
+        return np.column_stack([op(eye[:, i]) for i in range(self.size)])
 
     # ---------------------------------------------------------------- the banded Newton system
     def newton_system(self, y, shift=0.0):
@@ -463,20 +556,15 @@ class Discretisation:
         matrix products), u_k and z_j interleaved so that the half-bandwidth is 4.
         """
         af = self.axial_force(y)
-        band = _Band(self)
-        _add_local_terms(band, self, y)
-        _add_axial_term(band, self, af, shift)
-        if band.coupled:
-            _add_coupling_terms(band, self, af, shift)
-        perm = band.node_pos[1: self.N]
-        if self.free_shift:
-            perm = np.r_[perm, 2 * self.N - 1]
-        return band.ab, band.kl, band.ku, perm, band.ntot
+        B = self.local_band(y, af)
+        if shift:
+            B[2, 1: self.N] += shift * self.h
+        return _newton_band(self, B, af, shift)
 
     def factor(self, y, shift=0.0):
         """LU factors of the banded augmented system; returns a function b -> (H + shift h I)^{-1} b."""
         ab, kl, ku, perm, ntot = self.newton_system(y, shift)
-        lu, piv, info = lapack.dgbtrf(ab, kl, ku)
+        lu, piv, info = lapack.dgbtrf(ab, kl, ku, overwrite_ab=1)
         if info > 0:
             raise np.linalg.LinAlgError(f"singular Newton matrix (pivot {info})")
         size = self.size
@@ -484,105 +572,62 @@ class Discretisation:
         def solve(b):
             rhs = np.zeros(ntot)
             rhs[perm[:size]] = b
-            sol, info2 = lapack.dgbtrs(lu, kl, ku, rhs, piv)
+            sol, info2 = lapack.dgbtrs(lu, kl, ku, rhs, piv, overwrite_b=1)
             return sol[perm[:size]]
 
         return solve
 
 
 # ---------------------------------------------------------------- assembly of the banded Newton system
-class _Band:
-    """LAPACK band storage of the augmented Newton matrix of one discretisation, filled by diagonals.
+def _newton_band(d: Discretisation, B, af: AxialForce, shift):
+    """LAPACK band storage of the augmented Newton matrix: H_B (node-band ``B``, shift included) and, with
+    coupling, the blocks J, Jᵀ and −(h²SᵀMS)⁻¹.
 
-    With coupling the unknowns are interleaved z_0, u_1, z_1, u_2, … (node k at 2k−1, z_j at 2j;
-    then c and z_N for the free shift): half-bandwidth 4. Without it, the u block alone: 2.
-    """
-
-    def __init__(self, d: Discretisation):
-        N = d.N
-        self.N = N
-        self.coupled = d.k.has_coupling
-        if self.coupled:
-            self.kl = self.ku = 4
-            self.node_pos = 2 * np.arange(N + 1) - 1  # node k (1..N-1) -> 2k-1
-            self.ntot = 2 * N - 1 + (2 if d.free_shift else 0)
-        else:
-            self.kl = self.ku = 2
-            self.node_pos = np.arange(N + 1) - 1
-            self.ntot = d.n_u
-        self.ab = np.zeros((2 * self.kl + self.ku + 1, self.ntot))
-        self.top = self.kl + self.ku
-
-    def add(self, rows, cols, vals):
-        # rows/cols are arithmetic progressions with rows - cols constant: one band row, a slice
-        if rows.size == 0:
-            return
-        band = self.top + int(rows[0]) - int(cols[0])
-        step = int(cols[1] - cols[0]) if cols.size > 1 else 1
-        self.ab[band, int(cols[0]): int(cols[-1]) + 1: step] += vals
-
-    def add_stencil_pair(self, sa, sb, w, nrows):
-        # Σ_i w_i (D_a)_{i, i+oa} (D_b)_{i, i+ob}: entry (u_{i+oa}, u_{i+ob}) for interior nodes only
-        N = self.N
-        for oa, ca in sa.items():
-            for ob, cb in sb.items():
-                i0 = max(0, 1 - oa, 1 - ob)
-                i1 = min(nrows - 1, N - 1 - oa, N - 1 - ob)
-                if i1 < i0:
-                    continue
-                sl = slice(i0, i1 + 1)
-                ii = np.arange(i0, i1 + 1)
-                self.add(self.node_pos[ii + oa], self.node_pos[ii + ob], w[sl] * ca[sl] * cb[sl])
-
-
-def _add_local_terms(band: _Band, d: Discretisation, y):
-    """The local densities' second derivatives, Σ_i h ω_i D_aᵀ F_ab D_b."""
-    ui, _ = d.split(y)
-    hw = d.h * d.omega
-    st = d.node_stencils
-    for (a, b), val in zip(d.k.local_hess_pairs, d.k.local_hess(*d.fields(ui))):
-        band.add_stencil_pair(st[a], st[b], hw * val, d.N + 1)
-        if a != b:
-            band.add_stencil_pair(st[b], st[a], hw * val, d.N + 1)
-
-
-def _add_axial_term(band: _Band, d: Discretisation, af: AxialForce, shift):
-    """D1ᵀ diag(λ g'') D1 on the midpoints j = 0..N−1 (nodes j, j+1), and the shift on the u block."""
+    With coupling the unknowns are interleaved z_0, u_1, z_1, u_2, … (node k at 2k−1, z_j at 2j; then c and
+    z_N for the free shift): half-bandwidth 4. Without it, the u block alone (node k at k−1): 2.
+    Returns (ab, kl, ku, perm, n_total)."""
     N = d.N
-    d1 = midpoint_stencil(N, d.h)
-    band.add_stencil_pair(d1, d1, np.r_[af.lam * af.g2, 0.0][:N], N)
-    if shift:
-        k = np.arange(1, N)
-        band.add(band.node_pos[k], band.node_pos[k], np.full(k.size, shift * d.h))
+    coupled = d.k.has_coupling
+    s = 2 if coupled else 1  # node k at position s·k − 1
+    kl = ku = 2 * s
+    ntot = (2 * N - 1 + (2 if d.free_shift else 0)) if coupled else d.n_u
+    ab = np.zeros((2 * kl + ku + 1, ntot))
+    top = kl + ku
+    for o in range(-2, 3):  # entry (c + o, c) of nodes -> ab[top + s·o, s·c − 1]
+        ab[top + s * o, s - 1: s * (N - 1): s] = B[2 + o, 1:N]
+    if coupled:
+        _add_coupling_terms(ab, top, d, af, shift)
+    perm = s * np.arange(1, N) - 1
+    if d.free_shift:
+        perm = np.r_[perm, 2 * N - 1]
+    return ab, kl, ku, perm, ntot
 
 
-def _add_coupling_terms(band: _Band, d: Discretisation, af: AxialForce, shift):
-    """The blocks J, Jᵀ and −(h²SᵀMS)⁻¹ (tridiagonal) of the nonlocal coupling, and the free shift's rows."""
+def _add_coupling_terms(ab, top, d: Discretisation, af: AxialForce, shift):
+    """The blocks J, Jᵀ and −(h²SᵀMS)⁻¹ (tridiagonal) of the nonlocal coupling, and the free shift's rows, into
+    the interleaved band (entry (p, q) at ab[top + p − q, q])."""
     N, h = d.N, d.h
     nz = N + 1 if d.free_shift else N
     mm = af.m[:nz]
     if np.any(~(mm > 0)):
         raise NotImplementedError("the exact banded Newton system needs F_v'' > 0 at every node "
                                   "(the coupling must be convex in v); use method='lbfgs'")
-    j = np.arange(N)
-    zpos = 2 * j
-    # J: z_j <- g'(d_j)(u_{j+1} - u_j)/h, and its transpose
-    for o, sign in ((0, -1.0), (1, 1.0)):
-        ok = slice(1 - o, N - o)  # node j + o interior
-        val = sign * af.g1[ok] / h
-        band.add(zpos[ok], band.node_pos[j[ok] + o], val)
-        band.add(band.node_pos[j[ok] + o], zpos[ok], val)
-    # -R = -(S^{-1} M^{-1} S^{-T})/h²: tridiagonal
+    # J: z_j <- g'(d_j)(u_{j+1} - u_j)/h (u_j at 2j - 1, z_j at 2j), and its transpose
+    minus = -af.g1[1:N] / h  # u_j in row z_j, j = 1..N-1
+    plus = af.g1[: N - 1] / h  # u_{j+1} in row z_j, j = 0..N-2
+    ab[top + 1, 1: 2 * N - 2: 2] += minus  # (z_j, u_j)
+    ab[top - 1, 2: 2 * N - 1: 2] += minus  # (u_j, z_j)
+    ab[top - 1, 1: 2 * N - 2: 2] += plus  # (z_j, u_{j+1})
+    ab[top + 1, 0: 2 * N - 3: 2] += plus  # (u_{j+1}, z_j)
+    # -R = -(S^{-1} M^{-1} S^{-T})/h²: tridiagonal in the z_j (at 2j)
     inv = 1.0 / mm / h**2
     diag = inv.copy()
     diag[:-1] += inv[1:]
-    zall = 2 * np.arange(nz)
-    band.add(zall, zall, -diag)
-    band.add(zall[:-1], zall[1:], inv[1:])
-    band.add(zall[1:], zall[:-1], inv[1:])
-    if d.free_shift:
-        cpos, zN = np.array([2 * N - 1]), np.array([2 * N])
-        band.add(cpos, zN, np.array([1.0 / h]))
-        band.add(zN, cpos, np.array([1.0 / h]))
+    ab[top, 0: 2 * nz - 1: 2] -= diag
+    ab[top - 2, 2: 2 * nz - 1: 2] += inv[1:]
+    ab[top + 2, 0: 2 * nz - 3: 2] += inv[1:]
+    if d.free_shift:  # c at 2N - 1, z_N at 2N
+        ab[top - 1, 2 * N] += 1.0 / h
+        ab[top + 1, 2 * N - 1] += 1.0 / h
         if shift:
-            band.add(cpos, cpos, np.array([shift * h]))
+            ab[top, 2 * N - 1] += shift * h

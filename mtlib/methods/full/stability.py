@@ -55,11 +55,8 @@ def _certified_shift(d: Discretisation, y, gap=1e-3):
 
     if d.free_shift:  # the axial translation's own row is not in H_B
         return None
-    H = d.local_hessian(y).tocsr() / d.h
-    n = H.shape[0]
-    ab = np.zeros((3, n))
-    for k in range(3):
-        ab[2 - k, k:] = H.diagonal(k)
+    # upper band storage ab[2 + i − j, j] = H_B[i, j] / h: the node band's rows o = −2..0 (entry (c + o, c))
+    ab = d.local_band(y)[0:3, 1: d.N] / d.h
     ab[2] += gap
     try:
         cholesky_banded(ab, lower=False, check_finite=False)
@@ -89,7 +86,8 @@ def smallest_eigenvalue(d: Discretisation, y, *, return_vector=False, tol=1e-6):
         sigma = lower_bound_eigenvalue(d, y) - 0.1
     solve = d.factor(y, shift=-sigma)
     n = d.size
-    op = spla.LinearOperator((n, n), matvec=lambda s: d.hessp(y, s) / d.h, dtype=float)
+    hess = d.hessian_operator(y)
+    op = spla.LinearOperator((n, n), matvec=lambda s: hess(s) / d.h, dtype=float)
     opinv = spla.LinearOperator((n, n), matvec=lambda b: solve(b * d.h), dtype=float)
     rng = np.random.default_rng(12345)
     v0 = rng.standard_normal(n)
