@@ -6,7 +6,8 @@
 - ``certify_positive_definite``: an O(N) proof that the Hessian is positive definite (banded Cholesky
   of its local part H_B ⪯ H).
 - ``onset_load``: the load at which the straight rod u ≡ 0 of the discretised problem loses stability
-  (a generalised eigenvalue problem: at u = 0 the Hessian is A − φ K).
+  (a generalised eigenvalue problem: at u = 0 the Hessian is A − φ K; in closed form from the discrete
+  sine modes for the model's densities, O(N), else by shift-invert Lanczos).
 
 >>> from mtlib.model import Params
 >>> from mtlib.methods.full.discretisation import Discretisation
@@ -20,7 +21,7 @@ from dataclasses import replace
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from .discretisation import Discretisation
+from .discretisation import Discretisation, build_kernels
 
 
 def lower_bound_eigenvalue(d: Discretisation, y) -> float:
@@ -107,8 +108,41 @@ def onset_load(d: Discretisation) -> float:
 
     At u = 0 the Hessian is H(φ) = A − φ K with A, K symmetric positive definite (the coupling
     and any φ-independent axial term vanish there because g'(0) = 0); the straight rod is
-    unstable for φ above the smallest generalised eigenvalue of A s = φ K s.
+    unstable for φ above the smallest generalised eigenvalue of A s = φ K s: in closed form where the
+    discrete sine modes diagonalise both (``_onset_from_sine_modes``), else by shift-invert Lanczos.
     """
+    onset = _onset_from_sine_modes(d)
+    return _onset_by_lanczos(d) if onset is None else onset
+
+
+def _onset_from_sine_modes(d: Discretisation):
+    """The onset exactly, from the modes sin(kπi/N), or None if they do not diagonalise A and K.
+
+    With only the medium (W''(0) = w0) and the bending (coefficient b of u_xx²) in the local Hessian at u = 0,
+    g'(0) = 0, F_v'(0) = 0 and the load entering through the work alone, A = h(w0 I + b T²) + c₀ h g''(0)(−T)
+    and K = a h g''(0)(−T) (hinged ends; T the Dirichlet second difference, eigenvalues −μ_k with
+    μ_k = (4/h²) sin²(kπ/2N); the load's work is −(c₀ + aφ) v(0)): φ_k = (w0 + b μ_k² + c₀ g''(0) μ_k)/(a g''(0) μ_k).
+    """
+    z = np.zeros(1)
+    parts = []
+    for phi in (0.0, 1.0):
+        k = build_kernels(replace(d.params, phi=phi))
+        second = dict(zip(k.local_hess_pairs, (float(v[0]) for v in k.local_hess(z, z, z))))
+        fv1 = float(k.coupling(z)[1][0]) if k.has_coupling else 0.0
+        parts.append((second, tuple(float(g[0]) for g in k.shortening(z)), fv1, -k.work))
+    if parts[0][:3] != parts[1][:3]:  # the load enters elsewhere than through its work
+        return None
+    (second, (_, g1, g2), fv1, c0), c1 = parts[0], parts[1][3]
+    w0, b = second.pop((0, 0), 0.0), second.pop((2, 2), 0.0)
+    a = c1 - c0
+    if any(second.values()) or g1 != 0.0 or fv1 != 0.0 or not (g2 > 0 and b > 0 and a > 0):
+        return None
+    mu = (2.0 / d.h * np.sin(np.arange(1, d.N) * np.pi / (2 * d.N))) ** 2
+    return float(np.min((w0 + b * mu**2 + c0 * g2 * mu) / (a * g2 * mu)))
+
+
+def _onset_by_lanczos(d: Discretisation) -> float:
+    """The smallest generalised eigenvalue of A s = φ K s by shift-invert Lanczos (sparse LU)."""
     D = Discretisation
     zero = np.zeros(d.size)
     d0 = D(replace(d.params, phi=0.0), d.length, d.N, d.problem)
@@ -124,5 +158,3 @@ def onset_load(d: Discretisation) -> float:
     sigma = (2 * np.sqrt(max(w0, 0.0)) / g0) * (1 - 1e-9) if g0 > 0 else 0.0
     vals = spla.eigsh(A.tocsc(), k=1, M=K, sigma=sigma, which="LM", return_eigenvectors=False, tol=1e-12)
     return float(vals[0])
-
-
