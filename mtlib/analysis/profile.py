@@ -124,7 +124,10 @@ def peaks(x, u):
     >>> np.round(xp, 4).tolist(), np.round(ap, 6).tolist()
     ([1.5708, 4.7124, 7.854], [1.0, 1.0, 1.0])
     """
-    x, u = _check(x, u)
+    return _peaks(*_check(x, u))
+
+
+def _peaks(x, u):
     a = np.abs(u)
     i = np.where((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:]) & (a[1:-1] > 0))[0] + 1
     if i.size == 0:
@@ -147,7 +150,10 @@ def amplitude(x, u) -> float:
     >>> round(amplitude(x, 2 * np.sin(x)), 5)
     2.0
     """
-    x, u = _check(x, u)
+    return _amplitude(*_check(x, u))
+
+
+def _amplitude(x, u) -> float:
     a = np.abs(u)
     k = int(np.argmax(a))
     if a[k] == 0.0:
@@ -161,8 +167,11 @@ def amplitude(x, u) -> float:
 
 def fit_window(x, u, fractions=DEFAULT_WINDOW):
     """The stretch (x_first, x_last) of crests used for the envelope fit (see the module docstring)."""
-    xp, ap = peaks(x, u)
-    amp = amplitude(x, u)
+    x, u = _check(x, u)
+    return _fit_window(*_peaks(x, u), _amplitude(x, u), fractions)
+
+
+def _fit_window(xp, ap, amp, fractions=DEFAULT_WINDOW):
     if xp.size == 0 or amp == 0.0:
         return (math.nan, math.nan)
     beyond = xp >= xp[int(np.argmax(ap))]
@@ -179,9 +188,14 @@ def envelope_fit(x, u, window=None):
     ``window`` = (x_first, x_last) selects the crests with x_first − π/4 <= x <= x_last + π/4
     (a tolerance of an eighth of a wavelength, so a refined grid picks the same crests).
     """
-    xp, ap = peaks(x, u)
+    x, u = _check(x, u)
+    return _envelope_fit(*_peaks(x, u), window, lambda xp, ap: _fit_window(xp, ap, _amplitude(x, u)))
+
+
+def _envelope_fit(xp, ap, window, default_window):
+    """envelope_fit from the crests (xp, ap); ``default_window(xp, ap)`` when ``window`` is None."""
     if window is None:
-        window = fit_window(x, u)
+        window = default_window(xp, ap)
     if not np.all(np.isfinite(window)):
         return math.nan, math.nan, math.nan, window, 0
     pad = math.pi / 4
@@ -218,11 +232,13 @@ def analyse(x, u, window=None) -> dict:
     The straight rod (u ≡ 0) has amplitude 0 and envelope_prefactor 0; its decay_length and
     wavenumber are undefined (NaN).
     """
-    amp = amplitude(x, u)
+    x, u = _check(x, u)
+    amp = _amplitude(x, u)
     if amp == 0.0:
         return dict(amplitude=0.0, envelope_prefactor=0.0, decay_length=math.nan, wavenumber=math.nan,
                     fit_window=(math.nan, math.nan), n_peaks=0)
-    a0, lam, q, win, n = envelope_fit(x, u, window)
+    # the crests once, for the window and the fit (the public functions each find them again)
+    a0, lam, q, win, n = _envelope_fit(*_peaks(x, u), window, lambda xp, ap: _fit_window(xp, ap, amp))
     return dict(amplitude=amp, envelope_prefactor=a0, decay_length=lam, wavenumber=q, fit_window=win, n_peaks=n)
 
 
