@@ -100,11 +100,14 @@ def _refine(x, a, i):
     powers = np.arange(2 * m + 1)
     tc = (xs[inner] - x[k]) / scale[:, 0]
     lo, hi = (x[k - 1] - x[k]) / scale[:, 0], (x[k + 1] - x[k]) / scale[:, 0]
+    c1 = c[:, 1:] * powers[1:]  # the coefficients of p' and p'' (of t^0, t^1, ...)
+    c2 = c[:, 2:] * powers[2:] * (powers[2:] - 1)
     for _ in range(8):  # Newton on p'(t) = 0 from the parabola's vertex (a few steps to round-off)
-        d1 = np.sum(c[:, 1:] * powers[1:] * tc[:, None] ** (powers[1:] - 1), axis=1)
-        d2 = np.sum(c[:, 2:] * powers[2:] * (powers[2:] - 1) * tc[:, None] ** (powers[2:] - 2), axis=1)
+        tp = tc[:, None] ** powers[:-1]
+        d1 = np.sum(c1 * tp, axis=1)
+        d2 = np.sum(c2 * tp[:, :-1], axis=1)
         step = np.where(d2 < 0, d1 / np.where(d2 < 0, d2, -1.0), 0.0)
-        tc = np.clip(tc - step, lo, hi)
+        tc = np.minimum(np.maximum(tc - step, lo), hi)
     xs = xs.copy()
     val = val.copy()
     xs[inner] = x[k] + tc * scale[:, 0]

@@ -131,6 +131,10 @@ class _Compiled:
     uses: tuple
     #: the v-dependent density with the parameters as symbols (whether it vanishes depends on their values)
     v_expr: sp.Expr
+    #: the parameters ``v_expr`` depends on
+    v_parameters: frozenset
+    #: the work coefficient c_w of v(0), of the parameters
+    work: object
 
 
 #: the parameter arguments appended to every compiled kernel, in this order
@@ -166,6 +170,8 @@ def _compile(terms: tuple, shortening: sp.Expr) -> _Compiled:
         shortening=_lambdify((M.u_x,) + _PARAMETERS, [g, sp.diff(g, M.u_x), sp.diff(g, M.u_x, 2)]),
         uses=tuple(bool(sp.diff(local_expr, s) != 0) for s in _LOCAL_SYMBOLS),
         v_expr=v_expr,
+        v_parameters=frozenset(v_expr.free_symbols & set(_PARAMETERS)),
+        work=sp.lambdify(_PARAMETERS, M.WORK_COEFFICIENT, modules="math"),
     )
 
 
@@ -194,9 +200,9 @@ def build_kernels(params: Params) -> Kernels:
         local_hess=_bind(c.local_hess, values),
         coupling=_bind(c.coupling, values),
         shortening=_bind(c.shortening, values),
-        work=float(M.WORK_COEFFICIENT.subs(subs)),
+        work=float(c.work(*values)),
         uses=c.uses,
-        has_coupling=bool(c.v_expr.subs(subs) != 0),
+        has_coupling=bool(c.v_expr.xreplace({s: sp.Float(subs[s]) for s in c.v_parameters if s in subs}) != 0),
         strain_limit=_strain_limit(params),
     )
 
