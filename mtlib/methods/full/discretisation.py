@@ -90,7 +90,8 @@ def _lambdify(args, exprs):
     def call(*values):
         shape = np.shape(values[0])
         out = f(*values)
-        return [np.broadcast_to(np.asarray(o, dtype=float), shape) for o in out]
+        return [o if (type(o) is np.ndarray and o.shape == shape and o.dtype == np.float64)
+                else np.broadcast_to(np.asarray(o, dtype=float), shape) for o in out]
 
     return call
 
@@ -339,6 +340,7 @@ class Discretisation:
         self.node_stencils = node_stencils(N, self.h)
         # midpoint slopes d_j = (u_{j+1} - u_j)/h, j = 0..N-1
         self.midpoint_stencil = midpoint_stencil(N, self.h)
+        self._memo: list = []
 
     @cached_property
     def stencils(self):
@@ -376,15 +378,23 @@ class Discretisation:
         """The midpoint slopes d_j = (u_{j+1} − u_j)/h, j = 0..N−1."""
         return apply_stencil(self.midpoint_stencil, padded_nodes(ui), self.N)
 
+    def state(self, y) -> "_State":
+        """The quantities of the state y that the energy, the gradient and the Newton matrix share, each computed
+        once when first asked for; memoised for the last two states (a Newton iteration asks for the energy at its
+        trial points, then the gradient and the Newton matrix at the accepted one)."""
+        y = np.array(y, dtype=float)
+        key = y.tobytes()
+        for k, st in self._memo:
+            if k == key:
+                return st
+        st = _State(self, y)
+        self._memo = [(key, st)] + self._memo[:1]
+        return st
+
     def axial(self, y):
         """(d, g, v): midpoint slopes, shortening densities, and v at the nodes."""
-        ui, c = self.split(y)
-        d = self.slopes(ui)
-        g = self.k.shortening(d)[0]
-        v = np.empty(self.N + 1)
-        v[:-1] = self.h * np.cumsum(g[::-1])[::-1]
-        v[-1] = 0.0
-        return d, g, v + c
+        ax = self.state(y).axial
+        return ax.d.copy(), ax.g.copy(), ax.v.copy()  # copies: the state's own arrays stay as computed
 
     def v(self, y) -> np.ndarray:
         """v(x) at the nodes (midpoint rule of ∫_x^L g(u') plus the shift c)."""
@@ -413,63 +423,27 @@ class Discretisation:
 
     def energy(self, y) -> float:
         """The discrete energy E_h(y) (+∞ at or beyond the medium's strain limit)."""
-        ui, c = self.split(y)
-        if self._beyond_strain_limit(ui):
-            return np.inf
-        fu, fx, fxx = self.fields(ui)
-        hw = self.h * self.omega
-        e = np.sum(hw * self.k.local(fu, fx, fxx)[0])
-        _, g, v = self.axial(y)
-        if self.k.has_coupling:
-            vv = v if self.free_shift else v[:-1]
-            e += np.sum(hw[: vv.size] * self.k.coupling(vv)[0])
-        return float(e + self.k.work * self.h * g.sum())
+        return self.state(y).energy
 
     def axial_force(self, y) -> AxialForce:
         """The axial quantities: d, g, g', g'', v, λ_j = ∂E/∂g_j (j=0..N-1), ∂E/∂c and h ω F_v''."""
-        ui, c = self.split(y)
-        d = self.slopes(ui)
-        g, g1, g2 = self.k.shortening(d)
-        h = self.h
-        v = np.empty(self.N + 1)
-        v[:-1] = h * np.cumsum(g[::-1])[::-1]
-        v[-1] = 0.0
-        v += c
-        if self.k.has_coupling:
-            cv = self.k.coupling(v)
-            q = h * self.omega * cv[1]
-            if not self.free_shift:
-                q[-1] = 0.0  # v(L) = 0 is fixed
-            lam = h * np.cumsum(q)[:-1] + self.k.work * h
-            dEdc = q.sum()
-            m = h * self.omega * cv[2]
-        else:
-            lam = np.full(self.N, self.k.work * h)
-            dEdc, m = 0.0, None
-        return AxialForce(d, g, g1, g2, v, lam, dEdc, m)
+        return self.state(y).force
 
     def energy_and_gradient(self, y):
         """(E_h, ∇E_h) — O(N), the nonlocal coupling through cumulative sums (+∞, 0 beyond the strain limit)."""
-        ui, c = self.split(y)
-        if self._beyond_strain_limit(ui):
+        st = self.state(y)
+        if st.beyond:
             return np.inf, np.zeros(self.size)
-        fields = self.fields(ui)
         hw = self.h * self.omega
-        e = np.sum(hw * self.k.local(*fields)[0])
-        grads = self.k.local_grad(*fields)
+        grads = self.k.local_grad(*st.fields)
         gu = np.zeros(self.n_u)
-        for st, used, ga in zip(self.node_stencils, self.k.uses, grads):
+        for stencil, used, ga in zip(self.node_stencils, self.k.uses, grads):
             if used:
-                gu += apply_stencil_transposed(st, hw * ga, self.N)
-        af = self.axial_force(y)
-        if self.k.has_coupling:
-            vv = af.v if self.free_shift else af.v[:-1]
-            e += np.sum(hw[: vv.size] * self.k.coupling(vv)[0])
-        e += self.k.work * self.h * af.g.sum()
+                gu += apply_stencil_transposed(stencil, hw * ga, self.N)
+        af = st.force
         gu += apply_stencil_transposed(self.midpoint_stencil, af.g1 * af.lam, self.N)
         grad = np.concatenate([gu, [af.dEdc]]) if self.free_shift else gu
-        return float(e), grad
-
+        return st.energy, grad
 
     def gradient(self, y):
         return self.energy_and_gradient(y)[1]
@@ -481,16 +455,16 @@ class Discretisation:
 
         Assembled straight from the stencil tables, O(N) and no sparse matrix products; ``af`` (the state's
         :meth:`axial_force`) is computed if not given."""
-        ui, _ = self.split(y)
+        state = self.state(y)
         hw = self.h * self.omega
         st, N = self.node_stencils, self.N
         B = np.zeros((5, N + 1))
-        for (a, b), val in zip(self.k.local_hess_pairs, self.k.local_hess(*self.fields(ui))):
+        for (a, b), val in zip(self.k.local_hess_pairs, self.k.local_hess(*state.fields)):
             _add_stencil_pair(B, st[a], st[b], hw * val, N + 1, N)
             if a != b:
                 _add_stencil_pair(B, st[b], st[a], hw * val, N + 1, N)
         if af is None:
-            af = self.axial_force(y)
+            af = state.force
         _add_stencil_pair(B, self.midpoint_stencil, self.midpoint_stencil, af.lam * af.g2, N, N)
         return B
 
@@ -582,6 +556,69 @@ class Discretisation:
             return sol[perm[:size]]
 
         return solve
+
+
+class _Axial(NamedTuple):
+    d: np.ndarray
+    g: np.ndarray
+    g1: np.ndarray
+    g2: np.ndarray
+    v: np.ndarray
+    #: [F_v, F_v', F_v''] at the nodes (None without coupling)
+    cv: list | None
+
+
+class _State:
+    """One state y of a discretisation and what is computed from it, each piece once (see ``Discretisation.state``)."""
+
+    def __init__(self, d: Discretisation, y):
+        self.d = d
+        self.y = y
+        self.ui, self.c = d.split(y)
+        self.beyond = d._beyond_strain_limit(self.ui)
+
+    @cached_property
+    def fields(self):
+        return self.d.fields(self.ui)
+
+    @cached_property
+    def axial(self) -> _Axial:
+        d = self.d
+        slopes = d.slopes(self.ui)
+        g, g1, g2 = d.k.shortening(slopes)
+        v = np.empty(d.N + 1)
+        v[:-1] = d.h * np.cumsum(g[::-1])[::-1]
+        v[-1] = 0.0
+        v += self.c
+        return _Axial(slopes, g, g1, g2, v, d.k.coupling(v) if d.k.has_coupling else None)
+
+    @cached_property
+    def energy(self) -> float:
+        if self.beyond:
+            return np.inf
+        d, ax = self.d, self.axial
+        hw = d.h * d.omega
+        e = np.sum(hw * d.k.local(*self.fields)[0])
+        if d.k.has_coupling:
+            n = d.N + 1 if d.free_shift else d.N  # v(L) = 0 is fixed unless the axial translation is free
+            e += np.sum(hw[:n] * ax.cv[0][:n])
+        return float(e + d.k.work * d.h * ax.g.sum())
+
+    @cached_property
+    def force(self) -> AxialForce:
+        d, ax = self.d, self.axial
+        h = d.h
+        if d.k.has_coupling:
+            q = h * d.omega * ax.cv[1]
+            if not d.free_shift:
+                q[-1] = 0.0  # v(L) = 0 is fixed
+            lam = h * np.cumsum(q)[:-1] + d.k.work * h
+            dEdc = q.sum()
+            m = h * d.omega * ax.cv[2]
+        else:
+            lam = np.full(d.N, d.k.work * h)
+            dEdc, m = 0.0, None
+        return AxialForce(ax.d, ax.g, ax.g1, ax.g2, ax.v, lam, dEdc, m)
 
 
 # ---------------------------------------------------------------- assembly of the banded Newton system
