@@ -108,6 +108,8 @@ def _refine(x, a, i):
         d2 = np.sum(c2 * tp[:, :-1], axis=1)
         step = np.where(d2 < 0, d1 / np.where(d2 < 0, d2, -1.0), 0.0)
         tc = np.minimum(np.maximum(tc - step, lo), hi)
+        if np.max(np.abs(step)) <= 1e-15:  # at round-off (t is O(1)): the height moves by ~1e-30
+            break
     xs = xs.copy()
     val = val.copy()
     xs[inner] = x[k] + tc * scale[:, 0]
@@ -127,14 +129,15 @@ def peaks(x, u):
     >>> np.round(xp, 4).tolist(), np.round(ap, 6).tolist()
     ([1.5708, 4.7124, 7.854], [1.0, 1.0, 1.0])
     """
-    return _peaks(*_check(x, u))
+    return _peaks(*_check(x, u))[:2]
 
 
 def _peaks(x, u):
+    """(positions, heights, sample indices) of the crests."""
     a = np.abs(u)
     i = np.where((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:]) & (a[1:-1] > 0))[0] + 1
     if i.size == 0:
-        return np.empty(0), np.empty(0)
+        return np.empty(0), np.empty(0), i
     sign = np.sign(u[i])
     xs = np.empty(i.size)
     val = np.empty(i.size)
@@ -142,7 +145,7 @@ def _peaks(x, u):
         sel = sign == s
         if np.any(sel):
             xs[sel], val[sel] = _refine(x, s * u, i[sel])
-    return xs, val
+    return xs, val, i
 
 
 def amplitude(x, u) -> float:
@@ -156,11 +159,14 @@ def amplitude(x, u) -> float:
     return _amplitude(*_check(x, u))
 
 
-def _amplitude(x, u) -> float:
+def _amplitude(x, u, crests=None) -> float:
+    """max |u|; ``crests`` (heights, sample indices) of :func:`_peaks`, if known, spare refining the largest again."""
     a = np.abs(u)
     k = int(np.argmax(a))
     if a[k] == 0.0:
         return 0.0
+    if crests is not None and np.any(crests[1] == k):
+        return float(max(crests[0][np.flatnonzero(crests[1] == k)[0]], a[k]))
     if 0 < k < x.size - 1:
         s = np.sign(u[k])
         _, val = _refine(x, s * u, np.array([k]))
@@ -171,7 +177,8 @@ def _amplitude(x, u) -> float:
 def fit_window(x, u, fractions=DEFAULT_WINDOW):
     """The stretch (x_first, x_last) of crests used for the envelope fit (see the module docstring)."""
     x, u = _check(x, u)
-    return _fit_window(*_peaks(x, u), _amplitude(x, u), fractions)
+    xp, ap, i = _peaks(x, u)
+    return _fit_window(xp, ap, _amplitude(x, u, (ap, i)), fractions)
 
 
 def _fit_window(xp, ap, amp, fractions=DEFAULT_WINDOW):
@@ -192,7 +199,8 @@ def envelope_fit(x, u, window=None):
     (a tolerance of an eighth of a wavelength, so a refined grid picks the same crests).
     """
     x, u = _check(x, u)
-    return _envelope_fit(*_peaks(x, u), window, lambda xp, ap: _fit_window(xp, ap, _amplitude(x, u)))
+    xp, ap, i = _peaks(x, u)
+    return _envelope_fit(xp, ap, window, lambda xp, ap: _fit_window(xp, ap, _amplitude(x, u, (ap, i))))
 
 
 def _envelope_fit(xp, ap, window, default_window):
@@ -236,12 +244,13 @@ def analyse(x, u, window=None) -> dict:
     wavenumber are undefined (NaN).
     """
     x, u = _check(x, u)
-    amp = _amplitude(x, u)
+    xp, ap, i = _peaks(x, u)
+    amp = _amplitude(x, u, (ap, i))
     if amp == 0.0:
         return dict(amplitude=0.0, envelope_prefactor=0.0, decay_length=math.nan, wavenumber=math.nan,
                     fit_window=(math.nan, math.nan), n_peaks=0)
     # the crests once, for the window and the fit (the public functions each find them again)
-    a0, lam, q, win, n = _envelope_fit(*_peaks(x, u), window, lambda xp, ap: _fit_window(xp, ap, amp))
+    a0, lam, q, win, n = _envelope_fit(xp, ap, window, lambda xp, ap: _fit_window(xp, ap, amp))
     return dict(amplitude=amp, envelope_prefactor=a0, decay_length=lam, wavenumber=q, fit_window=win, n_peaks=n)
 
 
