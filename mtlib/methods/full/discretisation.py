@@ -277,15 +277,24 @@ def apply_stencil_transposed(stencil, w, N: int) -> np.ndarray:
     return out
 
 
-def _add_stencil_pair(B, sa, sb, w, nrows: int, N: int):
-    """B += Σ_i w_i (D_a)_{i, i+oa} (D_b)_{i, i+ob} in node-band storage (B[2 + r − c, c] is entry (r, c)),
-    interior nodes only."""
+def _pair_plan(sa, sb, nrows: int, N: int) -> tuple:
+    """The terms of Σ_i w_i (D_a)_{i, i+oa} (D_b)_{i, i+ob} in node-band storage (B[2 + r − c, c] is entry (r, c)),
+    interior nodes only: (band row, first column, the rows' slice, ca and cb on it) per pair of offsets."""
+    plan = []
     for oa, ca in sa.items():
         for ob, cb in sb.items():
             i0 = max(0, 1 - oa, 1 - ob)
             i1 = min(nrows - 1, N - 1 - oa, N - 1 - ob)
             if i1 >= i0:
-                B[2 + oa - ob, i0 + ob: i1 + ob + 1] += w[i0: i1 + 1] * ca[i0: i1 + 1] * cb[i0: i1 + 1]
+                sl = slice(i0, i1 + 1)
+                plan.append((2 + oa - ob, slice(i0 + ob, i1 + ob + 1), sl, ca[sl], cb[sl]))
+    return tuple(plan)
+
+
+def _add_stencil_pair(B, plan, w):
+    """B += the pair of stencils of ``plan`` (:func:`_pair_plan`) weighted by w."""
+    for row, cols, sl, ca, cb in plan:
+        B[row, cols] += w[sl] * ca * cb
 
 
 class AxialForce(NamedTuple):
@@ -341,6 +350,7 @@ class Discretisation:
         # midpoint slopes d_j = (u_{j+1} - u_j)/h, j = 0..N-1
         self.midpoint_stencil = midpoint_stencil(N, self.h)
         self._memo: list = []
+        self._plans: dict = {}
 
     @cached_property
     def stencils(self):
@@ -457,16 +467,26 @@ class Discretisation:
         :meth:`axial_force`) is computed if not given."""
         state = self.state(y)
         hw = self.h * self.omega
-        st, N = self.node_stencils, self.N
+        N = self.N
         B = np.zeros((5, N + 1))
         for (a, b), val in zip(self.k.local_hess_pairs, self.k.local_hess(*state.fields)):
-            _add_stencil_pair(B, st[a], st[b], hw * val, N + 1, N)
+            _add_stencil_pair(B, self._plan(a, b), hw * val)
             if a != b:
-                _add_stencil_pair(B, st[b], st[a], hw * val, N + 1, N)
+                _add_stencil_pair(B, self._plan(b, a), hw * val)
         if af is None:
             af = state.force
-        _add_stencil_pair(B, self.midpoint_stencil, self.midpoint_stencil, af.lam * af.g2, N, N)
+        _add_stencil_pair(B, self._plan("d", "d"), af.lam * af.g2)
         return B
+
+    def _plan(self, a, b):
+        """The band-assembly plan of the stencil pair (a, b) (0, 1, 2: u, u_x, u_xx at the nodes; "d": the midpoint
+        slopes), built once per grid."""
+        key = (a, b)
+        if key not in self._plans:
+            st = {0: self.node_stencils[0], 1: self.node_stencils[1], 2: self.node_stencils[2], "d": self.midpoint_stencil}
+            nrows = self.N if a == "d" else self.N + 1
+            self._plans[key] = _pair_plan(st[a], st[b], nrows, self.N)
+        return self._plans[key]
 
     def local_hessian(self, y, lam=None, g2=None):
         """H_B (see :meth:`local_band`) as a sparse matrix on the interior unknowns."""
