@@ -464,8 +464,16 @@ class Discretisation:
         node-band storage: ``B[2 + r − c, c]`` is the entry of the nodes (r, c), zero unless both are interior.
 
         Assembled straight from the stencil tables, O(N) and no sparse matrix products; ``af`` (the state's
-        :meth:`axial_force`) is computed if not given."""
+        :meth:`axial_force`) is computed if not given. The state's own band is assembled once (read it, do not
+        write to it)."""
         state = self.state(y)
+        if af is None or af is state.force:
+            if state.band is None:
+                state.band = self._assemble_band(state, state.force)
+            return state.band
+        return self._assemble_band(state, af)
+
+    def _assemble_band(self, state, af):
         hw = self.h * self.omega
         N = self.N
         B = np.zeros((5, N + 1))
@@ -473,8 +481,6 @@ class Discretisation:
             _add_stencil_pair(B, self._plan(a, b), hw * val)
             if a != b:
                 _add_stencil_pair(B, self._plan(b, a), hw * val)
-        if af is None:
-            af = state.force
         _add_stencil_pair(B, self._plan("d", "d"), af.lam * af.g2)
         return B
 
@@ -556,10 +562,7 @@ class Discretisation:
         matrix products), u_k and z_j interleaved so that the half-bandwidth is 4.
         """
         af = self.axial_force(y)
-        B = self.local_band(y, af)
-        if shift:
-            B[2, 1: self.N] += shift * self.h
-        return _newton_band(self, B, af, shift)
+        return _newton_band(self, self.local_band(y, af), af, shift)
 
     def factor(self, y, shift=0.0):
         """LU factors of the banded augmented system; returns a function b -> (H + shift h I)^{-1} b."""
@@ -596,6 +599,8 @@ class _State:
         self.y = y
         self.ui, self.c = d.split(y)
         self.beyond = d._beyond_strain_limit(self.ui)
+        #: H_B in node-band storage (``Discretisation.local_band``), once asked for
+        self.band = None
 
     @cached_property
     def fields(self):
@@ -643,7 +648,7 @@ class _State:
 
 # ---------------------------------------------------------------- assembly of the banded Newton system
 def _newton_band(d: Discretisation, B, af: AxialForce, shift):
-    """LAPACK band storage of the augmented Newton matrix: H_B (node-band ``B``, shift included) and, with
+    """LAPACK band storage of the augmented Newton matrix: H_B (node-band ``B``) plus the shift and, with
     coupling, the blocks J, Jᵀ and −(h²SᵀMS)⁻¹.
 
     With coupling the unknowns are interleaved z_0, u_1, z_1, u_2, … (node k at 2k−1, z_j at 2j; then c and
@@ -658,6 +663,8 @@ def _newton_band(d: Discretisation, B, af: AxialForce, shift):
     top = kl + ku
     for o in range(-2, 3):  # entry (c + o, c) of nodes -> ab[top + s·o, s·c − 1]
         ab[top + s * o, s - 1: s * (N - 1): s] = B[2 + o, 1:N]
+    if shift:
+        ab[top, s - 1: s * (N - 1): s] += shift * d.h
     if coupled:
         _add_coupling_terms(ab, top, d, af, shift)
     perm = s * np.arange(1, N) - 1
