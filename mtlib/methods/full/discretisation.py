@@ -136,10 +136,16 @@ class _Compiled:
     v_parameters: frozenset
     #: the work coefficient c_w of v(0), of the parameters
     work: object
+    #: the parameter symbols every kernel takes after its fields, in this order
+    parameters: tuple
 
 
-#: the parameter arguments appended to every compiled kernel, in this order
-_PARAMETERS = tuple(M.PARAMETER_SYMBOLS.values())
+def _parameter_symbols(exprs) -> tuple:
+    """The parameters of the expressions (every symbol but the fields u, u_x, u_xx, v), the model's named ones
+    first, then any of the medium's own by name."""
+    free = set().union(*(sp.sympify(e).free_symbols for e in exprs)) - set(_LOCAL_SYMBOLS) - {M.v}
+    named = [s for s in M.PARAMETER_SYMBOLS.values() if s in free]
+    return tuple(named + sorted(free - set(named), key=str))
 
 
 @lru_cache(maxsize=16)
@@ -161,18 +167,20 @@ def _compile(terms: tuple, shortening: sp.Expr) -> _Compiled:
                 pairs.append((a, b))
                 local_d2.append(e)
     g = shortening
-    largs = _LOCAL_SYMBOLS + _PARAMETERS
+    params = _parameter_symbols([local_expr, v_expr, g, M.WORK_COEFFICIENT])
+    largs = _LOCAL_SYMBOLS + params
     return _Compiled(
         local=_lambdify(largs, [local_expr]),
         local_grad=_lambdify(largs, local_d1),
         local_hess_pairs=tuple(pairs),
         local_hess=_lambdify(largs, local_d2 or [sp.Integer(0)]),
-        coupling=_lambdify((M.v,) + _PARAMETERS, [v_expr, sp.diff(v_expr, M.v), sp.diff(v_expr, M.v, 2)]),
-        shortening=_lambdify((M.u_x,) + _PARAMETERS, [g, sp.diff(g, M.u_x), sp.diff(g, M.u_x, 2)]),
+        coupling=_lambdify((M.v,) + params, [v_expr, sp.diff(v_expr, M.v), sp.diff(v_expr, M.v, 2)]),
+        shortening=_lambdify((M.u_x,) + params, [g, sp.diff(g, M.u_x), sp.diff(g, M.u_x, 2)]),
         uses=tuple(bool(sp.diff(local_expr, s) != 0) for s in _LOCAL_SYMBOLS),
         v_expr=v_expr,
-        v_parameters=frozenset(v_expr.free_symbols & set(_PARAMETERS)),
-        work=sp.lambdify(_PARAMETERS, M.WORK_COEFFICIENT, modules="math"),
+        v_parameters=frozenset(v_expr.free_symbols & set(params)),
+        work=sp.lambdify(params, M.WORK_COEFFICIENT, modules="math"),
+        parameters=params,
     )
 
 
@@ -193,7 +201,7 @@ def build_kernels(params: Params) -> Kernels:
     """
     subs = params.substitutions()
     c = _compile(tuple(M.model_terms(params).items()), M.shortening_density(params))
-    values = tuple(float(subs.get(s, math.nan)) for s in _PARAMETERS)
+    values = tuple(float(subs.get(s, math.nan)) for s in c.parameters)
     return Kernels(
         local=_bind(c.local, values),
         local_grad=_bind(c.local_grad, values),
