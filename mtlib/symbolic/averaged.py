@@ -110,6 +110,13 @@ def averaged_kernel(W: sp.Expr, values: dict) -> tuple:
     >>> float(N(0.5)), float(dN(0.5)), float(d2N(0.5))
     (0.005859375, 0.046875, 0.28125)
     """
+    return _averaged_kernel(sp.sympify(W), tuple(sorted(values.items(), key=lambda kv: str(kv[0]))))
+
+
+@lru_cache(maxsize=128)
+def _averaged_kernel(W: sp.Expr, items: tuple) -> tuple:
+    """The kernel of :func:`averaged_kernel`, cached by W and the (sorted) parameter values."""
+    values = dict(items)
     closed = averaged_medium(W)
     if closed is not None:
         n = sp.expand(closed.subs(values) - A**2 / 4)
