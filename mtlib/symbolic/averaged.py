@@ -36,6 +36,7 @@ import numpy as np
 import sympy as sp
 
 from ..model import eps, eta, phi, u
+from ..model.expression import to_expression
 from ..model.medium import resolve_abs_positive
 
 __all__ = ["A", "sine_moment", "averaged_medium", "averaged_kernel", "leading_laws", "medium_laws"]
@@ -51,7 +52,7 @@ def sine_moment(p) -> sp.Expr:
     >>> sine_moment(4), sine_moment(3)
     (3/8, 4/(3*pi))
     """
-    p = sp.sympify(p)
+    p = to_expression(p)
     return sp.simplify(sp.gamma((p + 1) / 2) / (sp.sqrt(sp.pi) * sp.gamma(p / 2 + 1)))
 
 
@@ -84,7 +85,7 @@ def averaged_medium(W: sp.Expr) -> sp.Expr | None:
     besseli(0, sqrt(6)*A*sqrt(eta))/(6*eta) - 1/(6*eta)
     """
     try:
-        w = sp.expand(resolve_abs_positive(sp.sympify(W).subs(u, _t), _t).rewrite(sp.exp))
+        w = sp.expand(resolve_abs_positive(to_expression(W).subs(u, _t), _t).rewrite(sp.exp))
     except ValueError:
         return None
     total = sp.Integer(0)
@@ -110,7 +111,7 @@ def averaged_kernel(W: sp.Expr, values: dict) -> tuple:
     >>> float(N(0.5)), float(dN(0.5)), float(d2N(0.5))
     (0.005859375, 0.046875, 0.28125)
     """
-    return _averaged_kernel(sp.sympify(W), tuple(sorted(values.items(), key=lambda kv: str(kv[0]))))
+    return _averaged_kernel(to_expression(W), tuple(sorted(values.items(), key=lambda kv: str(kv[0]))))
 
 
 @lru_cache(maxsize=128)
@@ -122,7 +123,7 @@ def _averaged_kernel(W: sp.Expr, items: tuple) -> tuple:
         n = sp.expand(closed.subs(values) - A**2 / 4)
         return tuple(sp.lambdify(A, sp.diff(n, A, k), modules=["scipy", "numpy"]) for k in range(3))
     # on θ ∈ [0, π/2] the argument u = A sin θ is >= 0: |·| resolved there (no sign/DiracDelta in the derivatives)
-    w = resolve_abs_positive(sp.sympify(W).subs(values).subs(u, _t), _t) - _t**2 / 2
+    w = resolve_abs_positive(W.subs(values).subs(u, _t), _t) - _t**2 / 2
     f = [sp.lambdify(_t, sp.diff(w, _t, k), modules="numpy") for k in range(3)]
     nodes, weights = np.polynomial.legendre.leggauss(QUADRATURE_NODES)
     s = np.sin(np.pi / 4 * (nodes + 1))
