@@ -1,6 +1,7 @@
 """Command line: ``mtlib solve | derive | units | sweep | reproduce`` (also ``python -m mtlib``).
 
-Bad input prints one line on stderr and exits with status 2. ``--json`` prints strict JSON (RFC 8259):
+Bad input prints one line on stderr and exits with status 2; anything unexpected (a bug) one line
+``mtlib: internal error: <type>: <first line> (please report)`` and status 70 (EX_SOFTWARE), never a traceback. ``--json`` prints strict JSON (RFC 8259):
 a NaN or an infinite number (an unbounded scale, an error estimate a method cannot give) is ``null``.
 The interface is described in ``docs/architecture.md``; the physics in ``docs/physics.md``.
 
@@ -61,6 +62,8 @@ def _cmd_solve(args) -> int:
     from ..methods.registry import solve
 
     own = _own_parameters(args.param)
+    if args.time_limit is not None:  # only when given: the reduced methods take no time budget (milliseconds)
+        own["time_limit"] = args.time_limit
     res = solve(phi=args.phi, eps=args.eps, eta=args.eta, medium=args.medium, us=args.us,
                 geometric=args.geometric, method=args.method, tol=args.tol, **own)
     return _report(res.summary(), args.json)
@@ -179,6 +182,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--method", default=registry.DEFAULT, choices=registry.names(), metavar="METHOD",
                    help=f"{' | '.join(registry.names())} (default {registry.DEFAULT}; see below)")
     s.add_argument("--tol", type=float, default=1e-4, help="target relative accuracy")
+    s.add_argument("--time-limit", type=float, default=None, metavar="SECONDS",
+                   help="wall-time budget of the full numerics (default 60 s): past it the solve returns "
+                        "converged=False with its best state")
     s.add_argument("--json", action="store_true", help="print one JSON object (NaN and infinities as null)")
     s.set_defaults(func=_cmd_solve)
 
@@ -226,12 +232,30 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: the exit status of an internal error (sysexits.h EX_SOFTWARE): not the user's input, a bug to report
+INTERNAL_ERROR = 70
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
     except (ValueError, NotImplementedError) as exc:
-        return _fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
+        return _fail(_first_line(exc))
+    except MemoryError:
+        return _fail("out of memory: the problem needs more than this machine has; raise tol or eps (a shorter "
+                     "scene)")
+    except KeyboardInterrupt:
+        sys.stderr.write("mtlib: interrupted\n")
+        return 130
+    except Exception as exc:  # noqa: BLE001  (the last resort: one line, never a traceback)
+        sys.stderr.write(f"mtlib: internal error: {type(exc).__name__}: {_first_line(exc)} (please report)\n")
+        return INTERNAL_ERROR
+
+
+def _first_line(exc) -> str:
+    text = str(exc)
+    return text.splitlines()[0] if text.strip() else type(exc).__name__
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ from functools import lru_cache
 from ..model import Params
 from . import registry
 from .conditions import coupled, first, quartic_first_term, stiffening
-from .variational import POINTS_PER_WAVELENGTH, sampled_solution, straight_ansatz
+from .variational import POINTS_PER_WAVELENGTH, check_points_per_wavelength, sampled_solution, straight_ansatz
 
 NAME = "asymptotic"
 #: the first-order corrections estimate the formulas' truncation only in size: measured against the full numerics
@@ -56,6 +56,7 @@ def solve_asymptotic(params: Params, *, tol: float = 1e-4, points_per_wavelength
     from ..symbolic.kernels import ansatz_coefficient_kernels
 
     t0 = time.perf_counter()
+    check_points_per_wavelength(points_per_wavelength)
     eta = params.eta_effective
 
     eta_asym = asymptotic_eta(params)  # the geometric shortening acts, near threshold, as η → η + φc/2

@@ -151,6 +151,7 @@ def _coverage(params: Params, options: dict, models: dict):
         return "the geometric nonlinearity is not modelled"
     if params.eps <= 0:
         return "eps = 0 is not modelled (no decay)"
+    options = {k: v for k, v in options.items() if k not in BUDGET_OPTIONS}
     if options:
         return f"solver option(s) {sorted(options)} are not modelled (the models hold each method's defaults)"
     delta, ratio = params.phi - 2.0, params.eps / params.eta
@@ -189,7 +190,13 @@ def _fallback() -> str:
     return next(m.name for m in registry.methods() if m.family == "full")
 
 
+#: options that bound a solve's cost, not its answer: passed to the full numerics' candidates, not modelled
+BUDGET_OPTIONS = ("time_limit",)
+
+
 def _run(method: str, params: Params, tol: float, options: dict):
+    if registry.get(method).family != "full":  # the reduced models take milliseconds: no budget to pass
+        options = {k: v for k, v in options.items() if k not in BUDGET_OPTIONS}
     return registry.run(method, params, tol=tol, **options)
 
 
@@ -218,7 +225,7 @@ def solve_auto(params: Params, *, tol: float = 1e-4, fields=FIELDS, models=None,
         for _, name in meeting:
             method, run_tol = candidates()[name]
             try:
-                s = _run(method, params, run_tol, {})
+                s = _run(method, params, run_tol, {k: v for k, v in options.items() if k in BUDGET_OPTIONS})
             except (ValueError, RuntimeError) as exc:
                 tried.append({"candidate": name, "rejected": f"refused: {str(exc).splitlines()[0][:160]}"})
                 continue

@@ -55,11 +55,12 @@ import scipy.sparse as sparse
 import scipy.sparse.linalg as spla
 
 from ..analysis import profile as analysis
-from ..model import Params, check_tol
+from ..model import Params, check_grid, check_tol
 from . import newton, registry
 from .conditions import coupled, first, quartic_leading, stiffening
 from .solution import ERROR_FIELDS as _FIELDS
 from .solution import Solution, refinement_error
+from .variational import check_points_per_wavelength
 
 __all__ = ["solve_envelope", "envelope_grid", "EnvelopeProblem", "envelope_onset"]
 
@@ -590,6 +591,7 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
         lam = st.length_to(math.exp(-1))
         length = max(st.zone_end + lam * math.log(100 / tol), 8 * math.pi)
     L, n = _extent(tol, length, nodes_per_scale, lam, xi)
+    _check_budget(L * (2 if refine else 1), n, xi, lam, points_per_wavelength)
     prob_c, A_c, it_c = _level(params, eta, L, xi, lam, n, guess)
     prob, A, it = _level(params, eta, L, xi, lam, n, (prob_c.X, A_c), refinements=1)
     res, (x, u, v) = _quantities(prob, A, points_per_wavelength, params.geometric)
@@ -619,7 +621,8 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
 
 def _message(it, prob, L, lam_min, note):
     msg = (f"envelope model: Newton |grad| {it['gradient_norm']:.1e} after {it['iterations']} steps on "
-           f"{prob.M + 1} nodes (L = {L:.4g}); error_estimate is the discretisation error only")
+           f"{prob.M + 1} nodes (L = {L:.4g}); error_estimate is the discretisation error plus the model's "
+           "truncation (MODEL_ERROR_SAFETY x the wavenumber-shift gain)")
     if not lam_min > 0:
         msg += f"; NOT a minimum (lambda_min = {lam_min:.3g})"
     return msg + (f"; {note}" if note else "")
@@ -637,9 +640,7 @@ def _check_options(params, tol, nodes_per_scale, length, points_per_wavelength, 
         raise ValueError(f"parameter nodes_per_scale={nodes_per_scale!r} is out of range; allowed: an integer >= 2")
     if length is not None and not (isinstance(length, (int, float)) and math.isfinite(length) and length > 0):
         raise ValueError(f"parameter length={length!r} is out of range; allowed: a finite number > 0")
-    if not (isinstance(points_per_wavelength, int) and points_per_wavelength >= 8):
-        raise ValueError(f"parameter points_per_wavelength={points_per_wavelength!r} is out of range; "
-                         "allowed: an integer >= 8")
+    check_points_per_wavelength(points_per_wavelength)
 
 
 def _extent(tol, length, nodes_per_scale, lam, xi):
@@ -652,6 +653,17 @@ def _extent(tol, length, nodes_per_scale, lam, xi):
     # n = 0.35/√tol keeps the error estimate (≈ ¾ of it) near tol, and the reported level (2n) is 4× better
     n = nodes_per_scale or max(NODES_PER_SCALE, int(math.ceil(0.35 / math.sqrt(tol))))
     return L, n
+
+
+def _check_budget(L, n, xi, lam, ppw):
+    """Refuse up front a scene beyond the memory budget: the nodes of the finest level (2n per scale, see
+    :func:`envelope_grid`) and the reconstruction of u = A sin x on ``ppw`` points a wavelength over the longest
+    domain ``L``."""
+    fix = "raise eps or lower eta (a shorter decay length), raise tol, or lower points_per_wavelength"
+    lam = max(lam, xi)
+    check_grid(2 * n * float(_stretch(L, xi, lam)) + 2, what=f"the envelope grid (L = {L:.3g}, xi = {xi:.3g})", fix=fix)
+    check_grid(L / (2 * math.pi) * ppw + 2, what=f"the reconstructed profile (L = {L:.3g}, {ppw} points per "
+               "wavelength)", fix=fix)
 
 
 def _refinement(params, eta, L, xi, lam, n, coarse, res, ppw):

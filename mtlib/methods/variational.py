@@ -23,7 +23,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..analysis import profile as analysis
-from ..model import Params
+from ..model import Params, check_grid
 from . import registry
 from .conditions import coupled, first, polynomial_up_to_quartic, quartic_first_term, stiffening
 from .solution import Solution
@@ -63,8 +63,20 @@ def ansatz_onset() -> float:
 def _grid(decay: float, q: float, tol: float, points_per_wavelength: int) -> np.ndarray:
     # the far end where the envelope has fallen to tol/100 of its start: the fit window sees a quiet tail
     length = decay * math.log(100.0 / tol) + 4 * math.pi / q
-    n = int(math.ceil(length / (2 * math.pi / q) * points_per_wavelength)) + 1
-    return np.linspace(0.0, length, n)
+    n = check_grid(length / (2 * math.pi / q) * points_per_wavelength + 2, what=f"the sampled profile (length "
+                   f"{length:.3g} = Λ ln(100/tol) + 2 wavelengths, Λ = {decay:.3g}, {points_per_wavelength} points "
+                   "per wavelength)", fix="raise eps or lower eta (a shorter decay length), raise tol, or lower "
+                   "points_per_wavelength")
+    return np.linspace(0.0, length, n - 1)
+
+
+def check_points_per_wavelength(value) -> int:
+    """The sampling of a profile, checked: an integer >= 8 (the crests are located to O(h⁷) from 8 on) and at most
+    1e5 (a wavelength sampled finer than 6e-5 resolves nothing more and costs memory)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 8 <= value <= 100_000:
+        raise ValueError(f"parameter points_per_wavelength={value!r} is out of range; allowed: an integer, "
+                         "8 <= points_per_wavelength <= 100000")
+    return int(value)
 
 
 def ansatz_fields(psi: float, lam: float, q: float) -> dict:
@@ -140,12 +152,17 @@ def solve_variational(params: Params, *, tol: float = 1e-4, points_per_wavelengt
                       guess=None) -> Solution:
     """Minimise the exact ansatz energy over (ψ, Λ, q); ``info`` holds ``psi``, ``Lambda``, ``q``.
 
+    ``error_estimate`` is the error against the full problem, not only the minimiser's: the ansatz's own error
+    (measured, see :func:`_with_ansatz_error`) for amplitude, decay length and energy where it was measured, NaN
+    ("not estimated", said in ``message``) elsewhere; the minimiser's part alone is ``info["minimiser_error"]``.
+
     Below the ansatz's onset (φ <= 2, see :func:`ansatz_onset`) the answer is the straight rod.
     ``guess`` = (Λ, q) for warm starts along a sweep.
     """
     from ..symbolic.kernels import minimise_ansatz
 
     t0 = time.perf_counter()
+    check_points_per_wavelength(points_per_wavelength)
     onset = ansatz_onset()
     if params.phi <= onset:
         return straight_ansatz(params, NAME, t0, onset,
@@ -172,8 +189,40 @@ def solve_variational(params: Params, *, tol: float = 1e-4, points_per_wavelengt
         raise ValueError(f"variational method failed at phi={params.phi}, eps={params.eps}, eta={eta}: {exc}; "
                          "move phi further above 2 or use method='newton'") from None
     info = {"psi": best["psi"], "Lambda": best["Lambda"], "q": best["q"], "onset_load": onset}
-    return sampled_solution(params, NAME, best["psi"], best["Lambda"], best["q"], best["energy"], tol,
-                            points_per_wavelength, info, t0, parameter_error=_parameter_error(params, eta, best))
+    sol = sampled_solution(params, NAME, best["psi"], best["Lambda"], best["q"], best["energy"], tol,
+                           points_per_wavelength, info, t0, parameter_error=_parameter_error(params, eta, best))
+    return _with_ansatz_error(sol, params, eta)
+
+
+def _with_ansatz_error(sol: Solution, params: Params, eta: float) -> Solution:
+    """The estimate of the ansatz's own error added to the minimiser's (which alone would be ~1e-14: the ansatz is
+    2–40 % from the full problem in the decay length, measured).
+
+    Nothing bounds the ansatz's truncation analytically, so it is taken from its measured relative errors against
+    the converged full numerics (``error_models.json``, the tables ``method="auto"`` uses, with their safety
+    factor): amplitude, decay length and energy, for a quartic polynomial medium without the geometric shortening
+    and (φ − 2, ε/η) inside the measured range. Every other field, and every field outside that range, is NaN —
+    *not estimated* — and the message says so. The minimiser's own part stays in ``info["minimiser_error"]``.
+    """
+    from . import auto
+
+    own = dict(sol.error_estimate)
+    sol.info["minimiser_error"] = own
+    predicted = {}
+    if params.medium_type.is_polynomial(4) and not params.geometric and params.eps > 0 and eta > 0:
+        p = auto.predict(auto.load_models(), NAME, params.phi - 2.0, params.eps / eta)
+        predicted = {f: rel for f, rel in p["errors"].items() if p["in_range"] and rel is not None and math.isfinite(rel)}
+    sol.error_estimate = {f: own[f] + predicted[f] * abs(getattr(sol, f)) if f in predicted else math.nan
+                          for f in own}
+    missing = [f for f in own if f not in predicted]
+    sol.info["ansatz_error"] = {f: predicted[f] * abs(getattr(sol, f)) for f in predicted}
+    sol.message = (f"error_estimate includes the ansatz error measured against the full numerics ({', '.join(predicted)})"
+                   if predicted else "error_estimate: the ansatz error is not estimated here")
+    if missing:
+        sol.message += (f"; the ansatz error is not estimated for {', '.join(missing)} (NaN; outside the measured "
+                        "range (phi - 2 in [0.05, 2], eps/eta in [1e-4, 0.1], quartic polynomial W) or never measured)"
+                        if predicted else f" (NaN for {', '.join(missing)}): outside the measured range")
+    return sol
 
 
 def _parameter_error(params, eta, best):

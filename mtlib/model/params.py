@@ -5,7 +5,18 @@
 >>> check_tol(0.0)
 Traceback (most recent call last):
 ...
-ValueError: parameter tol=0.0 is out of range; allowed: 0 < tol < 1
+ValueError: parameter tol=0.0 is out of range; allowed: 1e-13 <= tol < 1 (a relative accuracy a double can verify)
+
+**Magnitudes.** A double holds 2.2e-308 … 1.8e308, and the package's formulas take up to third powers of the
+parameters in one product (ψ⁴ ∝ (φ/η)², Λ² = 12η/ε, E ∝ φ²Λ/η, η_eff = 2/us²): every parameter's magnitude is
+therefore kept within [1e-100, 1e100] (zero allowed where it means something: φ, ε and a medium's own
+parameters), so that such products stay finite, normal numbers. Measured before these bounds (Fig 1 values
+otherwise): the asymptotic formulas overflowed at η >= 1e160, ε <= 1e-200 and φ >= 1e100; the variational root
+solve failed at ε = 1e308; the envelope model's factorisation was singular at ε = 1e308 and it died with SIGSEGV
+at φ = 1e308. The load has a tighter bound, φ <= 1e6: the buckled wave's wavenumber √(φ/2) is then 700 per ℓ0,
+far beyond what any of the package's grids resolves (the envelope's Newton stops converging between φ = 1e6 and
+1e10). The strain scale ``us`` is within [1e-50, 1e50] (so that η_eff = 2/us² is within the η range). What a
+scene can hold — its grid against the memory and time budgets — is each method's check (:func:`check_grid`).
 """
 from __future__ import annotations
 
@@ -15,11 +26,28 @@ from dataclasses import dataclass
 from .energy import PARAMETER_SYMBOLS
 from .medium import Medium, parse
 
-__all__ = ["Params", "check_number", "check_tol"]
+__all__ = ["Params", "check_number", "check_tol", "check_grid", "MAGNITUDE", "PHI_MAX", "US_RANGE", "TOL_MIN",
+           "MAX_GRID_POINTS"]
+
+#: every parameter's magnitude lies in [1/MAGNITUDE, MAGNITUDE] (or is 0 where allowed): see the module docstring
+MAGNITUDE = 1e100
+#: the largest load (the wavenumber √(φ/2) of the buckled wave stays within what a grid can resolve)
+PHI_MAX = 1e6
+#: the strain scale's range: η_eff = 2/us² stays within [1/MAGNITUDE, MAGNITUDE]
+US_RANGE = (1e-50, 1e50)
+#: the smallest tolerance: below ~1e-13 the package's error estimates (differences of grid levels, sums of
+#: 1e4–1e6 terms each rounded to 2.2e-16) are round-off themselves, so a tighter tol could never be verified
+TOL_MIN = 1e-13
+#: the memory budget of one grid or sampled profile: 2e7 points (160 MB a float array; a solve holds ~10 such
+#: arrays and the banded factors, ~2 GB)
+MAX_GRID_POINTS = 2e7
 
 
-def check_number(name: str, value, *, low=None, low_open=False, allowed: str) -> float:
-    """Return ``value`` as a float, or raise a ValueError that says what to change."""
+def check_number(name: str, value, *, low=None, low_open=False, allowed: str, magnitude=(1 / MAGNITUDE, MAGNITUDE),
+                 zero=True) -> float:
+    """Return ``value`` as a float, or raise a ValueError that says what to change.
+
+    ``magnitude`` = (smallest, largest) |value| a double and the scene hold (``zero``: 0 itself is allowed)."""
     if isinstance(value, bool):
         raise ValueError(f"parameter {name}={value!r} is not a number; allowed: {allowed}")
     try:
@@ -30,14 +58,38 @@ def check_number(name: str, value, *, low=None, low_open=False, allowed: str) ->
         raise ValueError(f"parameter {name}={val} is not finite; allowed: {allowed}")
     if low is not None and (val <= low if low_open else val < low):
         raise ValueError(f"parameter {name}={val} is out of range; allowed: {allowed}")
+    small, large = magnitude
+    if abs(val) > large or (abs(val) < small and not (zero and val == 0)):
+        zero_text = "0 or " if zero else ""
+        raise ValueError(f"parameter {name}={val!r} is out of range; allowed: {zero_text}{small:g} <= |{name}| <= "
+                         f"{large:g} (what a double and the scene hold: see mtlib.model.params)")
     return val
 
 
 def check_tol(tol) -> float:
-    """The target relative accuracy ``tol``, checked: 0 < tol < 1 (the one check every method shares)."""
-    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not (0 < tol < 1):
-        raise ValueError(f"parameter tol={tol!r} is out of range; allowed: 0 < tol < 1")
+    """The target relative accuracy ``tol``, checked: TOL_MIN = 1e-13 <= tol < 1 (the one check every method
+    shares; below 1e-13 no error estimate of the package can tell the error from round-off)."""
+    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not (TOL_MIN <= tol < 1):
+        raise ValueError(f"parameter tol={tol!r} is out of range; allowed: {TOL_MIN:g} <= tol < 1 "
+                         "(a relative accuracy a double can verify)")
     return float(tol)
+
+
+def check_grid(points, *, what: str, fix: str, budget: float = MAX_GRID_POINTS) -> int:
+    """``points`` as an int if a grid of that many points fits the memory budget, else a ValueError with the size it
+    would need and what to change (``fix``).
+
+    >>> check_grid(1e9, what="the sampled profile", fix="raise eps")
+    Traceback (most recent call last):
+    ...
+    ValueError: the sampled profile would need 1e+09 grid points (8 GB a float array); allowed: at most 2e+07 (the memory budget): raise eps
+    """
+    n = float(points)
+    if not (math.isfinite(n) and n <= budget):
+        size = f"{n * 8 / 1e9:.3g} GB a float array" if math.isfinite(n) else "an unbounded array"
+        raise ValueError(f"{what} would need {n:.3g} grid points ({size}); allowed: at most {budget:.3g} "
+                         f"(the memory budget): {fix}")
+    return int(n)
 
 
 @dataclass(frozen=True)
@@ -78,7 +130,8 @@ class Params:
 
     def __post_init__(self):
         set_ = lambda k, val: object.__setattr__(self, k, val)  # noqa: E731  (frozen dataclass)
-        set_("phi", check_number("phi", self.phi, low=0.0, allowed="phi >= 0 (a finite number)"))
+        set_("phi", check_number("phi", self.phi, low=0.0, allowed="phi >= 0 (a finite number)",
+                                 magnitude=(1 / MAGNITUDE, PHI_MAX)))
         set_("eps", check_number("eps", self.eps, low=0.0, allowed="eps >= 0 (a finite number)"))
         needs = parse(self.medium).parameters
         for name, allowed in (("eta", "eta > 0 (a finite number)"), ("us", "us > 0 (a finite number)")):
@@ -87,7 +140,8 @@ class Params:
                 if name in needs:
                     raise ValueError(f"parameter {name} is required by medium {self.medium!r}; allowed: {allowed}")
                 continue
-            set_(name, check_number(name, val, low=0.0, low_open=True, allowed=allowed))
+            set_(name, check_number(name, val, low=0.0, low_open=True, allowed=allowed, zero=False,
+                                    magnitude=US_RANGE if name == "us" else (1 / MAGNITUDE, MAGNITUDE)))
         set_("medium_params", _own_values(self.medium, self.medium_params))
         if not isinstance(self.geometric, (bool, int)) or self.geometric not in (True, False, 0, 1):
             raise ValueError(f"parameter geometric={self.geometric!r} must be True or False")

@@ -15,7 +15,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from ...model import Params, check_tol
+from ...model import Params, check_grid, check_tol
 from ...symbolic import asymptotic_eta
 from ..adiabatic import adiabatic_state
 from ..conditions import quartic_leading
@@ -98,6 +98,58 @@ def choose_scene(params: Params, tol: float, *, max_length=2e4) -> dict:
     coarse = min(START_SPACING, (tol / ERROR_CONSTANT) ** 0.25)
     return {"length": float(length), "coarse_spacing": coarse, "spacing": coarse / 2,
             "expected_decay_length": lam, "wavelength": wavelength, "max_length": max_length}
+
+
+#: the measured cost of the full numerics (newton, tol 1e-4, φ = 2.5, η = 1, ε = 1e-2 … 5e-6 on a shared 2-core
+#: machine), N the scene's L/h: 0.2 s at N = 4.1e3, 0.4 s at 1.3e4, 1.5 s at 4.0e4, 3.5 s at 7.3e4, 13 s at 1.3e5,
+#: 39 s at 1.8e5 (the last two halved their spacing once): t ≈ COST_SECONDS · (N / COST_POINTS)^COST_EXPONENT, the
+#: longer rods' Newton needing more steps (their soft decay-length mode); within 60 s about 2.5e5 points
+COST_POINTS, COST_SECONDS, COST_EXPONENT = 4.0e4, 1.5, 2.0
+
+
+def predicted_seconds(points: float) -> float:
+    """The measured cost law of the full numerics: the predicted wall time of a scene of ``points`` grid points."""
+    return COST_SECONDS * (points / COST_POINTS) ** COST_EXPONENT
+
+
+def check_budget(params: Params, tol: float, scene: dict, *, time_limit: float, capped: bool) -> None:
+    """Refuse up front a scene the solve cannot finish: its decay needs a longer domain than ``max_length``
+    (``capped``: the cap is the default one, not the caller's choice — then the far end would stay loud and the
+    solve would run for minutes to end unconverged), more grid points than the memory budget, or a predicted
+    time (:func:`predicted_seconds`) beyond ``time_limit``. The refusal says which parameter to change and to what.
+    """
+    lam, L_max, h = scene["expected_decay_length"], scene["max_length"], scene["spacing"]
+    reach = math.log(10 / tol)
+    need = choose_scene(params, tol, max_length=math.inf)["length"] if capped else 0.0
+    if need > L_max:
+        raise ValueError(f"the decay length Lambda = {lam:.4g} needs a domain of {need:.4g} (where the profile has "
+                         f"fallen to tol/10) > max_length = {L_max:g}: the far end would stay loud and the solve run for "
+                         f"minutes unconverged; {_shorter_decay(params, (L_max - 2 * scene['wavelength']) / reach)}, "
+                         "or raise tol, or pass max_length= (and time_limit=) to run it anyway")
+    points = scene["length"] / h
+    check_grid(points, what=f"the full numerics' grid (L = {scene['length']:.4g}, h = {h:.3g})",
+               fix="raise tol (a coarser grid) or eps (a shorter domain)")
+    t = predicted_seconds(points)
+    if t > time_limit:
+        n_max = COST_POINTS * (time_limit / COST_SECONDS) ** (1 / COST_EXPONENT)
+        raise ValueError(f"the full numerics' grid of {points:.3g} points (L = {scene['length']:.4g}, h = {h:.3g}) "
+                         f"would take ~{t:.3g} s (measured cost law) > time_limit = {time_limit:g} s (at most "
+                         f"~{n_max:.3g} points): raise tol or eps, lower eta, or raise time_limit")
+
+
+def _shorter_decay(params: Params, lam_max: float) -> str:
+    """What makes the decay length at most ``lam_max``: Λ = √(12 η_eff/ε) (η_eff the medium's u⁴ coefficient)."""
+    eta = asymptotic_eta(params) if quartic_leading(params) else math.nan
+    if not (math.isfinite(eta) and eta > 0):
+        return f"raise eps (a decay length of at most {lam_max:.4g})"
+    if params.eps == 0:
+        return (f"eps = 0 has no decay (Lambda infinite): give eps >= {12 * eta / lam_max**2:.3g} (Lambda <= "
+                f"{lam_max:.4g})")
+    out = f"raise eps to at least {12 * eta / lam_max**2:.3g} or lower the effective eta ({eta:.4g}) to at most " \
+          f"{params.eps * lam_max**2 / 12:.3g}"
+    if params.us is not None and "us" in params.medium_type.parameters:
+        out += f" (the stiffening medium's eta_eff = 2/us**2: us >= {math.sqrt(24 / (params.eps * lam_max**2)):.3g})"
+    return out
 
 
 def _adiabatic_scene(params, tol, est, max_length) -> dict:

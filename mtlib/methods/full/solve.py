@@ -52,7 +52,7 @@ from ..solution import ERROR_FIELDS, Solution, refinement_error
 from .discretisation import PROBLEMS, Discretisation
 from .minimise import newton_minimise, scipy_minimise
 from .scene import (START_SPACING, _adiabatic_start, _cached_onset, _extend, _intervals, _phase_warp, _resample,
-                    asymptotic_estimates, choose_scene, discrete_onset)
+                    asymptotic_estimates, check_budget, choose_scene, discrete_onset)
 from .stability import certify_positive_definite, onset_load, smallest_eigenvalue
 
 __all__ = ["solve_full", "choose_scene", "asymptotic_estimates", "onset_load", "discrete_onset",
@@ -107,16 +107,24 @@ def _straight(params, d, method, t0, onset, est, scene, problem):
                                       f"problem (asymptotic phi_c = {est['phi_c']:.6f})"))
 
 
+#: the default wall-time budget of one solve (s): past it the solve returns converged=False with its best state
+DEFAULT_TIME_LIMIT = 60.0
+#: the default cap of the domain length (a scene that needs more is refused up front unless max_length is given)
+MAX_LENGTH = 2e4
+
+
 def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", problem: str = "one_end",
                length: float | None = None, spacing: float | None = None, initial=None,
-               refine: bool = True, max_length: float = 2e4, **options) -> Solution:
+               refine: bool = True, max_length: float | None = None, **options) -> Solution:
     """Minimise the discretised energy for ``params`` to relative accuracy ``tol``.
 
     Options: ``method`` "newton" | "cg" | "lbfgs"; ``problem`` "one_end" (load at x = 0, v(L) = 0)
     or "symmetric" (the paper's loads at both ends); ``length`` / ``spacing`` override the scene;
     ``initial`` = (x, u) adds a warm start; ``refine=False`` skips the refinement solves (then
-    ``error_estimate`` holds NaN); ``maxiter`` and ``time_limit`` (s, per minimisation) cap the
-    minimisers — reaching a cap gives ``converged=False`` and says so in ``message``; ``fit_window`` =
+    ``error_estimate`` holds NaN); ``maxiter`` (per minimisation) and ``time_limit`` (s, the whole solve; default
+    ``DEFAULT_TIME_LIMIT`` = 60) cap the minimisers — reaching a cap gives ``converged=False`` with the best state
+    so far and says so in ``message``; a scene predicted beyond the budget (:func:`.scene.check_budget`: a decay
+    longer than the default ``max_length`` = 2e4 holds, a grid beyond memory or ``time_limit``) is refused up front; ``fit_window`` =
     (x_first, x_last) measures the fields in that window (another solution's ``info['fit_window']``).
 
     ``info`` keys: state ('buckled' | 'straight'), onset_load, phi_c_asymptotic,
@@ -135,8 +143,11 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     """
     t0 = time.perf_counter()
     _check_options(method, problem, tol, length, spacing, options)
-    run = _Run(params, problem, method, options, asymptotic_estimates(params))
+    capped, max_length = max_length is None and length is None, MAX_LENGTH if max_length is None else max_length
+    budget = options.get("time_limit", DEFAULT_TIME_LIMIT)
+    run = _Run(params, problem, method, dict(options, deadline=t0 + budget), asymptotic_estimates(params))
     scene = _scene(params, tol, length, spacing, max_length)
+    check_budget(params, tol, scene, time_limit=budget, capped=capped)
     L = scene["length"]
     onset = _cached_onset(params, L, _intervals(L, scene["coarse_spacing"]), problem)
     if params.phi <= onset:
@@ -147,7 +158,10 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
                                                refine)
     qf = ext["fields"]
     msgs = _messages(seq, starts, tol, length) + err_msgs
-    converged = bool(seq.r_f["converged"] and (seq.far <= tol or length is not None))
+    if run.out_of_time():
+        msgs.insert(0, f"time budget time_limit={budget:g} s exhausted: the best state so far is reported "
+                       "(raise time_limit or tol)")
+    converged = bool(seq.r_f["converged"] and (seq.far <= tol or length is not None) and not run.out_of_time())
     stab = _stability(run, d_s, starts["best"], seq.d_f, seq.r_f, msgs)
     if stab["lambda_min"] is not None and stab["lambda_min"] < -1e-8:
         converged = False
@@ -178,7 +192,13 @@ class _Run:
         return Discretisation(self.params, length, n0 * 2**k, self.problem)
 
     def minimise(self, d, y0, check_stability=False, options=None):
-        return _minimise(d, y0, self.method, check_stability, self.options if options is None else options)
+        options = self.options if options is None else options
+        # the budget is the whole solve's: each minimisation gets what is left of it
+        left = max(options["deadline"] - time.perf_counter(), 0.0)
+        return _minimise(d, y0, self.method, check_stability, dict(options, time_limit=left))
+
+    def out_of_time(self) -> bool:
+        return time.perf_counter() >= self.options["deadline"]
 
     def warp(self, h_from, h_to):
         return _phase_warp(self.params, self.est, h_from, h_to)
@@ -199,6 +219,9 @@ def _check_options(method, problem, tol, length, spacing, options):
     unknown = set(options) - set(_OPTIONS)
     if unknown:
         raise ValueError(f"unknown option(s) {sorted(unknown)}; allowed: {', '.join(_OPTIONS)}")
+    limit = options.get("time_limit", DEFAULT_TIME_LIMIT)
+    if isinstance(limit, bool) or not (isinstance(limit, (int, float)) and 0 < limit < math.inf):
+        raise ValueError(f"parameter time_limit={limit!r} is out of range; allowed: a number of seconds > 0")
 
 
 def _scene(params, tol, length, spacing, max_length) -> dict:
@@ -292,7 +315,7 @@ def _sequence_grids(run: _Run, d_s, best, scene, tol, length, max_length) -> _Se
         r_f = run.minimise(d_f, _resample(d_c.x, d_c.full_u(r_c["y"]), d_f, run.warp(d_c.h, d_f.h)))
         u_f = d_f.full_u(r_f["y"])
         far = _far_end_ratio(d_f, u_f, run.problem)
-        if far <= tol or 2 * L > max_length or length is not None:
+        if far <= tol or 2 * L > max_length or length is not None or run.out_of_time():
             return _Sequence(L, n0, d_c, r_c, d_f, r_f, u_f, far, doublings)
         doublings += 1
         x_prev, u_prev, h_prev = d_f.x, u_f, d_f.h
@@ -404,7 +427,7 @@ def _resolve(run: _Run, d_s, best, scene, tol, length, spacing, max_length, refi
         msgs: list = []
         err, levels = _refinement(run, seq, ext, tol, refine, msgs)
         levels["halvings"] = halvings
-        if not (refine and spacing is None and _worst_relative(err, ext["fields"]) > tol):
+        if not (refine and spacing is None and _worst_relative(err, ext["fields"]) > tol) or run.out_of_time():
             break
         scene = dict(scene, coarse_spacing=scene["coarse_spacing"] / 2, spacing=scene["spacing"] / 2)
         grid, state = seq.d_f, seq.r_f
