@@ -37,6 +37,12 @@ DEFAULT_CUTOFF = 10e-9
 MIN_LOG_RATIO = 1.0
 
 
+#: an SI input's magnitude lies within [1/SI_MAGNITUDE, SI_MAGNITUDE] (or is 0 where allowed): every physical value
+#: (κ ~ 1e-23 N m², G ~ 1e3 Pa, a ~ 1e-8 m, β ~ 1e16 N/m⁴, f ~ 1e-12 N) is far inside, and products of a few such
+#: numbers stay finite, normal doubles (measured before: κ = G = 1e-320 broke the root's self-check)
+SI_MAGNITUDE = 1e100
+
+
 def _positive(name: str, value, *, allow_zero: bool = False, unit: str = "", upper: float | None = None) -> float:
     """``value`` as a float, or a ValueError naming the parameter, its value and the allowed range."""
     rng = f"{name} {'>=' if allow_zero else '>'} 0" + (f" and <= {upper:g}" if upper is not None else "")
@@ -47,6 +53,10 @@ def _positive(name: str, value, *, allow_zero: bool = False, unit: str = "", upp
         raise ValueError(f"parameter {name}={value!r} is not a number; allowed: {rng}") from None
     if not math.isfinite(val) or (val < 0 if allow_zero else val <= 0) or (upper is not None and val > upper):
         raise ValueError(f"parameter {name}={val} is out of range; allowed: {rng}")
+    if val > SI_MAGNITUDE or (0 < val < 1 / SI_MAGNITUDE):
+        raise ValueError(f"parameter {name}={val!r} is out of range; allowed: {'0 or ' if allow_zero else ''}"
+                         f"{1 / SI_MAGNITUDE:g} <= {name} <= {SI_MAGNITUDE:g}{' ' + unit if unit else ''} (what a double "
+                         "holds in products of a few such numbers)")
     return val
 
 

@@ -138,9 +138,26 @@ def run(method: str, params: Params, *, tol: float = 1e-4, **options):
     reason = m.supports(params)
     if reason:
         raise ValueError(reason)
+    _check_keywords(m, options)
     sol = m.run(params, tol=tol, **options)
     _check_strain_limit(sol, m)
     return sol
+
+
+def _check_keywords(method: Method, options: dict) -> None:
+    """An option the method's ``run`` does not take is a ValueError naming the ones it does (never a TypeError)."""
+    import inspect
+
+    try:
+        sig = inspect.signature(method.run)
+    except (TypeError, ValueError):  # pragma: no cover - a builtin: let it check for itself
+        return
+    if any(p.kind is p.VAR_KEYWORD for p in sig.parameters.values()):
+        return  # it checks its own options
+    allowed = [n for n, p in sig.parameters.items() if p.kind is p.KEYWORD_ONLY and n != "tol"]
+    unknown = sorted(set(options) - set(allowed))
+    if unknown:
+        raise ValueError(f"unknown option(s) {unknown} for method {method.name!r}; allowed: {allowed or 'none'}")
 
 
 def _check_strain_limit(sol, method: Method) -> None:

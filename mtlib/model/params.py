@@ -75,7 +75,7 @@ def check_tol(tol) -> float:
     return float(tol)
 
 
-def check_grid(points, *, what: str, fix: str, budget: float = MAX_GRID_POINTS) -> int:
+def check_grid(points, *, what: str, fix: str, budget: float | None = None) -> int:
     """``points`` as an int if a grid of that many points fits the memory budget, else a ValueError with the size it
     would need and what to change (``fix``).
 
@@ -85,6 +85,7 @@ def check_grid(points, *, what: str, fix: str, budget: float = MAX_GRID_POINTS) 
     ValueError: the sampled profile would need 1e+09 grid points (8 GB a float array); allowed: at most 2e+07 (the memory budget): raise eps
     """
     n = float(points)
+    budget = MAX_GRID_POINTS if budget is None else budget  # read at call time: a test may lower it
     if not (math.isfinite(n) and n <= budget):
         size = f"{n * 8 / 1e9:.3g} GB a float array" if math.isfinite(n) else "an unbounded array"
         raise ValueError(f"{what} would need {n:.3g} grid points ({size}); allowed: at most {budget:.3g} "

@@ -119,6 +119,11 @@ def check_budget(params: Params, tol: float, scene: dict, *, time_limit: float, 
     time (:func:`predicted_seconds`) beyond ``time_limit``. The refusal says which parameter to change and to what.
     """
     lam, L_max, h = scene["expected_decay_length"], scene["max_length"], scene["spacing"]
+    q = math.sqrt(params.phi / 2)  # the wave's wavenumber at the load (its local compression P = φ, q² = P/2)
+    if q * START_SPACING > 1:
+        raise ValueError(f"load phi={params.phi:g} is out of range for the full numerics: its wave (wavenumber "
+                         f"sqrt(phi/2) = {q:.3g}) is not resolved by the start grid (spacing {START_SPACING}: q h = "
+                         f"{q * START_SPACING:.3g} > 1); allowed: phi <= {2 / START_SPACING**2:g}")
     reach = math.log(10 / tol)
     need = choose_scene(params, tol, max_length=math.inf)["length"] if capped else 0.0
     if need > L_max:
