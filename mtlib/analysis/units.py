@@ -53,7 +53,7 @@ def _positive(name: str, value, *, allow_zero: bool = False, unit: str = "", upp
         raise ValueError(f"parameter {name}={value!r} is not a number; allowed: {rng}") from None
     if not math.isfinite(val) or (val < 0 if allow_zero else val <= 0) or (upper is not None and val > upper):
         raise ValueError(f"parameter {name}={val} is out of range; allowed: {rng}")
-    if val > SI_MAGNITUDE or (0 < val < 1 / SI_MAGNITUDE):
+    if unit and (val > SI_MAGNITUDE or 0 < val < 1 / SI_MAGNITUDE):  # an SI quantity (a dimensionless one is free)
         raise ValueError(f"parameter {name}={val!r} is out of range; allowed: {'0 or ' if allow_zero else ''}"
                          f"{1 / SI_MAGNITUDE:g} <= {name} <= {SI_MAGNITUDE:g}{' ' + unit if unit else ''} (what a double "
                          "holds in products of a few such numbers)")
