@@ -293,3 +293,25 @@ def test_random_derive_answers_or_refuses_in_one_line(medium, value):
     assert rc in (0, 2), err
     if rc == 2:
         assert err.count("\n") == 1 and err.startswith("mtlib: error:"), err
+
+
+MEDIUM_TEXT = st.one_of(st.text(alphabet="u0123456789+-*/()., etasbAxpcoh_", max_size=30),
+                        st.builds(lambda c, p: f"u**2/2 + {c}*u**{p}", st.sampled_from(["a", "eta", "us", "1", "-1",
+                                  "1e308", "0"]), st.sampled_from(["4/4", "6", "3", "4.5", "1e3", "-2", "(1/2)"])))
+
+
+@settings(max_examples=60, **SETTINGS)
+@given(medium=MEDIUM_TEXT, value=NUMBERS, geometric=st.booleans(), method=st.sampled_from(CHEAP))
+def test_random_medium_strings_answer_or_refuse(medium, value, geometric, method):
+    try:
+        own = mtlib.model.parse(medium).own_parameters
+    except ValueError:
+        return
+    kw = {n: value for n in own}
+    with _small_budget():
+        try:
+            s = mtlib.solve(phi=2.5, eps=0.1, eta=value, us=value, medium=medium, geometric=geometric, method=method,
+                            **kw)
+        except ValueError:
+            return
+    _valid(s)

@@ -35,7 +35,10 @@ def quartic_first_term(params: Params, method: str) -> str | None:
     """The medium's first nonlinear term is quartic: a method built on η_eff (ψ, Λ of the paper) applies."""
     if quartic_leading(params):
         return None
-    c, p = params.medium_type.leading_term(params)
+    lead = params.medium_type.leading_term(params)
+    if lead is None:  # a linear medium (stiffening() says why it cannot be solved; the checks run eagerly)
+        return params.medium_type.supercritical(params)
+    c, p = lead
     return (f"method {method!r} is built on a quartic first nonlinear term (η u⁴/4); medium {params.medium!r} "
             f"starts with {c:.4g}*|u|**{p:g}: use method='newton' (any medium), see mtlib.describe")
 

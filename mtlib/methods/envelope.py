@@ -699,7 +699,10 @@ def _pick(res):
 def _exponential_or_finite_tail(params: Params) -> str | None:
     """A first nonlinear term c|u|^p with p >= 4: the force has an exponential tail (p = 4) or a finite buckled
     zone (p > 4). For p < 4 it decays algebraically over thousands of wavelengths, beyond this model's grid."""
-    c, p = params.medium_type.leading_term(params)
+    lead = params.medium_type.leading_term(params)
+    if lead is None:  # a linear medium: nothing bounds the buckling (stiffening() says so)
+        return params.medium_type.supercritical(params)
+    c, p = lead
     if p >= 4:
         return None
     return (f"method {NAME!r} needs a first nonlinear term c|u|^p with p >= 4; medium {params.medium!r} starts with "

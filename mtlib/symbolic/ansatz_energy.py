@@ -629,4 +629,10 @@ def asymptotic_eta(params) -> float:
     2.001667
     """
     value = params.eta_effective
-    return float(_eta_geometric_function()(params.phi, params.eps, value)) if params.geometric else value
+    if not params.geometric:
+        return value
+    if value == 0:  # φc = 2 + ε/(3η): the correction is undefined without a u⁴ term of the medium's own
+        raise ValueError(f"medium {params.medium!r} has no u**4 term (eta_effective = 0): with geometric=True the "
+                         "asymptotic eta + phi_c/2 (phi_c = 2 + eps/(3 eta)) is undefined; allowed: a medium with a "
+                         "u**4 term, or geometric=False")
+    return float(_eta_geometric_function()(params.phi, params.eps, value))
