@@ -315,3 +315,20 @@ def test_random_medium_strings_answer_or_refuse(medium, value, geometric, method
         except ValueError:
             return
     _valid(s)
+
+
+@settings(max_examples=10, **SETTINGS)
+@given(medium=MEDIUM_TEXT, value=st.floats(min_value=0.05, max_value=5.0), geometric=st.booleans())
+def test_random_medium_strings_through_newton_with_a_tight_budget(medium, value, geometric):
+    try:
+        own = mtlib.model.parse(medium).own_parameters
+    except ValueError:
+        return
+    t0 = time.perf_counter()
+    try:
+        s = mtlib.solve(phi=2.5, eps=0.1, eta=value, us=value, medium=medium, geometric=geometric, tol=1e-2,
+                        time_limit=1.0, **{n: value for n in own})
+    except ValueError:
+        return
+    _valid(s)
+    assert time.perf_counter() - t0 < 30

@@ -324,7 +324,10 @@ def _check_normalised(text: str, expr: sp.Expr) -> None:
         raise ValueError(f"medium {text!r}: SymPy cannot expand W(u) near u = 0 ({type(exc).__name__}); write it "
                          "with functions that have a series at 0 (powers, Abs(u)**p, exp, cosh, log, ...)") from None
     got = [ser.coeff(t, k) for k in range(3)]
-    if got != [0, 0, sp.Rational(1, 2)]:
+    # a power of u below 2 other than u**0 and u**1 (u**-2, |u|**1.5): W or W'' is singular at 0 (coeff() misses it)
+    low = [term for term in sp.Add.make_args(ser) if term.as_coeff_exponent(t)[1] < 2
+           and term.as_coeff_exponent(t)[1] not in (0, 1)]
+    if low or got != [0, 0, sp.Rational(1, 2)]:
         raise ValueError(f"medium {text!r} must satisfy W(0)=0, W'(0)=0, W''(0)=1 (its series at trial parameter "
                          f"values {ser} + ...); rescale it so that its small-u form is u**2/2")
     w = sp.lambdify(u, expr.subs(trial), modules="mpmath")
