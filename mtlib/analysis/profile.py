@@ -100,11 +100,16 @@ def _refine(x, a, i):
     powers = np.arange(2 * m + 1)
     tc = (xs[inner] - x[k]) / scale[:, 0]
     lo, hi = (x[k - 1] - x[k]) / scale[:, 0], (x[k + 1] - x[k]) / scale[:, 0]
+    c1 = c[:, 1:] * powers[1:]  # the coefficients of p' and p'' (of t^0, t^1, ...)
+    c2 = c[:, 2:] * powers[2:] * (powers[2:] - 1)
     for _ in range(8):  # Newton on p'(t) = 0 from the parabola's vertex (a few steps to round-off)
-        d1 = np.sum(c[:, 1:] * powers[1:] * tc[:, None] ** (powers[1:] - 1), axis=1)
-        d2 = np.sum(c[:, 2:] * powers[2:] * (powers[2:] - 1) * tc[:, None] ** (powers[2:] - 2), axis=1)
+        tp = tc[:, None] ** powers[:-1]
+        d1 = np.sum(c1 * tp, axis=1)
+        d2 = np.sum(c2 * tp[:, :-1], axis=1)
         step = np.where(d2 < 0, d1 / np.where(d2 < 0, d2, -1.0), 0.0)
-        tc = np.clip(tc - step, lo, hi)
+        tc = np.minimum(np.maximum(tc - step, lo), hi)
+        if np.max(np.abs(step)) <= 1e-15:  # at round-off (t is O(1)): the height moves by ~1e-30
+            break
     xs = xs.copy()
     val = val.copy()
     xs[inner] = x[k] + tc * scale[:, 0]
@@ -124,11 +129,15 @@ def peaks(x, u):
     >>> np.round(xp, 4).tolist(), np.round(ap, 6).tolist()
     ([1.5708, 4.7124, 7.854], [1.0, 1.0, 1.0])
     """
-    x, u = _check(x, u)
+    return _peaks(*_check(x, u))[:2]
+
+
+def _peaks(x, u):
+    """(positions, heights, sample indices) of the crests."""
     a = np.abs(u)
     i = np.where((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:]) & (a[1:-1] > 0))[0] + 1
     if i.size == 0:
-        return np.empty(0), np.empty(0)
+        return np.empty(0), np.empty(0), i
     sign = np.sign(u[i])
     xs = np.empty(i.size)
     val = np.empty(i.size)
@@ -136,7 +145,7 @@ def peaks(x, u):
         sel = sign == s
         if np.any(sel):
             xs[sel], val[sel] = _refine(x, s * u, i[sel])
-    return xs, val
+    return xs, val, i
 
 
 def amplitude(x, u) -> float:
@@ -147,11 +156,17 @@ def amplitude(x, u) -> float:
     >>> round(amplitude(x, 2 * np.sin(x)), 5)
     2.0
     """
-    x, u = _check(x, u)
+    return _amplitude(*_check(x, u))
+
+
+def _amplitude(x, u, crests=None) -> float:
+    """max |u|; ``crests`` (heights, sample indices) of :func:`_peaks`, if known, spare refining the largest again."""
     a = np.abs(u)
     k = int(np.argmax(a))
     if a[k] == 0.0:
         return 0.0
+    if crests is not None and np.any(crests[1] == k):
+        return float(max(crests[0][np.flatnonzero(crests[1] == k)[0]], a[k]))
     if 0 < k < x.size - 1:
         s = np.sign(u[k])
         _, val = _refine(x, s * u, np.array([k]))
@@ -161,8 +176,12 @@ def amplitude(x, u) -> float:
 
 def fit_window(x, u, fractions=DEFAULT_WINDOW):
     """The stretch (x_first, x_last) of crests used for the envelope fit (see the module docstring)."""
-    xp, ap = peaks(x, u)
-    amp = amplitude(x, u)
+    x, u = _check(x, u)
+    xp, ap, i = _peaks(x, u)
+    return _fit_window(xp, ap, _amplitude(x, u, (ap, i)), fractions)
+
+
+def _fit_window(xp, ap, amp, fractions=DEFAULT_WINDOW):
     if xp.size == 0 or amp == 0.0:
         return (math.nan, math.nan)
     beyond = xp >= xp[int(np.argmax(ap))]
@@ -179,9 +198,15 @@ def envelope_fit(x, u, window=None):
     ``window`` = (x_first, x_last) selects the crests with x_first − π/4 <= x <= x_last + π/4
     (a tolerance of an eighth of a wavelength, so a refined grid picks the same crests).
     """
-    xp, ap = peaks(x, u)
+    x, u = _check(x, u)
+    xp, ap, i = _peaks(x, u)
+    return _envelope_fit(xp, ap, window, lambda xp, ap: _fit_window(xp, ap, _amplitude(x, u, (ap, i))))
+
+
+def _envelope_fit(xp, ap, window, default_window):
+    """envelope_fit from the crests (xp, ap); ``default_window(xp, ap)`` when ``window`` is None."""
     if window is None:
-        window = fit_window(x, u)
+        window = default_window(xp, ap)
     if not np.all(np.isfinite(window)):
         return math.nan, math.nan, math.nan, window, 0
     pad = math.pi / 4
@@ -218,11 +243,14 @@ def analyse(x, u, window=None) -> dict:
     The straight rod (u ≡ 0) has amplitude 0 and envelope_prefactor 0; its decay_length and
     wavenumber are undefined (NaN).
     """
-    amp = amplitude(x, u)
+    x, u = _check(x, u)
+    xp, ap, i = _peaks(x, u)
+    amp = _amplitude(x, u, (ap, i))
     if amp == 0.0:
         return dict(amplitude=0.0, envelope_prefactor=0.0, decay_length=math.nan, wavenumber=math.nan,
                     fit_window=(math.nan, math.nan), n_peaks=0)
-    a0, lam, q, win, n = envelope_fit(x, u, window)
+    # the crests once, for the window and the fit (the public functions each find them again)
+    a0, lam, q, win, n = _envelope_fit(xp, ap, window, lambda xp, ap: _fit_window(xp, ap, amp))
     return dict(amplitude=amp, envelope_prefactor=a0, decay_length=lam, wavenumber=q, fit_window=win, n_peaks=n)
 
 
