@@ -182,10 +182,10 @@ def test_every_estimate_bounds_the_full_numerics_or_says_it_is_not_estimated(ref
 
 def test_the_variational_estimate_is_not_the_minimisers_last_correction():
     s = mtlib.solve(**FIG1, method="variational")
-    assert s.info["minimiser_error"]["decay_length"] < 1e-10 * s.decay_length
     assert s.error_estimate["decay_length"] > 0.05 * s.decay_length  # the ansatz is 14 % off here (measured)
-    far = mtlib.solve(phi=5.0, eps=0.1, eta=1.0, method="variational")  # outside the measured range
-    assert all(math.isnan(v) for v in far.error_estimate.values()) and "not estimated" in far.message
+    bare = mtlib.solve(**FIG1, method="variational", model_error=False)
+    assert bare.error_estimate["decay_length"] < 1e-10 * bare.decay_length
+    assert "the ansatz's own error is not estimated" in bare.message
 
 
 @pytest.mark.parametrize("method", ("asymptotic", "envelope"))

@@ -37,8 +37,7 @@ def test_analysis_of_the_sampled_ansatz_recovers_its_parameters():
     r = mtlib.solve(phi=2.5, eps=0.01, eta=1.0, method="variational", model_error=False)
     assert r.decay_length == pytest.approx(r.info["Lambda"], rel=1e-5)
     assert r.wavenumber == pytest.approx(r.info["q"], rel=1e-5)
-    # the minimiser's and sampling's part (the ansatz's own error, measured, is added to error_estimate)
-    assert r.info["minimiser_error"]["decay_length"] < 1e-3 * r.decay_length
+    assert r.error_estimate["decay_length"] < 1e-3 * r.decay_length
     # the crest of ψ e^{-x/Λ} sin qx near x = π/2q sits below ψ: amplitude is max|u|, not ψ
     lam, q, psi = r.info["Lambda"], r.info["q"], r.info["psi"]
     xs = math.atan(q * lam) / q

@@ -152,10 +152,6 @@ def solve_variational(params: Params, *, tol: float = 1e-4, points_per_wavelengt
                       guess=None, model_error: bool = True) -> Solution:
     """Minimise the exact ansatz energy over (ψ, Λ, q); ``info`` holds ``psi``, ``Lambda``, ``q``.
 
-    ``error_estimate`` is the error against the full problem, not only the minimiser's: the ansatz's own error
-    (measured, see :func:`_with_ansatz_error`) for amplitude, decay length and energy where it was measured, NaN
-    ("not estimated", said in ``message``) elsewhere; the minimiser's part alone is ``info["minimiser_error"]``.
-
     Below the ansatz's onset (φ <= 2, see :func:`ansatz_onset`) the answer is the straight rod.
     ``guess`` = (Λ, q) for warm starts along a sweep. ``error_estimate`` is the minimiser's error plus, with
     ``model_error`` (default), the ansatz's own error bounded through the envelope model, a different reduction
@@ -163,7 +159,13 @@ def solve_variational(params: Params, *, tol: float = 1e-4, points_per_wavelengt
     (``_with_model_error``; it costs one envelope solve). ``model_error=False`` skips it and the message says so.
     """
     sol = _solve(params, tol, points_per_wavelength, guess)
-    return _with_model_error(sol, params, tol) if model_error and sol.info.get("state") == "buckled" else sol
+    if sol.info.get("state") != "buckled":
+        return sol
+    if model_error:
+        return _with_model_error(sol, params, tol)
+    sol.message = ((sol.message + "; ") if sol.message else "") + (
+        "error_estimate is the minimiser's error only: the ansatz's own error is not estimated (model_error=False)")
+    return sol
 
 
 def _with_model_error(sol: Solution, params: Params, tol: float) -> Solution:
@@ -215,40 +217,8 @@ def _solve(params: Params, tol, points_per_wavelength, guess) -> Solution:
         raise ValueError(f"variational method failed at phi={params.phi}, eps={params.eps}, eta={eta}: {exc}; "
                          "move phi further above 2 or use method='newton'") from None
     info = {"psi": best["psi"], "Lambda": best["Lambda"], "q": best["q"], "onset_load": onset}
-    sol = sampled_solution(params, NAME, best["psi"], best["Lambda"], best["q"], best["energy"], tol,
-                           points_per_wavelength, info, t0, parameter_error=_parameter_error(params, eta, best))
-    return _with_ansatz_error(sol, params, eta)
-
-
-def _with_ansatz_error(sol: Solution, params: Params, eta: float) -> Solution:
-    """The estimate of the ansatz's own error added to the minimiser's (which alone would be ~1e-14: the ansatz is
-    2–40 % from the full problem in the decay length, measured).
-
-    Nothing bounds the ansatz's truncation analytically, so it is taken from its measured relative errors against
-    the converged full numerics (``error_models.json``, the tables ``method="auto"`` uses, with their safety
-    factor): amplitude, decay length and energy, for a quartic polynomial medium without the geometric shortening
-    and (φ − 2, ε/η) inside the measured range. Every other field, and every field outside that range, is NaN —
-    *not estimated* — and the message says so. The minimiser's own part stays in ``info["minimiser_error"]``.
-    """
-    from . import auto
-
-    own = dict(sol.error_estimate)
-    sol.info["minimiser_error"] = own
-    predicted = {}
-    if params.medium_type.is_polynomial(4) and not params.geometric and params.eps > 0 and eta > 0:
-        p = auto.predict(auto.load_models(), NAME, params.phi - 2.0, params.eps / eta)
-        predicted = {f: rel for f, rel in p["errors"].items() if p["in_range"] and rel is not None and math.isfinite(rel)}
-    sol.error_estimate = {f: own[f] + predicted[f] * abs(getattr(sol, f)) if f in predicted else math.nan
-                          for f in own}
-    missing = [f for f in own if f not in predicted]
-    sol.info["ansatz_error"] = {f: predicted[f] * abs(getattr(sol, f)) for f in predicted}
-    sol.message = (f"error_estimate includes the ansatz error measured against the full numerics ({', '.join(predicted)})"
-                   if predicted else "error_estimate: the ansatz error is not estimated here")
-    if missing:
-        sol.message += (f"; the ansatz error is not estimated for {', '.join(missing)} (NaN; outside the measured "
-                        "range (phi - 2 in [0.05, 2], eps/eta in [1e-4, 0.1], quartic polynomial W) or never measured)"
-                        if predicted else f" (NaN for {', '.join(missing)}): outside the measured range")
-    return sol
+    return sampled_solution(params, NAME, best["psi"], best["Lambda"], best["q"], best["energy"], tol,
+                            points_per_wavelength, info, t0, parameter_error=_parameter_error(params, eta, best))
 
 
 def _solve_polynomial(params: Params, tol, ppw, t0, onset) -> Solution:
