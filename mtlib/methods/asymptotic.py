@@ -14,10 +14,10 @@ from __future__ import annotations
 import time
 from functools import lru_cache
 
-from ..model import Params
+from ..model import Params, check_points_per_wavelength
 from . import registry
 from .conditions import coupled, first, quartic_first_term, stiffening
-from .variational import POINTS_PER_WAVELENGTH, check_points_per_wavelength, sampled_solution, straight_ansatz
+from .variational import POINTS_PER_WAVELENGTH, sampled_solution, straight_ansatz
 
 NAME = "asymptotic"
 #: the first-order corrections estimate the formulas' truncation only in size: measured against the full numerics

@@ -55,12 +55,11 @@ import scipy.sparse as sparse
 import scipy.sparse.linalg as spla
 
 from ..analysis import profile as analysis
-from ..model import Params, check_grid, check_tol
+from ..model import Params, check_grid, check_points_per_wavelength, check_tol
 from . import newton, registry
 from .conditions import coupled, first, quartic_leading, stiffening
 from .solution import ERROR_FIELDS as _FIELDS
 from .solution import Solution, refinement_error
-from .variational import check_points_per_wavelength
 
 __all__ = ["solve_envelope", "envelope_grid", "EnvelopeProblem", "envelope_onset"]
 

@@ -23,7 +23,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..analysis import profile as analysis
-from ..model import Params, check_grid
+from ..model import Params, check_grid, check_points_per_wavelength
 from . import registry
 from .conditions import coupled, first, polynomial, stiffening
 from .solution import Solution
@@ -68,15 +68,6 @@ def _grid(decay: float, q: float, tol: float, points_per_wavelength: int) -> np.
                    "per wavelength)", fix="raise eps or lower eta (a shorter decay length), raise tol, or lower "
                    "points_per_wavelength")
     return np.linspace(0.0, length, n - 1)
-
-
-def check_points_per_wavelength(value) -> int:
-    """The sampling of a profile, checked: an integer >= 8 (the crests are located to O(h⁷) from 8 on) and at most
-    1e5 (a wavelength sampled finer than 6e-5 resolves nothing more and costs memory)."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 8 <= value <= 100_000:
-        raise ValueError(f"parameter points_per_wavelength={value!r} is out of range; allowed: an integer, "
-                         "8 <= points_per_wavelength <= 100000")
-    return int(value)
 
 
 def ansatz_fields(psi: float, lam: float, q: float) -> dict:

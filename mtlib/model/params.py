@@ -21,12 +21,13 @@ scene can hold — its grid against the memory and time budgets — is each meth
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 from .energy import PARAMETER_SYMBOLS
 from .medium import Medium, parse
 
-__all__ = ["Params", "check_number", "check_tol", "check_grid", "MAGNITUDE", "PHI_MAX", "US_RANGE", "TOL_MIN",
+__all__ = ["Params", "check_number", "check_tol", "check_grid", "check_points_per_wavelength", "MAGNITUDE", "PHI_MAX", "US_RANGE", "TOL_MIN",
            "MAX_GRID_POINTS"]
 
 #: every parameter's magnitude lies in [1/MAGNITUDE, MAGNITUDE] (or is 0 where allowed): see the module docstring
@@ -91,6 +92,15 @@ def check_grid(points, *, what: str, fix: str, budget: float | None = None) -> i
         raise ValueError(f"{what} would need {n:.3g} grid points ({size}); allowed: at most {budget:.3g} "
                          f"(the memory budget): {fix}")
     return int(n)
+
+
+def check_points_per_wavelength(value) -> int:
+    """The sampling of a profile, checked: an integer >= 8 (the crests are located to O(h⁷) from 8 on) and at most
+    1e5 (a wavelength sampled finer than 6e-5 resolves nothing more and costs memory)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not 8 <= value <= 100_000:
+        raise ValueError(f"parameter points_per_wavelength={value!r} is out of range; allowed: an integer, "
+                         "8 <= points_per_wavelength <= 100000")
+    return int(value)
 
 
 @dataclass(frozen=True)
