@@ -14,7 +14,7 @@ from __future__ import annotations
 import time
 from functools import lru_cache
 
-from ..model import Params
+from ..model import Params, check_points_per_wavelength
 from . import registry
 from .conditions import coupled, first, quartic_first_term, stiffening
 from .variational import POINTS_PER_WAVELENGTH, sampled_solution, straight_ansatz
@@ -57,6 +57,7 @@ def solve_asymptotic(params: Params, *, tol: float = 1e-4, points_per_wavelength
     from ..symbolic.kernels import ansatz_coefficient_kernels
 
     t0 = time.perf_counter()
+    check_points_per_wavelength(points_per_wavelength)
     eta = params.eta_effective
 
     eta_asym = asymptotic_eta(params)  # the geometric shortening acts, near threshold, as η → η + φc/2

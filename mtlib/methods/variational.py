@@ -23,7 +23,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..analysis import profile as analysis
-from ..model import Params
+from ..model import Params, check_grid, check_points_per_wavelength
 from . import registry
 from .conditions import coupled, first, polynomial, stiffening
 from .solution import Solution
@@ -63,8 +63,11 @@ def ansatz_onset() -> float:
 def _grid(decay: float, q: float, tol: float, points_per_wavelength: int) -> np.ndarray:
     # the far end where the envelope has fallen to tol/100 of its start: the fit window sees a quiet tail
     length = decay * math.log(100.0 / tol) + 4 * math.pi / q
-    n = int(math.ceil(length / (2 * math.pi / q) * points_per_wavelength)) + 1
-    return np.linspace(0.0, length, n)
+    n = check_grid(length / (2 * math.pi / q) * points_per_wavelength + 2, what=f"the sampled profile (length "
+                   f"{length:.3g} = Λ ln(100/tol) + 2 wavelengths, Λ = {decay:.3g}, {points_per_wavelength} points "
+                   "per wavelength)", fix="raise eps or lower eta (a shorter decay length), raise tol, or lower "
+                   "points_per_wavelength")
+    return np.linspace(0.0, length, n - 1)
 
 
 def ansatz_fields(psi: float, lam: float, q: float) -> dict:
@@ -147,7 +150,13 @@ def solve_variational(params: Params, *, tol: float = 1e-4, points_per_wavelengt
     (``_with_model_error``; it costs one envelope solve). ``model_error=False`` skips it and the message says so.
     """
     sol = _solve(params, tol, points_per_wavelength, guess)
-    return _with_model_error(sol, params, tol) if model_error and sol.info.get("state") == "buckled" else sol
+    if sol.info.get("state") != "buckled":
+        return sol
+    if model_error:
+        return _with_model_error(sol, params, tol)
+    sol.message = ((sol.message + "; ") if sol.message else "") + (
+        "error_estimate is the minimiser's error only: the ansatz's own error is not estimated (model_error=False)")
+    return sol
 
 
 def _with_model_error(sol: Solution, params: Params, tol: float) -> Solution:
@@ -170,6 +179,7 @@ def _solve(params: Params, tol, points_per_wavelength, guess) -> Solution:
     from ..symbolic.kernels import minimise_ansatz
 
     t0 = time.perf_counter()
+    check_points_per_wavelength(points_per_wavelength)
     onset = ansatz_onset()
     if params.phi <= onset:
         return straight_ansatz(params, NAME, t0, onset,
