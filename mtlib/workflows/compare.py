@@ -29,18 +29,19 @@ def style(method: str, color=None, **overrides) -> dict:
     return s
 
 
-def sweep(points, methods, warm_start=True, **common):
+def sweep(points, methods, warm_start=True, method_options=None, **common):
     """Solve every point (a dict of parameters merged into ``common``) with every method.
 
     Returns ``{method: [Solution, ...]}`` in the order of ``points``. With ``warm_start`` a method that
     has a registered ``warm_start`` (the variational one) starts each point from the previous point's state.
+    ``method_options`` = {method: {option: value}} passes options to one method only.
     """
     out = {m: [] for m in methods}
     for m in methods:
         warm = registry.get(m).warm_start if warm_start else None
         prev = None
         for p in points:
-            kwargs = dict(common, **p)
+            kwargs = dict(common, **p, **(method_options or {}).get(m, {}))
             if warm is not None and prev is not None and prev.info.get("state") == "buckled":
                 kwargs.update(warm(prev.info))
             prev = registry.solve(method=m, **kwargs)
