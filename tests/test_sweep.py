@@ -13,9 +13,11 @@ from mtlib.interfaces.cli import main
 from mtlib.workflows.sweep import SweepSpec
 
 GRID = {"eps": [0.003, 0.01, 0.03, 0.1], "eta": [0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 100.0, 150.0, 200.0, 300.0]}
-SPEC = dict(grid=GRID, fixed={"phi": 2.5}, method="variational", warm_axis="eta", chunk_size=3)
+# the sweep's mechanics are under test, not the ansatz's error bound (which costs an envelope solve a point)
+FAST = {"model_error": False}
+SPEC = dict(grid=GRID, fixed={"phi": 2.5}, method="variational", warm_axis="eta", chunk_size=3, options=FAST)
 SMALL = dict(grid={"eps": [0.01, 0.05], "eta": [0.5, 1.0, 2.0]}, fixed={"phi": 2.5}, method="variational",
-             warm_axis="eta")
+             warm_axis="eta", options=FAST)
 
 
 def _comparable(records):
