@@ -93,7 +93,9 @@ def test_reduced_methods_land_within_their_error_or_refuse_with_the_reason(case)
             continue
         answered += 1
         if reference is None:
-            reference = mtlib.solve(phi=PHI, eps=EPS, medium=medium, tol=1e-6, **kw)  # the semi-infinite rod
+            # the semi-infinite rod; tol 1e-4 is far below the reduced methods' estimates (>= 1e-3 relative) and
+            # its own estimate is added below
+            reference = mtlib.solve(phi=PHI, eps=EPS, medium=medium, tol=1e-4, **kw)
         for f in ("energy", "amplitude", "decay_length"):
             if math.isnan(s.error_estimate[f]):  # a field the method says it cannot bound (a straight-rod answer
                 assert s.info.get("state") == "straight"  # has no decay length): NaN, never a small number

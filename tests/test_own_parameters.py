@@ -37,15 +37,18 @@ def _cli(*args):
     return subprocess.run([sys.executable, "-m", "mtlib", *args], capture_output=True, text=True, timeout=120)
 
 
-def test_the_command_line_takes_param_and_derive_prints_the_laws():
-    r = _cli("solve", "--phi", "2.5", "--eps", "0.1", "--medium", OWN, "--param", "a=0.7", "--tol", "1e-3", "--json")
-    assert r.returncode == 0, r.stderr
-    assert json.loads(r.stdout)["a"] == 0.7
+def test_the_command_line_takes_param_and_derive_prints_the_laws(capsys):
+    from mtlib.interfaces.cli import main
+
+    assert main(["solve", "--phi", "2.5", "--eps", "0.1", "--medium", OWN, "--param", "a=0.7", "--tol", "1e-3",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["a"] == 0.7
+    assert main(["derive", "--medium", "u**2/2 + u**6/6", "--json"]) == 0
+    laws = json.loads(capsys.readouterr().out)
+    assert laws["exponent"] == "1/4" and laws["tail"] == "finite zone"
+    # as a user meets it: a separate process, one line and exit 2 for a missing parameter
     r = _cli("solve", "--phi", "2.5", "--eps", "0.1", "--medium", OWN)
     assert r.returncode == 2 and "needs its parameter(s) ['a']" in r.stderr and "Traceback" not in r.stderr
-    r = _cli("derive", "--medium", "u**2/2 + u**6/6", "--json")
-    laws = json.loads(r.stdout)
-    assert r.returncode == 0 and laws["exponent"] == "1/4" and laws["tail"] == "finite zone"
 
 
 def test_a_parameter_of_the_medium_is_a_sweep_axis(tmp_path):
