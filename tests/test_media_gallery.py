@@ -119,3 +119,21 @@ def test_the_amplitude_exponent_of_the_sextic_is_a_quarter():
     slope = np.polyfit(np.log(loads**2 - 4), np.log(amps), 1)[0]
     assert slope == pytest.approx(0.25, abs=0.02)           # measured 0.263 (0.253 at ε = 1e-4)
     assert np.all(np.abs(amps / law - 1) < 0.04)            # measured 1.8–3.6 % below the law
+
+
+@pytest.mark.parametrize("name", ["sextic", "|u|^3", "cosh", "Fung"])
+def test_the_averaged_nonlinearity_matches_a_direct_average_of_the_medium(name):
+    """N(A) = <W(A sin θ)> − A²/4 (closed form, or the quadrature kernel) against a 20000-point average over a period."""
+    from mtlib.symbolic.averaged import averaged_kernel
+
+    medium, kw = GALLERY[name]
+    p = Params(phi=PHI, eps=EPS, medium=medium, **{k: v for k, v in kw.items() if k in ("eta", "us")},
+               medium_params={k: v for k, v in kw.items() if k not in ("eta", "us")})
+    N, dN, _ = averaged_kernel(p.medium_type.expression, p.medium_type.values(p))
+    _, W = _force_law(medium, kw)
+    theta = np.linspace(0.0, 2 * math.pi, 20001)[:-1]
+    for a in (0.1, 0.7, 1.3):
+        direct = np.mean(W(a * np.sin(theta))) - a**2 / 4
+        assert float(N(a)) == pytest.approx(direct, rel=1e-12, abs=1e-16)
+        slope = (np.mean(W((a + 1e-5) * np.sin(theta))) - np.mean(W((a - 1e-5) * np.sin(theta)))) / 2e-5 - a / 2
+        assert float(dN(a)) == pytest.approx(slope, rel=1e-7)

@@ -27,7 +27,7 @@ import numpy as np
 from ..model import Params
 from ..symbolic.averaged import averaged_kernel, leading_laws
 
-__all__ = ["Adiabatic", "adiabatic_state", "local_amplitude"]
+__all__ = ["Adiabatic", "adiabatic_state", "local_amplitude", "amplitude_at"]
 
 #: the table's smallest P − 2, relative to the load's φ − 2 (the leading-order law continues below it)
 _DEPTH = 1e-40
@@ -98,10 +98,10 @@ def _amplitude_table(params: Params, top: float):
 def local_amplitude(params: Params, P) -> np.ndarray:
     """A(P): the amplitude of the local wave under the compression P (0 where P <= 2)."""
     P = np.asarray(P, dtype=float)
-    return _amplitude_of(params, P**2 - 4, float(np.max(P) ** 2 - 4))
+    return amplitude_at(params, P**2 - 4, float(np.max(P) ** 2 - 4))
 
 
-def _amplitude_of(params: Params, Y, top: float) -> np.ndarray:
+def amplitude_at(params: Params, Y, top: float) -> np.ndarray:
     """A where G(A) − 4 = Y (= P² − 4, given directly so that P − 2 below 1e-16 keeps its digits)."""
     logY, logA, K, p = _amplitude_table(params, max(top, 1e-300))
     Y = np.maximum(np.asarray(Y, dtype=float), 0.0)
@@ -119,7 +119,7 @@ def adiabatic_state(params: Params, onset: float = 2.0, stretch: float = 1.0) ->
     eps = params.eps if params.eps > 0 else 1e-12
     y = np.geomspace(excess, excess * _DEPTH, _POINTS)[::-1]        # P − 2, increasing
     P = 2 + y
-    A = _amplitude_of(params, y * (4 + y), excess * (4 + excess))
+    A = amplitude_at(params, y * (4 + y), excess * (4 + excess))
     f = P / 8 * A**2
     c, p = _lead(params)
     beta = 2 / (p - 2)

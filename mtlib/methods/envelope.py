@@ -536,10 +536,10 @@ def _effective_eta(params: Params):
 
 def _local_eta(params: Params) -> float:
     from ..symbolic.averaged import averaged_kernel
-    from .adiabatic import _amplitude_of
+    from .adiabatic import amplitude_at
 
     excess = max(params.phi - 2.0, 1e-12)
-    a0 = float(_amplitude_of(params, np.array([4 * excess]), 4 * excess)[0])
+    a0 = float(amplitude_at(params, np.array([4 * excess]), 4 * excess)[0])
     _, dN, _ = averaged_kernel(params.medium_type.expression, params.medium_type.values(params))
     return 8 * float(dN(a0)) / (3 * a0**3)
 

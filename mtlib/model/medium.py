@@ -30,7 +30,7 @@ import sympy as sp
 
 from .energy import FOUNDATION, NONLINEARITY, PARAMETER_SYMBOLS, eta, u, us
 
-__all__ = ["Medium", "MEDIA", "parse", "parse_medium", "medium_parameters", "effective_eta", "resolve_abs_positive",
+__all__ = ["Medium", "MEDIA", "parse", "parse_medium", "medium_parameters", "effective_eta", "resolve_abs_positive", "first_term",
            "remove_abs_near_zero", "StrainLimitError"]
 
 
@@ -200,30 +200,34 @@ def resolve_abs_positive(w: sp.Expr, t: sp.Symbol) -> sp.Expr:
     return w.replace(sp.Abs, repl)
 
 
+def first_term(W: sp.Expr, name: str = "W") -> tuple[sp.Expr, sp.Expr] | None:
+    """(c, p) of the first nonlinear term of W: W − u²/2 ≈ c|u|^p as u → 0+ (SymPy numbers, or expressions in
+    W's parameters when they are left symbolic); None when W − u²/2 vanishes to order 12. A ValueError when
+    SymPy cannot expand W at 0.
+
+    >>> first_term(u**2/2 + eta*u**4/4 + u**6/6), first_term(u**2/2 + sp.Abs(u)**3/3)
+    ((eta/4, 4), (1/3, 3))
+    """
+    t = sp.Symbol("t", positive=True)
+    try:
+        w = resolve_abs_positive(W.subs(u, t), t) - t**2 / 2
+        series = sp.expand(sp.series(w, t, 0, 13).removeO())
+    except Exception as exc:  # noqa: BLE001  (SymPy cannot expand it: say so, never guess)
+        raise ValueError(f"medium {name!r}: SymPy cannot expand W(u) near u = 0 ({type(exc).__name__}); write it "
+                         "with functions that have a series at 0 (powers, |u|**p, exp, cosh, log, ...)") from None
+    terms = [term.as_coeff_exponent(t) for term in sp.Add.make_args(series) if term != 0]
+    terms = [(c, p) for c, p in terms if c != 0]
+    return min(terms, key=lambda cp: cp[1]) if terms else None
+
+
 @lru_cache(maxsize=1024)
 def _leading_term(medium: Medium, values: tuple) -> tuple[float, float] | None:
     # exact rationals: a float parameter leaves rounding residue in the cancelled u² term
     subs = {s: sp.Rational(v) for s, v in zip(medium.symbols.values(), values)}
-    t = sp.Symbol("t", positive=True)
-    try:
-        w = resolve_abs_positive(sp.sympify(medium.expression.subs(subs)).subs(u, t), t) - t**2 / 2
-        series = sp.expand(sp.series(w, t, 0, 13).removeO())
-    except Exception as exc:  # noqa: BLE001  (SymPy cannot expand it: say so, never guess)
-        raise ValueError(f"medium {medium.name!r}: SymPy cannot expand W(u) near u = 0 ({type(exc).__name__}); "
-                         "write it with functions that have a series at 0 (powers, |u|**p, exp, cosh, log, ...)") from None
-    terms = []
-    for term in sp.Add.make_args(series):
-        coeff, power = term.as_coeff_exponent(t)
-        if coeff.free_symbols or not coeff.is_number or coeff == 0:
-            continue
-        terms.append((float(power), float(coeff)))
-    if not terms:
-        return None
-    p, c = min(terms)
-    return (c, p)
+    lead = first_term(medium.expression.subs(subs), medium.name)
+    return None if lead is None else (float(lead[0]), float(lead[1]))
 
 
-# Evaluated for every solve (the methods' supports and the strain-limit check): cached by the parameter values.
 @lru_cache(maxsize=1024)
 def _eta_effective(medium: Medium, values: tuple) -> float:
     lead = _leading_term(medium, values)

@@ -37,7 +37,7 @@ import sympy as sp
 
 from ..model import eps, eta, phi, u
 from ..model.expression import to_expression
-from ..model.medium import resolve_abs_positive
+from ..model.medium import first_term, resolve_abs_positive
 
 __all__ = ["A", "sine_moment", "averaged_medium", "averaged_kernel", "leading_laws", "medium_laws"]
 
@@ -185,7 +185,7 @@ def medium_laws(medium, values: dict | None = None) -> dict:
                                                              if n in ("eta", "us")},
                     medium_params={n: float(values[s]) for n, s in medium.symbols.items()
                                    if n in medium.own_parameters}) if values else None
-    lead = medium.leading_term(params) if params is not None else _symbolic_leading(W)
+    lead = medium.leading_term(params) if params is not None else _symbolic_first_term(W)
     out = {"W": W, "averaged": averaged_medium(W), "leading_term": None, "laws": None, "note": None}
     if lead is not None:
         c, p = lead
@@ -201,14 +201,9 @@ def medium_laws(medium, values: dict | None = None) -> dict:
     return out
 
 
-def _symbolic_leading(W):
-    """(c, p) of the first nonlinear term with the parameters left symbolic (None if SymPy cannot tell)."""
+def _symbolic_first_term(W):
+    """:func:`mtlib.model.medium.first_term` with the parameters left symbolic (None if SymPy cannot expand W)."""
     try:
-        w = sp.expand(sp.series(resolve_abs_positive(W.subs(u, _t), _t) - _t**2 / 2, _t, 0, 13).removeO())
-    except Exception:  # noqa: BLE001
+        return first_term(W)
+    except ValueError:
         return None
-    terms = [t.as_coeff_exponent(_t) for t in sp.Add.make_args(w) if t != 0]
-    if not terms:
-        return None
-    c, p = min(terms, key=lambda cp: cp[1])
-    return (c, p)

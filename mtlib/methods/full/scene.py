@@ -84,20 +84,28 @@ def choose_scene(params: Params, tol: float, *, max_length=2e4) -> dict:
     """
     check_tol(tol)
     est = asymptotic_estimates(params)
-    lam = est["Lambda"]
+    wavelength = 2 * math.pi
+    coarse = min(START_SPACING, (tol / ERROR_CONSTANT) ** 0.25)
+    extra = {}
     if est["adiabatic"]:
-        return _adiabatic_scene(params, tol, est, max_length)
+        lam, reach, extra = _adiabatic_reach(params, tol, est)
+    else:
+        lam, reach = _quartic_reach(params, tol, est)
+    length = min(reach + 2 * wavelength, max_length)
+    return {"length": float(length), "coarse_spacing": coarse, "spacing": coarse / 2,
+            "expected_decay_length": lam, "wavelength": wavelength, "max_length": max_length, **extra}
+
+
+def _quartic_reach(params, tol, est):
+    """(Λ, the distance where the profile has fallen to tol/10) from the paper's decay length."""
+    lam = est["Lambda"]
     # Near the onset the decay length is set by the distance to it, not by ε/η: the envelope's
     # curvature term A'² against (φ−2)A²/4 gives a length ~2/√(φ−2), which outgrows √(12η/ε) for
     # φ − 2 ≲ ε/(3η). A domain sized from √(12η/ε) alone is then too short, and its own (L-dependent)
     # onset sits close enough to φ to change the answer; 8/(φ−2) keeps a factor √2 in hand.
     if params.phi > 2 and math.isfinite(lam):
         lam = math.sqrt(lam**2 + 8.0 / (params.phi - 2.0))
-    wavelength = 2 * math.pi
-    length = min(lam * math.log(10 / tol) + 2 * wavelength, max_length) if math.isfinite(lam) else max_length
-    coarse = min(START_SPACING, (tol / ERROR_CONSTANT) ** 0.25)
-    return {"length": float(length), "coarse_spacing": coarse, "spacing": coarse / 2,
-            "expected_decay_length": lam, "wavelength": wavelength, "max_length": max_length}
+    return lam, (lam * math.log(10 / tol) if math.isfinite(lam) else math.inf)
 
 
 #: the measured cost of the full numerics (newton, tol 1e-4, φ = 2.5, η = 1, ε = 1e-2 … 5e-6 on a shared 2-core
@@ -157,20 +165,15 @@ def _shorter_decay(params: Params, lam_max: float) -> str:
     return out
 
 
-def _adiabatic_scene(params, tol, est, max_length) -> dict:
-    """The scene of a medium without a quartic first term: the domain reaches where the adiabatic amplitude
-    has fallen to tol/10 of the load's (a finite buckled zone: its end and an exponential tail over its
-    e-folding length Λ), plus two wavelengths."""
+def _adiabatic_reach(params, tol, est):
+    """(Λ, reach, extra scene fields) of a medium without a quartic first term: the domain reaches where the
+    adiabatic amplitude has fallen to tol/10 of the load's (a finite buckled zone: its end and an exponential tail
+    over its e-folding length Λ)."""
     st = adiabatic_state(params)
-    wavelength = 2 * math.pi
     reach = st.length_to(tol / 10)
     if st.tail == "finite zone":  # beyond the zone the rod is nearly straight and u decays exponentially,
         reach = st.zone_end + est["Lambda"] * math.log(10 / tol)  # measured: over about the zone's e-length
-    length = min(reach + 2 * wavelength, max_length)
-    coarse = min(START_SPACING, (tol / ERROR_CONSTANT) ** 0.25)
-    return {"length": float(length), "coarse_spacing": coarse, "spacing": coarse / 2,
-            "expected_decay_length": est["Lambda"], "wavelength": wavelength, "max_length": max_length,
-            "tail": st.tail}
+    return est["Lambda"], reach, {"tail": st.tail}
 
 
 def adiabatic_profile(x, phi, eps, eta, spacing=0.0, *, onset=2.0, stretch=1.0, amplitude_cap=None) -> dict:
