@@ -40,6 +40,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/solver_benchmark.py
 	$(BIN)/python benchmarks/envelope_benchmark.py --write
 	$(BIN)/python benchmarks/speed_vs_error.py --study --write
+	$(BIN)/python benchmarks/estimate_bounds.py --write
 	$(BIN)/python benchmarks/sweep_throughput.py --write
 
 clean:

@@ -91,7 +91,8 @@ def test_cli_json_prints_one_object_with_the_design_fields():
 
 
 def test_the_estimate_bounds_the_ansatz_own_error_through_the_envelope_model():
-    """|variational − exact| <= |variational − envelope| + the envelope's estimate: measured 0.01–0.85 of it."""
+    """|variational − exact| <= |variational − envelope| + the envelope's estimate: at most 0.96 of it
+    over 30 cases (benchmarks/estimate_bounds.py)."""
     for phi, medium, kw in ((2.2, "quartic", {"eta": 1.0}), (2.5, "u**2/2 + u**6/6", {})):
         v = mtlib.solve(phi=phi, eps=0.1, medium=medium, method="variational", **kw)
         n = mtlib.solve(phi=phi, eps=0.1, medium=medium, tol=1e-6, **kw)

@@ -72,9 +72,9 @@ NAME = "envelope"
 #: estimate for its second order): a margin for the stretched grid, whose error constant varies along the rod
 REFINEMENT_SAFETY = 3.0
 #: the model's own truncation enters every field's error estimate as this times the relative energy gain of a
-#: local wavenumber shift, ∫A²(φ − εW − 2)²/16 / |F| (≈ (φ − 2)/2): measured against the full numerics (φ = 2.05–4,
-#: ε = 0.01 and 0.1; quartic, quartic + sextic, exponential media) every field's actual relative error is at most
-#: 0.29 of it (energy; amplitude 0.19, decay length 0.18, wavenumber 0.1), so 1 keeps a factor > 3
+#: local wavenumber shift, ∫A²(φ − εW − 2)²/16 / |F| (≈ (φ − 2)/2): against the full numerics (φ = 2.05–4,
+#: ε = 0.01 and 0.1; quartic, quartic + sextic, exponential and sextic media; benchmarks/estimate_bounds.py) every
+#: field's actual error is at most 0.33 of the whole estimate (energy; amplitude 0.22, decay length 0.29)
 MODEL_ERROR_SAFETY = 1.0
 
 
