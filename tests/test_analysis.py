@@ -86,3 +86,15 @@ def test_crest_heights_are_accurate_to_high_order_in_the_spacing():
         errs.append(np.max(np.abs(ap[near] - exact)))
     assert errs[-1] < 1e-6
     assert errs[0] / errs[1] > 16 and errs[1] / errs[2] > 16  # at least fourth order
+
+
+def test_amplitude_is_the_highest_crest_not_the_crest_at_the_largest_sample():
+    # a nearly flat envelope sampled at h = 0.4: the first crest falls between nodes, a later one on a node, so
+    # the largest sample sits on the wrong crest (the old rule reported 0.99892 here: 9e-4 low)
+    x = np.arange(0, 60.0001, 0.4)
+    u = (1 - 1e-4 * x) * np.sin(1.018 * x)
+    assert x[np.argmax(np.abs(u))] > 2 * np.pi  # the trap is set: the largest sample is beyond the first crest
+    xd = np.linspace(0, 60, 600001)
+    exact = np.max(np.abs((1 - 1e-4 * xd) * np.sin(1.018 * xd)))
+    for a in (analysis.amplitude(x, u), analysis.analyse(x, u)["amplitude"]):
+        assert abs(a - exact) <= 1e-6 * exact

@@ -42,9 +42,13 @@ def test_just_above_onset_converges_and_the_domain_follows(near_onset):
     lam = [near_onset[d].decay_length for d in (1e-2, 1e-3, 1e-4)]
     L = [near_onset[d].domain_length for d in (1e-2, 1e-3, 1e-4)]
     # the decay length diverges as φ → onset⁺ and the scene follows it: the domain is sized from the
-    # distance to the onset (choose_scene) and grown if still loud, so the far end is quiet
+    # distance to the onset (choose_scene) and grown if still loud, so the far end is quiet: the fields change by
+    # about the square of its relative amplitude, and the doubled rod's change (the domain error) is below tol
     assert lam[0] < lam[1] < lam[2] and L[0] < L[1] < L[2]
-    assert all(s.info["far_end_ratio"] <= 1e-4 for s in near_onset.values())
+    for s in near_onset.values():
+        assert s.info["far_end_ratio"] ** 2 <= 1e-4
+        domain = s.info["levels"]["domain_error"]
+        assert all(domain[k] <= 1e-4 * abs(getattr(s, k)) for k in ("energy", "amplitude", "decay_length"))
 
 
 def test_near_onset_the_amplitude_vanishes_faster_than_the_square_root_law(near_onset):

@@ -144,7 +144,8 @@ def test_lowest_of_several_minima_is_returned():
     L = 60.0
     x = np.linspace(0, L, 601)
     prof = 0.66 * np.exp(-x / 11) * np.sin(x)
-    s = solve_full(p, tol=1e-3, problem="symmetric", length=L, initial=(x, prof - prof[::-1]), refine=False)
+    s = solve_full(p, tol=1e-3, problem="symmetric", length=L, initial=(x, prof - prof[::-1]), refine=False,
+                   screen_starts=True)
     starts = {st["name"]: st for st in s.info["starts"]}
     assert set(starts) == {"initial", "ansatz", "ansatz_long"}
     assert all(st["converged"] and st["lambda_min"] > 0 for st in starts.values())
@@ -153,6 +154,15 @@ def test_lowest_of_several_minima_is_returned():
     assert s.info["best_start"] == min(starts, key=lambda k: starts[k]["energy"])
     # the returned profile is the mirror-symmetric one
     assert np.max(np.abs(s.u - s.u[::-1])) <= 1e-6 * s.amplitude
+
+
+def test_one_start_by_default_and_the_screening_start_on_request():
+    p = Params(phi=2.5, eps=0.1, eta=1.0)
+    plain = solve_full(p, tol=1e-3, refine=False)
+    screened = solve_full(p, tol=1e-3, refine=False, screen_starts=True)
+    assert [st["name"] for st in plain.info["starts"]] == ["ansatz"]
+    assert [st["name"] for st in screened.info["starts"]] == ["ansatz", "ansatz_long"]
+    assert abs(plain.energy - screened.energy) <= 1e-12 * abs(plain.energy)
 
 
 def test_error_estimate_bounds_the_error_against_a_fine_reference():

@@ -160,18 +160,19 @@ def amplitude(x, u) -> float:
 
 
 def _amplitude(x, u, crests=None) -> float:
-    """max |u|; ``crests`` (heights, sample indices) of :func:`_peaks`, if known, spare refining the largest again."""
+    """max |u|: the highest refined crest (or sample, e.g. at an end); ``crests`` (heights, sample indices) of
+    :func:`_peaks`, if known.
+
+    Not the crest at the largest sample: where the envelope is flat (weak coupling) neighbouring crests differ
+    less than a crest's sampled height falls short of its peak ((qh)²/8 between nodes), so the largest sample
+    can sit on the wrong crest (at h = 0.4, ε = 1e-5 it picked the second: 0.8605 for 0.8624).
+    """
     a = np.abs(u)
-    k = int(np.argmax(a))
-    if a[k] == 0.0:
+    top = float(np.max(a))
+    if top == 0.0:
         return 0.0
-    if crests is not None and np.any(crests[1] == k):
-        return float(max(crests[0][np.flatnonzero(crests[1] == k)[0]], a[k]))
-    if 0 < k < x.size - 1:
-        s = np.sign(u[k])
-        _, val = _refine(x, s * u, np.array([k]))
-        return float(max(val[0], a[k]))
-    return float(a[k])
+    heights = (crests if crests is not None else _peaks(x, u)[1:])[0]
+    return max(top, float(np.max(heights))) if heights.size else top
 
 
 def fit_window(x, u, fractions=DEFAULT_WINDOW):

@@ -4,7 +4,7 @@ transfer of a profile between grids (with the phase correction of the discrete w
 >>> from mtlib.model import Params
 >>> sc = choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-4)
 >>> round(sc["length"], 1), sc["spacing"]
-(146.8, 0.1)
+(125.6, 0.1)
 """
 from __future__ import annotations
 
@@ -27,6 +27,15 @@ START_SPACING = 0.2
 #: the estimated relative error of the extrapolated fields is about this times h⁴ (h: the coarse spacing;
 #: measured on the Fig 1 case, worst field the decay length); the scene aims at a third of tol
 ERROR_CONSTANT = 7e-3
+#: the domain of a medium with a quartic first term (an exponential tail over Λ) reaches L = Λ·(REACH_OFFSET +
+#: ln(10/tol)/REACH_RATE) + two wavelengths. Measured (Fig 1, ε = 0.01, φ = 2.01 and 4; L = 3…16Λ against 30Λ, the
+#: fields in one fit window): the energy and max|u| change by about the square of the far end's relative amplitude
+#: (1e-9 by L = 8Λ), the decay length, whose fit window ends near 4Λ, by e^-1.3 … e^-1.8 per Λ beyond 5Λ: tol/10 at
+#: 6Λ (tol 1e-1), 8.5Λ (1e-4), 11Λ (1e-6), 14.5Λ (1e-8). The law covers these; the doubled-domain estimate of every
+#: solve measures what is left, and the solve lengthens the rod when that exceeds tol
+REACH_OFFSET, REACH_RATE = 2.5, 1.6
+#: the far end is quiet when (max|u| there / max|u|)^DOMAIN_POWER <= tol (energy and max|u| change by about its square)
+DOMAIN_POWER = 2.0
 
 
 @lru_cache(maxsize=1)
@@ -80,7 +89,7 @@ def choose_scene(params: Params, tol: float, *, max_length=2e4) -> dict:
 
     >>> sc = choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-4)
     >>> round(sc["length"], 1), sc["spacing"], round(choose_scene(Params(phi=2.5, eps=0.1, eta=1.0), 1e-8)["spacing"], 4)
-    (146.8, 0.1, 0.0173)
+    (125.6, 0.1, 0.0173)
     """
     check_tol(tol)
     est = asymptotic_estimates(params)
@@ -105,7 +114,13 @@ def _quartic_reach(params, tol, est):
     # onset sits close enough to φ to change the answer; 8/(φ−2) keeps a factor √2 in hand.
     if params.phi > 2 and math.isfinite(lam):
         lam = math.sqrt(lam**2 + 8.0 / (params.phi - 2.0))
-    return lam, (lam * math.log(10 / tol) if math.isfinite(lam) else math.inf)
+    return lam, (lam * _reach_in_decay_lengths(tol) if math.isfinite(lam) else math.inf)
+
+
+def _reach_in_decay_lengths(tol):
+    """L/Λ of an exponential tail for ``tol`` (see REACH_OFFSET); at loose tol the profile's own fall to tol/10,
+    ln(10/tol), is the shorter."""
+    return min(math.log(10 / tol), REACH_OFFSET + math.log(10 / tol) / REACH_RATE)
 
 
 #: the measured cost of the full numerics (newton, tol 1e-4, φ = 2.5, η = 1, ε = 1e-2 … 5e-6 on a shared 2-core
@@ -132,7 +147,7 @@ def check_budget(params: Params, tol: float, scene: dict, *, time_limit: float, 
         raise ValueError(f"load phi={params.phi:g} is out of range for the full numerics: its wave (wavenumber "
                          f"sqrt(phi/2) = {q:.3g}) is not resolved by the start grid (spacing {START_SPACING}: q h = "
                          f"{q * START_SPACING:.3g} > 1); allowed: phi <= {2 / START_SPACING**2:g}")
-    reach = math.log(10 / tol)
+    reach = _reach_in_decay_lengths(tol)
     need = choose_scene(params, tol, max_length=math.inf)["length"] if capped else 0.0
     if need > L_max:
         raise ValueError(f"the decay length Lambda = {lam:.4g} needs a domain of {need:.4g} (where the profile has "

@@ -9,24 +9,25 @@ The pipeline of one solve (``solve_full`` is a short driver over one module-leve
 
 1. **Scene** (``_scene``, from :func:`.scene.choose_scene`): the expected decay length Λ = √(12η/ε)
    (η the medium's effective quartic coefficient, corrected for the geometric nonlinearity) and the
-   wavelength 2π fix the domain L = Λ ln(10/tol) + 2·2π (so the envelope has fallen below tol/10 of the
-   amplitude at the far end) and the grid: 2h = min(0.2, (tol/7e-3)^¼) for the coarse level, h for the
-   reported one (``_resolve`` halves both while the error estimate exceeds tol).
+   wavelength 2π fix the domain L = Λ·min(ln(10/tol), 2.5 + ln(10/tol)/1.6) + 2·2π (where the fields' change
+   from cutting the rod has fallen below tol/10, measured) and the grid: 2h = min(0.2, (tol/7e-3)^¼) for the
+   coarse level, h for the reported one.
 2. **Onset** (``onset_load``): if φ does not exceed the load at which the discretised straight
    rod loses stability, the answer is u ≡ 0 (``info['state'] = 'straight'``, converged; ``_straight``).
-3. **Starts** (``_starts``, ``_screen_starts``) on a cheap grid (h = 0.2): the asymptotic ansatz
-   ψ e^{-x/Λ} sin x and a longer-decaying variant (2Λ), plus ``initial=`` (x, u) if given (warm start);
+3. **Start** (``_starts``, ``_screen_starts``) on a cheap grid (h = 0.2): the adiabatic profile, plus
+   ``initial=`` (x, u) if given (warm start) and, with ``screen_starts=True``, a longer-decaying variant (2Λ);
    each minimised and checked for stability; the lowest energy wins, and starts that ended in a
    different state are reported.
 4. **Grid sequencing** (``_sequence_grids``): the chosen state is interpolated to the coarse and the
-   reported grids (Newton needs a few steps on each). The far end is checked: if |u| in the last 10 % of
-   the rod exceeds tol·amplitude, L is doubled (up to ``max_length``).
+   reported grids (Newton needs a few steps on each). The far end is checked: if (|u| in the last 10 % of
+   the rod / max|u|)² exceeds tol, L is doubled (up to ``max_length``).
 5. **Stability** on the reported grid (``_stability``): the start grid's soft mode's Rayleigh quotient,
    and an O(N) positive-definiteness certificate (else that grid's own smallest eigenvalue).
-6. **Extrapolation and error estimate** (``_extrapolate``, ``_refinement``): the fields and v are
-   Richardson-extrapolated over the nested grids (h, 2h) — fourth order —; the same extrapolation over
-   (2h, 4h) and a doubled domain (2L at 2h) give, for every quantity Q, 3·|R_h − R_2h|/15 + |Q_{2L} − Q_L|,
-   all analysed in the same fit window.
+6. **Extrapolation and error estimate** (``_extrapolate``, ``_refinement``, ``_resolve``): the fields and v are
+   Richardson-extrapolated over the nested grids (h, 2h) — fourth order —; for every quantity Q the estimate is
+   the grid part 3·|R_h − R_2h|/15 (the same extrapolation over (2h, 4h)) plus the domain part |Q_{2L} − Q_L|
+   on the coarsest grid 4h, all analysed in the same fit window. While it exceeds tol, the larger part is
+   acted on: the spacings halved, or the rod made 1.5× longer.
 7. **Report** (``_messages``, ``_info``): the message and the ``info`` dict of the Solution.
 
 >>> from mtlib.model import Params
@@ -51,7 +52,7 @@ from ..conditions import stiffening
 from ..solution import ERROR_FIELDS, Solution, refinement_error
 from .discretisation import PROBLEMS, Discretisation
 from .minimise import newton_minimise, scipy_minimise
-from .scene import (START_SPACING, _adiabatic_start, _cached_onset, _extend, _intervals, _phase_warp, _resample,
+from .scene import (DOMAIN_POWER, START_SPACING, _adiabatic_start, _cached_onset, _extend, _intervals, _phase_warp, _resample,
                     asymptotic_estimates, check_budget, choose_scene, discrete_onset)
 from .stability import certify_positive_definite, onset_load, smallest_eigenvalue
 
@@ -161,7 +162,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     if run.out_of_time():
         msgs.insert(0, f"time budget time_limit={budget:g} s exhausted: the best state so far is reported "
                        "(raise time_limit or tol)")
-    converged = bool(seq.r_f["converged"] and (seq.far <= tol or length is not None) and not run.out_of_time())
+    converged = bool(seq.r_f["converged"] and (_quiet(seq.far, tol) or length is not None) and not run.out_of_time())
     stab = _stability(run, d_s, starts["best"], seq.d_f, seq.r_f, msgs)
     if stab["lambda_min"] is not None and stab["lambda_min"] < -1e-8:
         converged = False
@@ -204,7 +205,7 @@ class _Run:
         return _phase_warp(self.params, self.est, h_from, h_to)
 
 
-_OPTIONS = ("maxiter", "time_limit", "gtol", "observed_order", "warm_only", "fit_window")
+_OPTIONS = ("maxiter", "time_limit", "gtol", "observed_order", "warm_only", "fit_window", "screen_starts")
 
 
 def _check_options(method, problem, tol, length, spacing, options):
@@ -245,12 +246,20 @@ def _start_spacing(scene):
     return max(h_coarse, min(START_SPACING, h_coarse * 4))
 
 
+#: the screening start (``screen_starts=True``): a longer-decaying adiabatic profile that looks for a lower state.
+#: Off by default: over 60 cases (the quartic, stiffening, sextic and quartic + sextic media; ε = 0.1, 0.01, 1e-3;
+#: φ = 2.02 … 4; tol 1e-3) it ended in the ansatz's state 47 times and unfinished at a higher energy 13 times,
+#: never lower, while costing a third of a small solve
+SCREEN_STRETCH = 2.0
+
+
 def _starts(run: _Run, d_s, onset, initial):
-    """The starts on the cheap grid: the adiabatic profile (the right phase over many wavelengths), a
-    longer-decaying variant, and a warm start if given (first, or alone with ``warm_only``)."""
+    """The starts on the cheap grid: the adiabatic profile (the right phase over many wavelengths), with
+    ``screen_starts`` a longer-decaying variant, and a warm start if given (first, or alone with ``warm_only``)."""
     params, est = run.params, run.est
-    starts = [("ansatz", _adiabatic_start(d_s, params, est, onset)),
-              ("ansatz_long", _adiabatic_start(d_s, params, est, onset, stretch=2.0))]
+    starts = [("ansatz", _adiabatic_start(d_s, params, est, onset))]
+    if run.options.get("screen_starts"):
+        starts.append(("ansatz_long", _adiabatic_start(d_s, params, est, onset, stretch=SCREEN_STRETCH)))
     if initial is None:
         if run.options.get("warm_only"):
             raise ValueError("option warm_only=True needs initial=(x, u)")
@@ -315,11 +324,16 @@ def _sequence_grids(run: _Run, d_s, best, scene, tol, length, max_length) -> _Se
         r_f = run.minimise(d_f, _resample(d_c.x, d_c.full_u(r_c["y"]), d_f, run.warp(d_c.h, d_f.h)))
         u_f = d_f.full_u(r_f["y"])
         far = _far_end_ratio(d_f, u_f, run.problem)
-        if far <= tol or 2 * L > max_length or length is not None or run.out_of_time():
+        if _quiet(far, tol) or 2 * L > max_length or length is not None or run.out_of_time():
             return _Sequence(L, n0, d_c, r_c, d_f, r_f, u_f, far, doublings)
         doublings += 1
         x_prev, u_prev, h_prev = d_f.x, u_f, d_f.h
         L = 2 * L
+
+
+def _quiet(far, tol) -> bool:
+    """Whether the far end is quiet enough for ``tol``: the fields' domain error is about far^DOMAIN_POWER."""
+    return far**DOMAIN_POWER <= tol
 
 
 def _far_end_ratio(d, u, problem):
@@ -341,7 +355,7 @@ def _messages(seq: _Sequence, starts, tol, length):
         msgs.append(f"start grid (intermediate): {best['message']}")
     if not seq.r_c["converged"]:
         msgs.append(f"coarse grid (intermediate): {seq.r_c['message']}")
-    if seq.far > tol:
+    if not _quiet(seq.far, tol):
         why = "the given length is kept" if length is not None else "max_length reached"
         msgs.append(f"far end not quiet: |u| there is {seq.far:.1e} of the amplitude at L={seq.L:.4g} ({why})")
     if starts["elsewhere"]:
@@ -412,24 +426,31 @@ def _richardson(fine: dict, coarse: dict, factor: float) -> dict:
     return dict(fine, **{k: fine[k] + (fine[k] - coarse[k]) / factor for k in ERROR_FIELDS})
 
 
-#: at most this many halvings of the scene's spacings when the error estimate exceeds tol
+#: at most this many refinements (a halving of the scene's spacings or a longer rod) when the error estimate exceeds tol
 MAX_REFINEMENTS = 3
 
 
 def _resolve(run: _Run, d_s, best, scene, tol, length, spacing, max_length, refine):
-    """Grid sequencing, extrapolation and its error estimate; while the estimate exceeds ``tol`` (and the
-    spacing is the scene's own), halve the spacings and go on from the finest solution so far."""
+    """Grid sequencing, extrapolation and its error estimate; while the estimate exceeds ``tol``, act on its larger
+    part: the grid's (halve the spacings, if they are the scene's own) or the domain's (lengthen the rod by half,
+    if the length is the scene's own), and go on from the finest solution so far."""
     grid, state = d_s, best
-    for halvings in range(MAX_REFINEMENTS + 1):
+    for refinements in range(MAX_REFINEMENTS + 1):
         seq = _sequence_grids(run, grid, state, scene, tol, length, max_length)
         # fit_window=(x_first, x_last): measure in another solution's window (a reference for it)
         ext = _extrapolate(seq.d_f, seq.r_f, seq.d_c, seq.r_c, run.options.get("fit_window"))
         msgs: list = []
-        err, levels = _refinement(run, seq, ext, tol, refine, msgs)
-        levels["halvings"] = halvings
-        if not (refine and spacing is None and _worst_relative(err, ext["fields"]) > tol) or run.out_of_time():
+        err, levels, parts = _refinement(run, seq, ext, tol, refine, msgs)
+        levels["refinements"] = refinements
+        grid_part, domain_part = (_worst_relative(p, ext["fields"]) for p in parts)
+        if not (refine and _worst_relative(err, ext["fields"]) > tol) or run.out_of_time():
             break
-        scene = dict(scene, coarse_spacing=scene["coarse_spacing"] / 2, spacing=scene["spacing"] / 2)
+        if domain_part > grid_part and length is None and 1.5 * seq.L <= max_length:
+            scene = dict(scene, length=1.5 * seq.L)
+        elif spacing is None:
+            scene = dict(scene, coarse_spacing=scene["coarse_spacing"] / 2, spacing=scene["spacing"] / 2)
+        else:
+            break
         grid, state = seq.d_f, seq.r_f
     return seq, ext, err, levels, msgs
 
@@ -440,36 +461,40 @@ def _worst_relative(err, q) -> float:
 
 
 def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs):
-    """(error_estimate, levels): the extrapolation repeated one level down (grids 2h and 4h) against the
-    reported one, |R_h − R_2h|/15 times a safety factor, plus the doubled domain's change (at 2h); every level
-    analysed in the reported fit window (NaN without ``refine``)."""
+    """(error_estimate, levels, (grid part, domain part)): the grid part is the extrapolation repeated one level
+    down (grids 2h and 4h) against the reported one, |R_h − R_2h|/15 times a safety factor; the domain part is the
+    change on the coarsest grid (4h) when the rod is doubled (the domain error hardly depends on h: a cheap grid
+    measures it). Each level is analysed in the fit window of the level it is compared with (NaN without
+    ``refine``)."""
     qf, qc = ext["fields"], ext["coarse"]
-    err = {k: math.nan for k in ERROR_FIELDS}
+    nan = {k: math.nan for k in ERROR_FIELDS}
     levels = {"reported": dict(length=seq.L, intervals=seq.d_f.N, **{k: qf[k] for k in ERROR_FIELDS})}
     if not refine:
-        return err, levels
-    window = qf["fit_window"]
+        return dict(nan), levels, (nan, nan)
     d_c, r_c = seq.d_c, seq.r_c
     d_0 = run.level(seq.L, seq.n0, 0)
     r_0 = run.minimise(d_0, _resample(d_c.x, d_c.full_u(r_c["y"]), d_0, run.warp(d_c.h, d_0.h)))
     # level 0 in the crests the coarse level used (qc's window), as the extrapolation of each pair does
-    qlow = _richardson(qc, _quantities(d_0, r_0, qc["fit_window"]), (d_0.h / d_c.h) ** ORDER - 1.0)
-    d_2L = run.level(2 * seq.L, seq.n0, 2)  # the coarse spacing on twice the length
-    r_2L = run.minimise(d_2L, _extend(d_c.x, d_c.full_u(r_c["y"]), d_2L))
-    q2L = _quantities(d_2L, r_2L, window)
-    for k in ERROR_FIELDS:
-        err[k] = (refinement_error(qf[k], qlow[k], order=EXTRAPOLATED_ORDER, safety=EXTRAPOLATION_SAFETY)
-                  + abs(q2L[k] - qc[k]))
+    q0 = _quantities(d_0, r_0, qc["fit_window"])
+    qlow = _richardson(qc, q0, (d_0.h / d_c.h) ** ORDER - 1.0)
+    d_2L = run.level(2 * seq.L, 2 * seq.n0, 0)  # the coarsest spacing on twice the length
+    r_2L = run.minimise(d_2L, _extend(d_0.x, d_0.full_u(r_0["y"]), d_2L))
+    q2L = _quantities(d_2L, r_2L, qc["fit_window"])
+    grid = {k: refinement_error(qf[k], qlow[k], order=EXTRAPOLATED_ORDER, safety=EXTRAPOLATION_SAFETY)
+            for k in ERROR_FIELDS}
+    domain = {k: abs(q2L[k] - q0[k]) for k in ERROR_FIELDS}
+    err = {k: grid[k] + domain[k] for k in ERROR_FIELDS}
     levels["coarse"] = dict(length=seq.L, intervals=d_c.N, **{k: qc[k] for k in ERROR_FIELDS})
     levels["extrapolated_below"] = dict(length=seq.L, intervals=d_c.N, **{k: qlow[k] for k in ERROR_FIELDS})
     levels["doubled_domain"] = dict(length=2 * seq.L, intervals=d_2L.N, **{k: q2L[k] for k in ERROR_FIELDS})
+    levels["domain_error"] = domain
     for name, r in (("coarsest grid", r_0), ("doubled-domain grid", r_2L)):
         if not r["converged"]:
             msgs.append(f"{name}: {r['message']}")
     worst = _worst_relative(err, qf)
     if worst > tol:
         msgs.append(f"estimated relative error {worst:.1e} exceeds tol={tol:g}")
-    return err, levels
+    return err, levels, (grid, domain)
 
 
 def _observed_order(run: _Run, seq: _Sequence):
