@@ -50,11 +50,12 @@ from ...model import Params, check_tol
 from .. import registry
 from ..conditions import stiffening
 from ..solution import ERROR_FIELDS, Solution, refinement_error
+from .deflation import equilibrium_newton
 from .discretisation import PROBLEMS, Discretisation
 from .minimise import newton_minimise, scipy_minimise
 from .scene import (DOMAIN_POWER, START_SPACING, _adiabatic_start, _cached_onset, _extend, _intervals, _phase_warp, _resample,
                     asymptotic_estimates, check_budget, choose_scene, discrete_onset)
-from .stability import certify_positive_definite, onset_load, smallest_eigenvalue
+from .stability import certify_positive_definite, morse_index, onset_load, smallest_eigenvalue
 
 __all__ = ["solve_full", "choose_scene", "asymptotic_estimates", "onset_load", "discrete_onset",
            "Discretisation", "MINIMISERS"]
@@ -126,7 +127,11 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     ``DEFAULT_TIME_LIMIT`` = 60) cap the minimisers — reaching a cap gives ``converged=False`` with the best state
     so far and says so in ``message``; a scene predicted beyond the budget (:func:`.scene.check_budget`: a decay
     longer than the default ``max_length`` = 2e4 holds, a grid beyond memory or ``time_limit``) is refused up front; ``fit_window`` =
-    (x_first, x_last) measures the fields in that window (another solution's ``info['fit_window']``).
+    (x_first, x_last) measures the fields in that window (another solution's ``info['fit_window']``);
+    ``screen_starts=True`` adds a longer-decaying start; ``equilibrium=True`` (with ``initial=``) refines *any*
+    equilibrium, a saddle as well as a minimum: every grid is solved by Newton on ∇E = 0 (no energy descent, no
+    saddle escape), and ``info`` carries its ``morse_index`` (negative Hessian eigenvalues on the reported grid)
+    and lowest ``eigenvalues`` instead of the stability verdict (see :mod:`mtlib.workflows.states`).
 
     ``info`` keys: state ('buckled' | 'straight'), onset_load, phi_c_asymptotic,
     onset_minus_phi_c, problem, scene, iterations (per level), gradient_norm, newton_step,
@@ -163,8 +168,9 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
         msgs.insert(0, f"time budget time_limit={budget:g} s exhausted: the best state so far is reported "
                        "(raise time_limit or tol)")
     converged = bool(seq.r_f["converged"] and (_quiet(seq.far, tol) or length is not None) and not run.out_of_time())
-    stab = _stability(run, d_s, starts["best"], seq.d_f, seq.r_f, msgs)
-    if stab["lambda_min"] is not None and stab["lambda_min"] < -1e-8:
+    stab = (_morse(seq.d_f, seq.r_f) if options.get("equilibrium")
+            else _stability(run, d_s, starts["best"], seq.d_f, seq.r_f, msgs))
+    if stab["lambda_min"] is not None and stab["lambda_min"] < -1e-8 and not options.get("equilibrium"):
         converged = False
         msgs.append(f"the state found is unstable (smallest Hessian eigenvalue {stab['lambda_min']:.2e})")
     observed = _observed_order(run, seq) if options.get("observed_order") else None
@@ -194,6 +200,8 @@ class _Run:
 
     def minimise(self, d, y0, check_stability=False, options=None):
         options = self.options if options is None else options
+        if options.get("equilibrium"):  # any equilibrium, a saddle as well as a minimum: Newton on ∇E = 0
+            return equilibrium_newton(d, y0, maxiter=options.get("maxiter", 40))
         # the budget is the whole solve's: each minimisation gets what is left of it
         left = max(options["deadline"] - time.perf_counter(), 0.0)
         return _minimise(d, y0, self.method, check_stability, dict(options, time_limit=left))
@@ -205,7 +213,8 @@ class _Run:
         return _phase_warp(self.params, self.est, h_from, h_to)
 
 
-_OPTIONS = ("maxiter", "time_limit", "gtol", "observed_order", "warm_only", "fit_window", "screen_starts")
+_OPTIONS = ("maxiter", "time_limit", "gtol", "observed_order", "warm_only", "fit_window", "screen_starts",
+            "equilibrium")
 
 
 def _check_options(method, problem, tol, length, spacing, options):
@@ -364,6 +373,14 @@ def _messages(seq: _Sequence, starts, tol, length):
         msgs.append(f"screening start(s) {starts['unfinished']} unfinished within their budget, at higher energy "
                     f"than '{best_name}'")
     return msgs
+
+
+def _morse(d_f, r_f) -> dict:
+    """The stability fields of an equilibrium found by ``equilibrium=True``: its Morse index on the reported grid
+    (the number of negative eigenvalues of H/h; 0: stable) and the lowest eigenvalues."""
+    index, vals = morse_index(d_f, r_f["y"])
+    return dict(lambda_min=float(vals[0]), lambda_min_grid_points=d_f.N + 1, lambda_min_rayleigh=math.nan,
+                stable_certified=index == 0 and vals.size == 1, morse_index=index, eigenvalues=[float(v) for v in vals])
 
 
 def _stability(run: _Run, d_s, best, d_f, r_f, msgs) -> dict:

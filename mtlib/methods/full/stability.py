@@ -3,6 +3,8 @@
 - ``smallest_eigenvalue``: λ_min of the Hessian per unit length (H/h, grid-independent), by ARPACK
   shift-invert with the banded factorisation, shifted below a rigorous lower bound so that the
   eigenvalue nearest the shift is the smallest one.
+- ``morse_index``: the number of negative eigenvalues of the Hessian (0: stable; an equilibrium of index k has k
+  independent directions downhill), from its lowest eigenvalues by the same shift-invert Lanczos.
 - ``certify_positive_definite``: an O(N) proof that the Hessian is positive definite (banded Cholesky
   of its local part H_B ⪯ H).
 - ``onset_load``: the load at which the straight rod u ≡ 0 of the discretised problem loses stability
@@ -82,6 +84,13 @@ def smallest_eigenvalue(d: Discretisation, y, *, return_vector=False, tol=1e-6):
     Shift-invert Lanczos (ARPACK) around σ below ``lower_bound_eigenvalue``: the eigenvalue
     nearest σ is then the smallest. Each application of the inverse is one banded solve.
     """
+    vals, vecs = lowest_eigenpairs(d, y, k=1, tol=tol)
+    lam = float(vals[0])
+    return (lam, vecs[:, 0]) if return_vector else lam
+
+
+def lowest_eigenpairs(d: Discretisation, y, *, k=1, tol=1e-6):
+    """The k smallest eigenvalues of H/h at y, ascending, and their eigenvectors (see ``smallest_eigenvalue``)."""
     sigma = _certified_shift(d, y)
     if sigma is None:
         sigma = lower_bound_eigenvalue(d, y) - 0.1
@@ -93,14 +102,30 @@ def smallest_eigenvalue(d: Discretisation, y, *, return_vector=False, tol=1e-6):
     rng = np.random.default_rng(12345)
     v0 = rng.standard_normal(n)
     try:
-        vals, vecs = spla.eigsh(op, k=1, sigma=sigma, OPinv=opinv, which="LM", v0=v0, tol=tol,
-                                ncv=min(n, 24), maxiter=2000)
+        vals, vecs = spla.eigsh(op, k=k, sigma=sigma, OPinv=opinv, which="LM", v0=v0, tol=tol,
+                                ncv=min(n, max(24, 4 * k + 8)), maxiter=2000)
     except spla.ArpackNoConvergence as exc:  # pragma: no cover - reported, not hidden
         if len(exc.eigenvalues) == 0:
             raise
         vals, vecs = exc.eigenvalues, exc.eigenvectors
-    lam = float(vals[0])
-    return (lam, vecs[:, 0]) if return_vector else lam
+    order = np.argsort(vals)
+    return vals[order], vecs[:, order]
+
+
+#: eigenvalues of H/h below −MORSE_TOL count as negative (the discrete soft modes are O(1/L²)-close to 0)
+MORSE_TOL = 1e-8
+
+
+def morse_index(d: Discretisation, y, *, k_max=6) -> tuple[int, np.ndarray]:
+    """(the number of negative eigenvalues of H/h at y, the k_max lowest eigenvalues): 0 for a stable state.
+
+    If all k_max are negative the index is at least k_max and is reported as k_max (the eigenvalues say so).
+    A positive-definiteness certificate (:func:`certify_positive_definite`) answers 0 without Lanczos.
+    """
+    if certify_positive_definite(d, y):
+        return 0, np.array([smallest_eigenvalue(d, y)])
+    vals, _ = lowest_eigenpairs(d, y, k=min(k_max, d.size - 2))
+    return int(np.count_nonzero(vals < -MORSE_TOL)), vals
 
 
 def onset_load(d: Discretisation) -> float:

@@ -1,0 +1,233 @@
+"""Every distinct equilibrium at one parameter point, with its stability: deflation on the full numerics.
+
+``states(phi, eps, eta=None, ..., tol=1e-4, n_max=6) -> States`` (a list of Solutions, lowest energy first):
+
+1. **Scene** as for the full numerics (:func:`mtlib.methods.full.scene.choose_scene`); the search runs on the
+   start grid (h = 0.2), where a Newton step is cheap.
+2. **Starts**, physically chosen: the adiabatic profile (the expected ground state), the same at half its
+   amplitude, with twice its decay length, and with a node at the load (its first half-wave removed).
+3. **Deflation** (:func:`mtlib.methods.full.deflation.deflated_newton`): every start is run against all states
+   found so far (each with its mirror −u), round after round, until a round finds nothing new or ``n_max``
+   states are known. The straight rod u ≡ 0 is an equilibrium at every load and is deflated from the outset.
+4. **Refinement**: each state is carried to ``tol`` by the full numerics' own pipeline in equilibrium mode
+   (``solve_full(initial=..., warm_only=True, equilibrium=True)``: Newton on ∇E = 0 on every grid, Richardson
+   extrapolation, the grid and domain error estimate), and its **Morse index** — the number of negative
+   eigenvalues of the Hessian on the reported grid, 0 for a stable state, 1 for a transition state — is
+   ``info['morse_index']``, with the lowest eigenvalues in ``info['eigenvalues']``.
+5. **Domain modes** are set aside: a state whose far end stays loud fills the finite domain (its shape is set by
+   the domain length, not by the load) and is no equilibrium of the semi-infinite rod; ``States.domain_modes``
+   counts them. Two states that refine to the same one (or to mirror images) count once.
+
+>>> found = states(2.5, 0.1, 1.0, tol=1e-3, n_max=3)
+>>> [s.info["morse_index"] for s in found], [round(s.energy, 3) for s in found]
+([0, 1], [-0.22, -0.101])
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from dataclasses import dataclass
+
+from ..methods.full.deflation import deflated_newton
+from ..methods.full.discretisation import Discretisation
+from ..methods.full.minimise import newton_minimise
+from ..methods.full.path import string_method
+from ..methods.full.scene import START_SPACING, _adiabatic_start, _cached_onset, _intervals, _profile, _resample, \
+    asymptotic_estimates, choose_scene
+from ..methods.full.solve import solve_full
+from ..methods.registry import split_medium_parameters
+from ..methods.solution import Solution
+from ..model import Params, check_tol
+
+__all__ = ["states", "States", "barrier", "Barrier"]
+
+#: a refined state counts as a domain mode (not a state of the semi-infinite rod) when |u| over the last 10 % of
+#: the rod is above this fraction of its amplitude
+DOMAIN_MODE_FAR_END = 0.05
+#: two states are the same when their profiles (or one and the other's mirror) differ by less than this fraction
+#: of the larger amplitude
+SAME_STATE = 1e-3
+#: deflation rounds over the starts, at most
+MAX_ROUNDS = 3
+
+
+class States(list):
+    """The distinct equilibria found (Solutions, lowest energy first), with what the search saw.
+
+    Attributes: ``domain_modes`` (refined states set aside as modes of the finite domain), ``found_on_start_grid``
+    (roots of the deflated search, before refinement), ``rounds``, ``wall_time_s``.
+    """
+
+    domain_modes: int = 0
+    found_on_start_grid: int = 0
+    rounds: int = 0
+    wall_time_s: float = 0.0
+
+    def table(self) -> list[dict]:
+        """One row a state: energy, amplitude, decay length, Morse index, lowest eigenvalue, their errors."""
+        return [dict(energy=s.energy, energy_err=s.error_estimate["energy"], amplitude=s.amplitude,
+                     amplitude_err=s.error_estimate["amplitude"], decay_length=s.decay_length,
+                     morse_index=s.info["morse_index"], lambda_min=s.info["lambda_min"], converged=s.converged)
+                for s in self]
+
+
+def states(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, tol=1e-4, n_max=6,
+           **medium_params) -> States:
+    """The distinct equilibria at (phi, eps, eta, medium, ...) (see the module docstring); ``n_max`` bounds the
+    number of states searched for (the straight rod not counted). Bad parameters raise ValueError as in
+    :func:`mtlib.solve`."""
+    t0 = time.perf_counter()
+    check_tol(tol)
+    if isinstance(n_max, bool) or not isinstance(n_max, int) or not 1 <= n_max <= 20:
+        raise ValueError(f"parameter n_max={n_max!r} is out of range; allowed: an integer from 1 to 20")
+    params = _params(phi, eps, eta, medium, us, geometric, medium_params)
+    d, roots, rounds = _search(params, tol, n_max)
+    out = States()
+    refined = [_refine(params, d, y, tol) for y in roots]
+    out.domain_modes = sum(1 for s in refined if _domain_mode(s))
+    for s in sorted((s for s in refined if not _domain_mode(s)), key=lambda s: s.energy):
+        if not any(_same(s, k) for k in out):
+            out.append(s)
+    out.found_on_start_grid, out.rounds, out.wall_time_s = len(roots), rounds, time.perf_counter() - t0
+    return out
+
+
+def _params(phi, eps, eta, medium, us, geometric, medium_params) -> Params:
+    own, rest = split_medium_parameters(medium, medium_params)
+    if rest:
+        raise ValueError(f"unknown keyword(s) {sorted(rest)}; allowed: the medium's own parameters")
+    return Params(phi=phi, eps=eps, eta=eta, medium=medium, us=us, geometric=geometric, medium_params=own)
+
+
+def _start_grid(params: Params, tol):
+    """(the start grid of the scene, the onset load of its coarse grid)."""
+    scene = choose_scene(params, tol)
+    L = scene["length"]
+    d = Discretisation(params, L, _intervals(L, START_SPACING))
+    return d, _cached_onset(params, L, _intervals(L, scene["coarse_spacing"]), d.problem)
+
+
+def _search(params: Params, tol, n_max):
+    """(start grid, the roots found by deflation on it, rounds run)."""
+    d, onset = _start_grid(params, tol)
+    starts = _starts(d, params, onset)
+    known = [np.zeros(d.size)]  # the straight rod: an equilibrium at every load, never a buckled state
+    rounds = 0
+    while rounds < MAX_ROUNDS and len(known) - 1 < n_max:
+        rounds += 1
+        new = 0
+        for y0 in starts:
+            r = deflated_newton(d, y0, known, maxiter=40)
+            if r["converged"] and not _is_known(d, r["y"], known):
+                known.append(r["y"])
+                new += 1
+                if len(known) - 1 >= n_max:
+                    break
+        if new == 0:
+            break
+    return d, known[1:], rounds
+
+
+def _starts(d: Discretisation, params: Params, onset):
+    """The adiabatic profile; at half amplitude; with twice the decay length; with its first half-wave removed."""
+    est = asymptotic_estimates(params)
+    base = _adiabatic_start(d, params, est, onset)
+    longer = _adiabatic_start(d, params, est, onset, stretch=2.0)
+    u = d.full_u(base)
+    crest = int(np.argmax(np.abs(u)))
+    # the first zero beyond the first crest: everything before it removed (a node at the load)
+    beyond = np.flatnonzero(np.sign(u[crest:]) != np.sign(u[crest]))
+    cut = u.copy()
+    cut[: crest + (int(beyond[0]) if beyond.size else 0)] = 0.0
+    y_cut = cut[1:-1] if not d.free_shift else np.concatenate([cut[1:-1], [0.0]])
+    return [base, 0.5 * base, longer, y_cut]
+
+
+def _is_known(d, y, known) -> bool:
+    scale = max(float(np.max(np.abs(y[: d.n_u]))), 1e-300)
+    return any(min(np.max(np.abs(y[: d.n_u] - s * k[: d.n_u])) for s in (1.0, -1.0)) <= SAME_STATE * scale
+               for k in known)
+
+
+def _refine(params: Params, d: Discretisation, y, tol) -> Solution:
+    """The state carried to ``tol`` by the full numerics in equilibrium mode (its Morse index on the reported grid)."""
+    return solve_full(params, tol=tol, initial=(d.x, d.full_u(y)), warm_only=True, equilibrium=True)
+
+
+def _domain_mode(s: Solution) -> bool:
+    return not math.isfinite(s.amplitude) or s.amplitude == 0.0 or s.info.get("far_end_ratio", 0.0) > DOMAIN_MODE_FAR_END
+
+
+def _same(a: Solution, b: Solution) -> bool:
+    """Whether two refined states are one (or mirror images), compared on a's grid."""
+    ub = np.interp(a.x, b.x, b.u, right=0.0)
+    scale = max(a.amplitude, b.amplitude)
+    return min(np.max(np.abs(a.u - ub)), np.max(np.abs(a.u + ub))) <= 10 * SAME_STATE * scale
+
+
+@dataclass
+class Barrier:
+    """The energy barrier between the ground state and its mirror image −u, over the saddle that joins them.
+
+    ``height`` = E(saddle) − E(ground), with ``height_error`` the sum of the two energies' error estimates (both
+    Solutions carry their own); ``path_arclength`` and ``path_energy`` (relative to the ground state) are the
+    minimum-energy path on the start grid; ``string_converged`` says whether the string settled.
+    """
+
+    ground: Solution
+    saddle: Solution
+    height: float
+    height_error: float
+    path_arclength: np.ndarray
+    path_energy: np.ndarray
+    string_converged: bool
+    message: str
+    wall_time_s: float
+
+
+def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, tol=1e-4, images=21,
+            **medium_params) -> Barrier:
+    """How hard it is to flip the buckled rod to its mirror image: the minimum-energy path from u to −u by the
+    string method (:func:`mtlib.methods.full.path.string_method`, started from the wave sliding by half a
+    wavelength), its saddle refined to ``tol`` in equilibrium mode (Morse index on the reported grid, expected 1),
+    and the barrier E(saddle) − E(ground) with its error.
+
+    >>> b = barrier(2.5, 0.1, 1.0, tol=1e-3, images=13)
+    >>> b.saddle.info["morse_index"], round(b.height, 3), b.height_error < 1e-4
+    (1, 0.119, True)
+    """
+    t0 = time.perf_counter()
+    check_tol(tol)
+    if isinstance(images, bool) or not isinstance(images, int) or not 5 <= images <= 101:
+        raise ValueError(f"parameter images={images!r} is out of range; allowed: an integer from 5 to 101")
+    params = _params(phi, eps, eta, medium, us, geometric, medium_params)
+    ground = solve_full(params, tol=tol)
+    if ground.info.get("state") != "buckled":
+        raise ValueError(f"load phi={params.phi} does not buckle the rod (the straight rod is the only state): "
+                         "no barrier between buckled states; raise phi above the onset load "
+                         f"{ground.info.get('onset_load', math.nan):.6g}")
+    d, onset = _start_grid(params, tol)
+    ya = newton_minimise(d, _resample(ground.x, ground.u, d), check_stability=False)["y"]
+    path = string_method(d, ya, -ya, images=images, initial_path=_sliding_wave(d, params, onset, images))
+    saddle = _refine(params, d, path["saddle"], tol)
+    height = saddle.energy - ground.energy
+    return Barrier(ground=ground, saddle=saddle, height=float(height),
+                   height_error=float(saddle.error_estimate["energy"] + ground.error_estimate["energy"]),
+                   path_arclength=path["arclength"], path_energy=path["energies"] - path["energies"][0],
+                   string_converged=path["converged"], message=path["message"],
+                   wall_time_s=time.perf_counter() - t0)
+
+
+def _sliding_wave(d: Discretisation, params: Params, onset, images):
+    """The adiabatic wave with its phase shifted by 0 … π: a path from u to −u along which the crests slide away
+    from the load (half-way, a node sits at the load)."""
+    prof = _profile(params, asymptotic_estimates(params), d.x, d.h, d.length, onset=onset)
+    out = []
+    for s in np.linspace(0.0, 1.0, images):
+        u = prof["A"] * np.sin(prof["theta"] - s * math.pi)
+        u[[0, -1]] = 0.0
+        out.append(u[1:-1])
+    return np.array(out)

@@ -1,0 +1,112 @@
+"""The state space at one parameter point: deflation finds the distinct equilibria, each with its Morse index; the
+barrier between the ground state and its mirror goes over an index-1 saddle; an independent solver confirms it.
+
+The independent solver is scipy's ``solve_bvp`` on the Euler–Lagrange equation u'''' + (P u')' + W'(u) = 0,
+P = φ − εw, w' = v, v' = −½u'² (the ODE is the same at a saddle as at a minimum: it knows nothing of stability).
+"""
+import numpy as np
+import pytest
+from scipy.integrate import solve_bvp
+from scipy.interpolate import make_interp_spline
+
+import mtlib
+from mtlib.methods.full.deflation import deflated_newton, l2_distance
+from mtlib.methods.full.discretisation import Discretisation
+from mtlib.methods.full.stability import morse_index
+from mtlib.model import Params
+from mtlib.workflows.states import barrier, states
+
+PHI, EPS, ETA = 2.5, 0.1, 1.0
+
+
+@pytest.fixture(scope="module")
+def found():
+    return states(PHI, EPS, ETA, tol=1e-5)
+
+
+def _euler_lagrange(s):
+    """(max|u|, E) of solve_bvp started from the Solution s on its own domain."""
+    def fun(x, y):
+        uu, u1, u2, u3, w, v = y
+        return np.vstack([u1, u2, u3, -(PHI - EPS * w) * u2 + EPS * v * u1 - uu - ETA * uu**3, v, -0.5 * u1**2])
+
+    def bc(ya, yb):
+        return np.array([ya[0], ya[2], ya[4], yb[0], yb[2], yb[5]])
+
+    x, spline = s.x, make_interp_spline(s.x, s.u, k=5)
+    w = np.concatenate([[0.0], np.cumsum(0.5 * (s.v[1:] + s.v[:-1]) * np.diff(x))])
+    sol = solve_bvp(fun, bc, x, np.vstack([spline(x, k) for k in range(4)] + [w, s.v]), tol=1e-9, max_nodes=500000)
+    assert sol.status == 0, sol.message
+    xf = np.linspace(0.0, x[-1], 400001)
+    yf = sol.sol(xf)
+    dens = 0.5 * yf[2] ** 2 + 0.5 * yf[0] ** 2 + 0.25 * ETA * yf[0] ** 4 + 0.5 * EPS * yf[5] ** 2
+    return float(np.max(np.abs(yf[0]))), -PHI * yf[5][0] + float(np.trapezoid(dens, xf))
+
+
+def test_states_at_fig1_are_the_ground_state_and_an_index_one_saddle(found):
+    assert [s.info["morse_index"] for s in found] == [0, 1]
+    ground, saddle = found
+    assert all(s.converged for s in found)
+    # the ground state is mtlib.solve's answer, within both estimates
+    plain = mtlib.solve(phi=PHI, eps=EPS, eta=ETA, tol=1e-5)
+    assert abs(ground.energy - plain.energy) <= ground.error_estimate["energy"] + plain.error_estimate["energy"]
+    # the saddle: a crest shifted off the load (its first crest is small), higher in energy, one direction downhill
+    assert saddle.energy > ground.energy + 0.1
+    assert saddle.info["eigenvalues"][0] < -0.1 < 0 < saddle.info["eigenvalues"][1]
+    assert abs(saddle.u[np.argmin(np.abs(saddle.x - 0.6))]) < 0.1 * saddle.amplitude
+    assert found.domain_modes == 0 and found.found_on_start_grid >= 2
+
+
+def test_the_saddle_is_an_equilibrium_of_the_continuum_problem(found):
+    saddle = found[1]
+    amp, energy = _euler_lagrange(saddle)
+    assert abs(saddle.amplitude - amp) <= saddle.error_estimate["amplitude"] + 1e-8
+    assert abs(saddle.energy - energy) <= saddle.error_estimate["energy"] + 1e-7 * abs(energy)
+    assert saddle.error_estimate["energy"] <= 1e-5 * abs(saddle.energy)
+
+
+def test_deflation_does_not_return_a_state_it_knows():
+    d = Discretisation(Params(phi=PHI, eps=EPS, eta=ETA), length=60.0, intervals=300)
+    ground = deflated_newton(d, d.initial_guess(0.7, 11.0), [])
+    assert ground["converged"]
+    for y0 in (ground["y"] + 1e-3 * d.initial_guess(1.0, 5.0), -ground["y"], d.initial_guess(0.7, 11.0)):
+        r = deflated_newton(d, y0, [ground["y"]], maxiter=30)
+        assert not r["converged"] or min(l2_distance(d, r["y"], s * ground["y"]) for s in (1, -1)) > 0.1
+
+
+def test_the_morse_index_of_the_straight_rod_counts_its_unstable_modes():
+    for phi, expected in ((1.9, 0), (2.5, None)):
+        d = Discretisation(Params(phi=phi, eps=EPS, eta=ETA), length=60.0, intervals=300)
+        index, vals = morse_index(d, np.zeros(d.size))
+        if expected is not None:
+            assert index == expected and vals[0] > 0
+        else:  # above the onset a band of sine modes is unstable: several, each a negative eigenvalue
+            assert index >= 2 and np.all(vals[:index] < 0)
+
+
+def test_barrier_between_the_ground_state_and_its_mirror(found):
+    b = barrier(PHI, EPS, ETA, tol=1e-5, images=15)
+    assert b.string_converged, b.message
+    assert b.saddle.info["morse_index"] == 1
+    # the same saddle as deflation's, the same height within the estimates
+    assert abs(b.saddle.energy - found[1].energy) <= b.saddle.error_estimate["energy"] + found[1].error_estimate[
+        "energy"]
+    assert abs(b.height - (found[1].energy - found[0].energy)) <= 2 * b.height_error + 1e-12
+    # the path: both ends at the ground state's energy, its top the saddle's (the start grid's own, h = 0.2)
+    assert abs(b.path_energy[0]) == 0.0 and abs(b.path_energy[-1]) < 1e-9
+    assert abs(b.path_energy.max() - b.height) < 1e-2 * b.height
+    assert np.all(np.diff(b.path_arclength) > 0)
+
+
+@pytest.mark.parametrize("bad, match", [(dict(n_max=0), "n_max"), (dict(n_max=2.5), "n_max"),
+                                        (dict(tol=0.0), "tol"), (dict(b=1.0), "unknown keyword")])
+def test_states_refuses_bad_input(bad, match):
+    with pytest.raises(ValueError, match=match):
+        states(PHI, EPS, ETA, **bad)
+
+
+def test_barrier_refuses_a_rod_that_does_not_buckle_and_bad_images():
+    with pytest.raises(ValueError, match="does not buckle"):
+        barrier(1.5, EPS, ETA, tol=1e-3)
+    with pytest.raises(ValueError, match="images"):
+        barrier(PHI, EPS, ETA, images=3)
