@@ -15,7 +15,8 @@ from .methods import describe, registry
 from .methods.registry import solve
 from .methods.solution import Solution
 from .model import MEDIA, Medium, Params, StrainLimitError
+from .workflows.arclength import branch
 from .workflows.states import barrier, states
 
-__all__ = ["solve", "states", "barrier", "describe", "Params", "Solution", "Medium", "MEDIA", "StrainLimitError", "registry", "units"]
+__all__ = ["solve", "states", "barrier", "branch", "describe", "Params", "Solution", "Medium", "MEDIA", "StrainLimitError", "registry", "units"]
 __version__ = "0.1.0"

@@ -1,0 +1,157 @@
+"""Pseudo-arclength continuation of equilibria of the discretised energy in one parameter, through folds.
+
+``continue_branch(disc, y0, lam0, lam_range, ...)`` follows the curve ∇E(y; λ) = 0 from the equilibrium y0 at
+λ = lam0 (``disc(λ)`` builds the discretisation at λ; its grid must not depend on λ), with Keller's pseudo-arclength
+condition: each step predicts along the secant (the tangent, after the first step) by ds and corrects by Newton on
+
+    ∇E(y; λ) = 0,     τ_y · (y − y_p) + τ_λ (λ − λ_p) = 0,
+
+solved by block elimination with the banded factorisation of the Hessian H (∂∇E/∂λ by a central difference).
+The arclength is measured in ‖(δu, δλ)‖² = h Σ δu² + δλ², so the curve may turn in λ: at a fold λ(s) has a
+maximum or minimum and the step goes on along the other branch. ds grows after easy steps and is halved after
+failed ones. Each point carries its energy, max|u| and Morse index (:func:`.stability.morse_index`).
+
+``locate_folds(points, h)``: the folds (where λ turns), each at the vertex of the parabola λ(s) through the three
+points around it, with the distance to the cubic's extremum through four as its error; the steps shrink to an
+eighth of the first one around a fold, so that the points there are close.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .deflation import equilibrium_newton
+from .stability import morse_index
+
+__all__ = ["continue_branch", "locate_folds"]
+
+
+def _dlam_gradient(disc, y, lam, delta):
+    """∂∇E/∂λ at (y, λ) by a central difference."""
+    return (disc(lam + delta).gradient(y) - disc(lam - delta).gradient(y)) / (2 * delta)
+
+
+def _corrector(disc, y_p, lam_p, t_y, t_l, *, tol=1e-9, maxiter=12):
+    """Newton on (∇E = 0, the arclength condition) from the prediction; (y, λ, iterations) or None."""
+    y, lam = y_p.copy(), lam_p
+    for it in range(1, maxiter + 1):
+        try:
+            d = disc(lam)
+        except ValueError:  # the corrector left the parameter's allowed range: a failed step
+            return None
+        g = d.gradient(y)
+        r2 = d.h * np.dot(t_y, y - y_p) + t_l * (lam - lam_p)
+        gn = float(np.linalg.norm(g) / math.sqrt(d.h))
+        if gn <= tol and abs(r2) <= tol:
+            return y, lam, it - 1
+        try:
+            solve = d.factor(y)
+            g_l = _dlam_gradient(disc, y, lam, 1e-6 * max(1.0, abs(lam)))
+        except (np.linalg.LinAlgError, ValueError):  # singular, or λ ± δ outside the parameter's range
+            return None
+        a, b = solve(g_l), solve(g)  # H a = ∂g/∂λ, H b = g
+        denom = t_l - d.h * np.dot(t_y, a)
+        if not (abs(denom) > 1e-300) or not np.all(np.isfinite(a)):
+            return None
+        dl = (-r2 + d.h * np.dot(t_y, b)) / denom
+        dy = -b - a * dl
+        y, lam = y + dy, lam + dl
+        if not (np.all(np.isfinite(y)) and math.isfinite(lam)):
+            return None
+    return None
+
+
+def _tangent(h, dy, dl):
+    n = math.sqrt(h * np.dot(dy, dy) + dl * dl)
+    return dy / n, dl / n
+
+
+def _point(disc, y, lam, with_morse):
+    d = disc(lam)
+    u = d.full_u(y)
+    index = morse_index(d, y)[0] if with_morse else None
+    return dict(lam=float(lam), y=y, energy=float(d.energy(y)), amplitude=float(np.max(np.abs(u))), morse_index=index)
+
+
+def continue_branch(disc, y0, lam0, lam_range, *, ds=0.05, ds_min=1e-4, ds_max=0.5, max_points=200, direction=-1.0,
+                    min_amplitude=1e-3, with_morse=True) -> dict:
+    """Follow the branch through (y0, lam0) (see the module docstring) until λ leaves ``lam_range`` = (low, high),
+    the amplitude falls below ``min_amplitude`` or a step passes through u = 0 onto the mirror branch (the branch
+    reaches the straight rod: a pitchfork, not a fold), ``max_points`` are made, or ds
+    falls below ``ds_min``. ``direction`` = ±1 is the sign of the first step in λ.
+
+    Returns a dict: ``points`` (lam, y, energy, amplitude, morse_index), ``folds`` (:func:`locate_folds`),
+    ``stop`` (why it ended).
+    """
+    d0 = disc(lam0)
+    first = equilibrium_newton(d0, y0)
+    if not first["converged"]:
+        raise ValueError(f"the start is no equilibrium at lambda = {lam0}: {first['message']}")
+    lo, hi = lam_range
+    fold_ds = ds / 8  # the steps around a fold
+    pts = [_point(disc, first["y"], lam0, with_morse)]
+    # the first tangent: along dλ = direction, dy = −H⁻¹ ∂g/∂λ dλ
+    a = d0.factor(first["y"])(_dlam_gradient(disc, first["y"], lam0, 1e-6 * max(1.0, abs(lam0))))
+    t_y, t_l = _tangent(d0.h, -a * direction, direction)
+    stop = "max_points"
+    while len(pts) < max_points:
+        y1, l1 = pts[-1]["y"], pts[-1]["lam"]
+        got = _corrector(disc, y1 + ds * t_y, l1 + ds * t_l, t_y, t_l)
+        if got is None:
+            ds *= 0.5
+            if ds < ds_min:
+                stop = "step below ds_min (the corrector failed)"
+                break
+            continue
+        y, lam, its = got
+        if np.dot(y, y1) < 0:  # through u = 0 onto the mirror branch −u: the branch met the straight rod
+            stop = "reached the straight rod"
+            break
+        if len(pts) >= 2 and (lam - l1) * (l1 - pts[-2]["lam"]) < 0 and ds > fold_ds:
+            ds *= 0.25  # λ turned: a fold; step again, shorter, so that points lie close around it
+            continue
+        pts.append(_point(disc, y, lam, with_morse))
+        t_y, t_l = _tangent(d0.h, y - y1, lam - l1)
+        ds = min(ds * (1.3 if its <= 3 else 1.0), ds_max)
+        if not lo <= lam <= hi:
+            stop = "left the parameter range"
+            break
+        if pts[-1]["amplitude"] < min_amplitude:
+            stop = "reached the straight rod"
+            break
+    return dict(points=pts, folds=locate_folds(pts, d0.h), stop=stop)
+
+
+def locate_folds(points, h) -> list[dict]:
+    """The folds of a branch: where λ turns between consecutive points, at the vertex of the parabola λ(s) through
+    the three points around it; its error is the distance to the extremum of the cubic through four (the parabola
+    and the cubic agree to the size of the neglected term)."""
+    lam = np.array([p["lam"] for p in points])
+    s = np.concatenate([[0.0], np.cumsum([math.hypot(*_step(points[j], points[j + 1], h))
+                                          for j in range(len(points) - 1)])])
+    folds = []
+    for k in range(1, len(points) - 1):
+        if (lam[k] - lam[k - 1]) * (lam[k + 1] - lam[k]) < 0:
+            quad = _extremum(s[k - 1: k + 2], lam[k - 1: k + 2], 2, s[k])
+            four = slice(k - 2, k + 2) if k >= 2 else slice(k - 1, k + 3)
+            cubic = _extremum(s[four], lam[four], 3, s[k]) if len(lam[four]) == 4 else math.nan
+            err = abs(quad - cubic) if math.isfinite(cubic) else abs(quad - lam[k])
+            folds.append(dict(lam=quad, error=err + 1e-12, index=k, amplitude=points[k]["amplitude"]))
+    return folds
+
+
+def _extremum(s, lam, degree, near) -> float:
+    """The value of the polynomial fit λ(s) of ``degree`` at its stationary point nearest ``near``."""
+    c = np.polyfit(s - near, lam, degree)
+    roots = np.roots(np.polyder(c))
+    roots = roots[np.isreal(roots)].real
+    if roots.size == 0:
+        return math.nan
+    r = roots[np.argmin(np.abs(roots))]
+    return float(np.polyval(c, r))
+
+
+def _step(p, q, h):
+    dy = q["y"] - p["y"]
+    return math.sqrt(h * float(np.dot(dy, dy))), q["lam"] - p["lam"]

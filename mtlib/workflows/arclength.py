@@ -1,0 +1,194 @@
+"""Branches of buckled states in any parameter, through folds: pseudo-arclength continuation with stability.
+
+``branch(parameter, start, stop, phi=..., eps=..., eta=..., medium=..., ...) -> ArcBranch`` follows the buckled
+state from ``parameter = start`` towards ``stop`` on a fixed grid (:func:`mtlib.methods.full.arclength.continue_branch`:
+secant predictor, Keller's arclength corrector, step control), so it passes folds where the parameter turns back.
+Every point carries its Morse index (0: stable). The events:
+
+- **folds**, each located by the parabola through the points around it, on three grids h, 2h, 4h; the reported
+  value is the Richardson extrapolation over (h, 2h) and its error 3|R_h − R_2h|/15 plus the parabola's, as for
+  the fields of the full numerics (the continuation is second order in h);
+- **stability changes** (where the Morse index changes between points);
+- the **branch point** where the buckled branch meets the straight rod: the discrete onset load of the grid, when
+  the branch reaches it (``parameter="phi"``).
+
+A subcritical medium — softening first, stiffening at larger strain, e.g. ``u**2/2 - a*u**4/4 + u**6/6`` — has its
+buckled branch below φ = 2: it starts on the stable large-amplitude state, turns at a fold φ_f < 2 and comes back
+unstable; between φ_f and the onset the straight and the buckled rod are both stable (hysteresis). Such a medium has
+no asymptotic decay length, so ``length=`` is required. A medium that never stiffens (W bounded above or falling
+at large |u|) has no stable buckled state and is refused with the reason.
+
+>>> b = branch("phi", 1.99, 1.9, eps=0.1, medium="u**2/2 - a*u**4/4 + u**6/6", a=1.0, length=120.0,
+...            spacing=0.1, max_points=12)
+>>> [round(f["value"], 3) for f in b.folds], b.points[0]["morse_index"], b.points[-1]["morse_index"]
+([1.976], 0, 1)
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import sympy as sp
+
+from ..methods.full.arclength import continue_branch
+from ..methods.full.discretisation import Discretisation
+from ..methods.full.minimise import newton_minimise
+from ..methods.full.scene import _resample, choose_scene
+from ..methods.full.stability import onset_load
+from ..methods.registry import split_medium_parameters
+from ..model import Params, parse
+from ..model.energy import u as U
+
+__all__ = ["branch", "ArcBranch"]
+
+#: the model's parameters a branch can follow (besides a medium's own)
+MODEL_PARAMETERS = ("phi", "eps", "eta", "us")
+
+
+@dataclass
+class ArcBranch:
+    """A branch: ``points`` (value, energy, amplitude, morse_index), ``folds`` (value, error, amplitude, grids),
+    ``stability_changes`` (value between the two points, from → to), ``branch_point`` (the straight rod's onset on
+    the grid if the branch reached it, else None), ``stop`` (why it ended), the grid, and ``wall_time_s``."""
+
+    parameter: str
+    points: list
+    folds: list
+    stability_changes: list
+    branch_point: float | None
+    stop: str
+    length: float
+    spacing: float
+    wall_time_s: float = 0.0
+    messages: list = field(default_factory=list)
+
+    def table(self) -> list[dict]:
+        return [dict(value=p["lam"], energy=p["energy"], amplitude=p["amplitude"], morse_index=p["morse_index"])
+                for p in self.points]
+
+
+def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quartic", us=None, initial=None,
+           length=None, spacing=0.1, ds=0.02, ds_max=None, max_points=200, bounds=None,
+           **medium_params) -> ArcBranch:
+    """Follow the buckled branch in ``parameter`` from ``start`` towards ``stop`` (see the module docstring).
+
+    The problem is given as for :func:`mtlib.solve` (the followed parameter's own keyword may be omitted);
+    ``initial`` = (x, u) a start profile (else the lowest stable buckled state Newton finds from a few
+    amplitudes); ``length`` the rod (required for a medium without a positive quartic term), ``spacing`` h;
+    ``ds`` the first arclength step and ``ds_max`` its cap (default 5·ds); the first step goes from ``start`` towards
+    ``stop``, and the branch is followed while the parameter stays within
+    ``bounds`` (default: between start and stop; wider, to follow it back past start after a fold).
+    """
+    t0 = time.perf_counter()
+    params, name = _problem(parameter, start, stop, phi, eps, eta, medium, us, medium_params)
+    _check_stiffens(params)
+    L = _length(params, length)
+    for label, val, lo in (("spacing", spacing, 0.0), ("ds", ds, 0.0)):
+        if not (isinstance(val, (int, float)) and math.isfinite(val) and val > lo):
+            raise ValueError(f"parameter {label}={val!r} is out of range; allowed: a finite number > 0")
+    lo, hi = (min(start, stop), max(start, stop)) if bounds is None else (float(min(bounds)), float(max(bounds)))
+    if not lo <= start <= hi:
+        raise ValueError(f"start={start} lies outside bounds=({lo}, {hi})")
+    step = (ds, 5 * ds if ds_max is None else ds_max)
+    runs = [_run(params, name, start, stop, (lo, hi), L, h, initial, step, max_points)
+            for h in (spacing, 2 * spacing, 4 * spacing)]
+    fine = runs[0]
+    folds = _folds_refined(runs, spacing)
+    changes = [dict(value=0.5 * (p["lam"] + q["lam"]), morse_from=p["morse_index"], morse_to=q["morse_index"])
+               for p, q in zip(fine["points"], fine["points"][1:]) if p["morse_index"] != q["morse_index"]]
+    bp = None
+    if name == "phi" and fine["stop"] == "reached the straight rod":
+        bp = onset_load(_disc(params, name, L, spacing)(0.0))
+    return ArcBranch(parameter=name, points=[{k: v for k, v in p.items() if k != "y"} for p in fine["points"]],
+                     folds=folds, stability_changes=changes, branch_point=bp, stop=fine["stop"], length=L,
+                     spacing=spacing, wall_time_s=time.perf_counter() - t0)
+
+
+def _problem(parameter, start, stop, phi, eps, eta, medium, us, medium_params):
+    own, rest = split_medium_parameters(medium, medium_params)
+    if rest:
+        raise ValueError(f"unknown keyword(s) {sorted(rest)}; allowed: the medium's own parameters")
+    names = MODEL_PARAMETERS + tuple(parse(medium).own_parameters)
+    if parameter not in names:
+        raise ValueError(f"parameter {parameter!r} cannot be followed; allowed: {', '.join(names)}")
+    for label, val in (("start", start), ("stop", stop)):
+        if isinstance(val, bool) or not (isinstance(val, (int, float)) and math.isfinite(val)):
+            raise ValueError(f"parameter {label}={val!r} is out of range; allowed: a finite number")
+    if start == stop:
+        raise ValueError("start and stop are equal: give a range to follow")
+    values = dict(phi=phi, eps=eps, eta=eta, us=us)
+    if parameter in values:
+        values[parameter] = start
+    else:
+        own[parameter] = start
+    return Params(medium=medium, medium_params=own, **values), parameter
+
+
+def _check_stiffens(params: Params):
+    """Refuse a medium without a stable buckled state: W must grow without bound at large |u|."""
+    W = parse(params.medium).expression.subs(params.medium_type.values(params))
+    if params.medium_type.strain_limit(params) is not None:
+        return
+    if sp.limit(W, U, sp.oo) != sp.oo or sp.limit(W, U, -sp.oo) != sp.oo:
+        raise ValueError(f"medium {params.medium!r} does not stiffen at large strain (W does not grow without bound): "
+                         "it has no stable buckled state to follow; allowed: a medium whose W(u) -> oo as |u| -> oo")
+
+
+def _length(params: Params, length):
+    if length is not None:
+        if not (isinstance(length, (int, float)) and math.isfinite(length) and length >= 8 * math.pi):
+            raise ValueError(f"parameter length={length!r} is out of range; allowed: a number >= 8*pi")
+        return float(length)
+    try:
+        return float(choose_scene(params, 1e-4)["length"])
+    except ValueError as exc:
+        raise ValueError(f"give length=: no decay length is known for this problem ({exc})") from None
+
+
+def _disc(params: Params, name, L, h):
+    N = max(8, int(round(L / h)))
+    if name in MODEL_PARAMETERS:
+        return lambda lam: Discretisation(replace(params, **{name: lam}), L, N)
+    own = dict(params.medium_params)
+    return lambda lam: Discretisation(replace(params, medium_params=tuple(sorted({**own, name: lam}.items()))), L, N)
+
+
+def _run(params, name, start, stop, bounds, L, h, initial, step, max_points):
+    disc = _disc(params, name, L, h)
+    y0 = _start_state(disc(start), initial)
+    return continue_branch(disc, y0, start, bounds, ds=step[0], ds_max=step[1], max_points=max_points,
+                           direction=math.copysign(1.0, stop - start))
+
+
+def _start_state(d: Discretisation, initial):
+    """The start: ``initial`` minimised on d, or the lowest stable buckled state from a few amplitudes."""
+    if initial is not None:
+        x, u = (np.asarray(a, dtype=float) for a in initial)
+        r = newton_minimise(d, _resample(x, u, d))
+        return r["y"]
+    best = None
+    for amp in (0.5, 1.0, 1.5):
+        r = newton_minimise(d, d.initial_guess(amp, 4 * math.pi))
+        buckled = np.max(np.abs(r["y"])) > 1e-6
+        if r["converged"] and buckled and (r["lambda_min"] or 0) > 0 and (best is None or r["energy"] < best["energy"]):
+            best = r
+    if best is None:
+        raise ValueError("no stable buckled state at the start value (Newton from amplitudes 0.5, 1, 1.5 reached "
+                         "only the straight rod): start where the rod buckles, or give initial=(x, u)")
+    return best["y"]
+
+
+def _folds_refined(runs, h):
+    """The folds of the finest run, Richardson-extrapolated over the three grids (matched in order)."""
+    per = [r["folds"] for r in runs]
+    out = []
+    for k, f in enumerate(per[0]):
+        row = dict(value=f["lam"], error=math.nan, amplitude=f["amplitude"], on_grids=[f["lam"]])
+        if all(len(p) > k for p in per[1:]):
+            l1, l2, l4 = f["lam"], per[1][k]["lam"], per[2][k]["lam"]
+            r1, r2 = l1 + (l1 - l2) / 3, l2 + (l2 - l4) / 3
+            row.update(value=r1, error=3 * abs(r1 - r2) / 15 + f["error"], on_grids=[l1, l2, l4])
+        out.append(row)
+    return out

@@ -1,0 +1,77 @@
+"""Pseudo-arclength branches: through folds, with the Morse index along, the folds converged under grid
+refinement and independent of the domain, the branch point at the onset, and clear refusals."""
+import numpy as np
+import pytest
+
+import mtlib
+from mtlib.methods.full.discretisation import Discretisation
+from mtlib.methods.full.minimise import newton_minimise
+from mtlib.model import Params
+
+SUB = "u**2/2 - a*u**4/4 + u**6/6"
+
+
+@pytest.fixture(scope="module")
+def s_curve():
+    return mtlib.branch("phi", 1.99, 1.9, bounds=(1.9, 2.1), eps=0.1, medium=SUB, a=1.0, length=120.0, spacing=0.1)
+
+
+def test_the_subcritical_branch_turns_at_a_fold_below_two_and_again_above(s_curve):
+    b = s_curve
+    assert [round(f["value"], 3) for f in b.folds] == [1.976, 2.031]
+    low = b.folds[0]
+    assert low["value"] < 2.0 and low["error"] < 1e-4
+    # the fold's three grids converge at second order: their differences fall ~4x per halving
+    l1, l2, l4 = low["on_grids"]
+    assert 3.0 < (l2 - l4) / (l1 - l2) < 5.0
+    # stable on the large-amplitude branch, unstable between the folds, stable again on the small one
+    morse = [p["morse_index"] for p in b.points]
+    assert morse[0] == 0 and 1 in morse and morse[-1] == 0
+    assert [(c["morse_from"], c["morse_to"]) for c in b.stability_changes] == [(0, 1), (1, 0)]
+    assert b.stop == "reached the straight rod" and abs(b.branch_point - 2.0) < 1e-3
+
+
+def test_the_fold_does_not_depend_on_the_domain(s_curve):
+    longer = mtlib.branch("phi", 1.99, 1.9, eps=0.1, medium=SUB, a=1.0, length=240.0, spacing=0.1, max_points=12)
+    assert abs(longer.folds[0]["value"] - s_curve.folds[0]["value"]) <= s_curve.folds[0]["error"]
+
+
+def test_bistable_below_two_the_straight_and_the_buckled_rod_are_both_stable(s_curve):
+    phi = 1.985  # inside (fold, onset)
+    assert s_curve.folds[0]["value"] < phi < s_curve.branch_point
+    d = Discretisation(Params(phi=phi, eps=0.1, medium=SUB, medium_params={"a": 1.0}), 120.0, 1200)
+    straight = newton_minimise(d, 1e-3 * d.initial_guess(1.0, 10.0))
+    buckled = newton_minimise(d, d.initial_guess(1.0, 10.0))
+    assert straight["converged"] and np.max(np.abs(straight["y"])) < 1e-8 and straight["lambda_min"] > 0
+    assert buckled["converged"] and np.max(np.abs(buckled["y"])) > 0.5 and buckled["lambda_min"] > 0
+
+
+def test_the_supercritical_branch_ends_at_the_onset_without_a_fold():
+    b = mtlib.branch("phi", 2.5, 1.9, eps=0.1, eta=1.0, spacing=0.1, ds=0.05)
+    assert b.folds == [] and b.stop == "reached the straight rod"
+    assert abs(b.branch_point - 2.0) < 1e-3
+    assert all(p["morse_index"] == 0 for p in b.points)
+    amp = [p["amplitude"] for p in b.points]
+    assert amp[0] > 0.6 and amp[-1] < 0.1 and all(np.diff(amp) < 0)
+
+
+def test_a_medium_parameter_can_be_followed_through_its_fold():
+    b = mtlib.branch("a", 1.0, 0.0, phi=1.99, eps=0.1, medium=SUB, length=120.0, spacing=0.1, ds=0.05, max_points=10)
+    assert len(b.folds) == 1 and 0.9 < b.folds[0]["value"] < 1.0 and b.folds[0]["error"] < 1e-4
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(parameter="zeta"), "cannot be followed"),
+    (dict(medium="u**2/2 - u**4/4"), "does not stiffen"),
+    (dict(stop=1.99), "equal"),
+    (dict(spacing=-0.1), "spacing"),
+    (dict(bounds=(1.0, 1.5)), "outside bounds"),
+    (dict(start=1.8, stop=1.7), "no stable buckled state"),
+])
+def test_refusals_say_what_to_change(kwargs, match):
+    args = dict(parameter="phi", start=1.99, stop=1.9, eps=0.1, medium=SUB, a=1.0, length=120.0, spacing=0.2)
+    args.update(kwargs)
+    if args["medium"] != SUB:
+        args.pop("a")
+    with pytest.raises(ValueError, match=match):
+        mtlib.branch(args.pop("parameter"), args.pop("start"), args.pop("stop"), **args)
