@@ -42,6 +42,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/speed_vs_error.py --study --write
 	$(BIN)/python benchmarks/estimate_bounds.py --write
 	$(BIN)/python benchmarks/sweep_throughput.py --write
+	$(BIN)/python benchmarks/state_space.py --write
 
 clean:
 	rm -rf figures results .mtlib-cache build *.egg-info

@@ -43,9 +43,13 @@ def _euler_lagrange(s):
     return float(np.max(np.abs(yf[0]))), -PHI * yf[5][0] + float(np.trapezoid(dens, xf))
 
 
-def test_states_at_fig1_are_the_ground_state_and_an_index_one_saddle(found):
-    assert [s.info["morse_index"] for s in found] == [0, 1]
-    ground, saddle = found
+def test_states_at_fig1_are_the_ground_state_and_a_ladder_of_saddles(found):
+    # one stable state; the others are saddles whose Morse index grows with their energy, each with one more
+    # crest slid off the load
+    index = [s.info["morse_index"] for s in found]
+    assert index[:2] == [0, 1] and len(found) >= 3 and all(np.diff(index) > 0)
+    assert all(np.diff([s.energy for s in found]) > 0)
+    ground, saddle = found[:2]
     assert all(s.converged for s in found)
     # the ground state is mtlib.solve's answer, within both estimates
     plain = mtlib.solve(phi=PHI, eps=EPS, eta=ETA, tol=1e-5)
@@ -54,15 +58,15 @@ def test_states_at_fig1_are_the_ground_state_and_an_index_one_saddle(found):
     assert saddle.energy > ground.energy + 0.1
     assert saddle.info["eigenvalues"][0] < -0.1 < 0 < saddle.info["eigenvalues"][1]
     assert abs(saddle.u[np.argmin(np.abs(saddle.x - 0.6))]) < 0.1 * saddle.amplitude
-    assert found.domain_modes == 0 and found.found_on_start_grid >= 2
+    assert found.domain_modes == 0 and found.found_on_start_grid >= len(found)
 
 
-def test_the_saddle_is_an_equilibrium_of_the_continuum_problem(found):
-    saddle = found[1]
-    amp, energy = _euler_lagrange(saddle)
-    assert abs(saddle.amplitude - amp) <= saddle.error_estimate["amplitude"] + 1e-8
-    assert abs(saddle.energy - energy) <= saddle.error_estimate["energy"] + 1e-7 * abs(energy)
-    assert saddle.error_estimate["energy"] <= 1e-5 * abs(saddle.energy)
+def test_the_saddles_are_equilibria_of_the_continuum_problem(found):
+    for saddle in found[1:3]:
+        amp, energy = _euler_lagrange(saddle)
+        assert abs(saddle.amplitude - amp) <= saddle.error_estimate["amplitude"] + 1e-8
+        assert abs(saddle.energy - energy) <= saddle.error_estimate["energy"] + 1e-7 * abs(energy)
+        assert saddle.error_estimate["energy"] <= 1e-5 * abs(saddle.energy)
 
 
 def test_deflation_does_not_return_a_state_it_knows():

@@ -5,7 +5,9 @@
 1. **Scene** as for the full numerics (:func:`mtlib.methods.full.scene.choose_scene`); the search runs on the
    start grid (h = 0.2), where a Newton step is cheap.
 2. **Starts**, physically chosen: the adiabatic profile (the expected ground state), the same at half its
-   amplitude, with twice its decay length, and with a node at the load (its first half-wave removed).
+   amplitude, with twice its decay length, and with a node at the load (its first half-wave removed); then seeded
+   random waves around them (``RANDOM_STARTS``, plain Newton on ∇E = 0, new roots kept), which reach the saddles
+   with more crests slid off the load.
 3. **Deflation** (:func:`mtlib.methods.full.deflation.deflated_newton`): every start is run against all states
    found so far (each with its mirror −u), round after round, until a round finds nothing new or ``n_max``
    states are known. The straight rod u ≡ 0 is an equilibrium at every load and is deflated from the outset.
@@ -18,9 +20,9 @@
    the domain length, not by the load) and is no equilibrium of the semi-infinite rod; ``States.domain_modes``
    counts them. Two states that refine to the same one (or to mirror images) count once.
 
->>> found = states(2.5, 0.1, 1.0, tol=1e-3, n_max=3)
+>>> found = states(2.5, 0.1, 1.0, tol=1e-3, n_max=3)  # the first three found: the search is seeded
 >>> [s.info["morse_index"] for s in found], [round(s.energy, 3) for s in found]
-([0, 1], [-0.22, -0.101])
+([0, 1, 4], [-0.22, -0.101, -0.039])
 """
 from __future__ import annotations
 
@@ -31,7 +33,7 @@ import numpy as np
 
 from dataclasses import dataclass
 
-from ..methods.full.deflation import deflated_newton
+from ..methods.full.deflation import deflated_newton, equilibrium_newton
 from ..methods.full.discretisation import Discretisation
 from ..methods.full.minimise import newton_minimise
 from ..methods.full.path import string_method
@@ -50,8 +52,14 @@ DOMAIN_MODE_FAR_END = 0.05
 #: two states are the same when their profiles (or one and the other's mirror) differ by less than this fraction
 #: of the larger amplitude
 SAME_STATE = 1e-3
-#: deflation rounds over the starts, at most
+#: a root whose max|u| is below this fraction of its start's is the straight rod
+STRAIGHT = 1e-6
+#: deflation rounds over the physical starts, at most
 MAX_ROUNDS = 3
+#: seeded random starts after the physical ones (plain Newton on ∇E = 0, new roots kept): with the four physical
+#: starts alone deflation found 2 of the 8 equilibria at Fig 1 that random multistart reached (benchmarks/RESULTS.md,
+#: "State space")
+RANDOM_STARTS, RANDOM_SEED = 40, 20261216
 
 
 class States(list):
@@ -110,25 +118,55 @@ def _start_grid(params: Params, tol):
     return d, _cached_onset(params, L, _intervals(L, scene["coarse_spacing"]), d.problem)
 
 
-def _search(params: Params, tol, n_max):
-    """(start grid, the roots found by deflation on it, rounds run)."""
+def _search(params: Params, tol, n_max, random_starts=RANDOM_STARTS):
+    """(start grid, the roots found on it, rounds run): deflation from the physical starts round after round until a
+    round finds nothing new, then plain Newton on ∇E = 0 from ``random_starts`` seeded random waves, each root kept
+    if it is new (measured at Fig 1: random multistart reaches more distinct saddles a second than deflated runs
+    from the same random starts, which mostly stall; deflation is what finds the index-1 saddle from few starts)."""
     d, onset = _start_grid(params, tol)
     starts = _starts(d, params, onset)
     known = [np.zeros(d.size)]  # the straight rod: an equilibrium at every load, never a buckled state
     rounds = 0
     while rounds < MAX_ROUNDS and len(known) - 1 < n_max:
         rounds += 1
-        new = 0
-        for y0 in starts:
-            r = deflated_newton(d, y0, known, maxiter=40)
-            if r["converged"] and not _is_known(d, r["y"], known):
-                known.append(r["y"])
-                new += 1
-                if len(known) - 1 >= n_max:
-                    break
-        if new == 0:
+        if _deflate_from(d, starts, known, n_max) == 0:
             break
+    for y0 in _random_starts(d, params, random_starts):
+        if len(known) - 1 >= n_max:
+            break
+        r = equilibrium_newton(d, y0, maxiter=40)
+        if r["converged"] and not _straight(d, r["y"], y0) and not _is_known(d, r["y"], known):
+            known.append(r["y"])
     return d, known[1:], rounds
+
+
+def _straight(d, y, y0) -> bool:
+    """A root that is the straight rod up to round-off (far below the start's amplitude)."""
+    return float(np.max(np.abs(y[: d.n_u]))) <= STRAIGHT * float(np.max(np.abs(y0[: d.n_u])))
+
+
+def _deflate_from(d, starts, known, n_max) -> int:
+    """Deflated Newton from each start in turn; new states are appended to ``known``; returns how many."""
+    new = 0
+    for y0 in starts:
+        if len(known) - 1 >= n_max:
+            break
+        r = deflated_newton(d, y0, known, maxiter=40)
+        if r["converged"] and not _is_known(d, r["y"], known):
+            known.append(r["y"])
+            new += 1
+    return new
+
+
+def _random_starts(d: Discretisation, params: Params, count):
+    """Seeded random waves ψ e^{−x/ℓ} sin(qx + θ) around the expected state (ψ up to 1.5 its amplitude, ℓ from
+    Λ/4 to 4Λ, q within ±25 % of 1, any phase): they reach the saddles with several crests slid off the load."""
+    est = asymptotic_estimates(params)
+    psi = est["psi"] if math.isfinite(est["psi"]) else 0.5
+    lam = est["Lambda"] if math.isfinite(est["Lambda"]) else d.length / 8
+    rng = np.random.default_rng(RANDOM_SEED)
+    return [d.initial_guess(rng.uniform(0.05, 1.5) * psi, lam * 4 ** rng.uniform(-1, 1), wavenumber=rng.uniform(0.75, 1.25),
+                            phase=rng.uniform(0, 2 * math.pi)) for _ in range(count)]
 
 
 def _starts(d: Discretisation, params: Params, onset):
