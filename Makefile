@@ -10,7 +10,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.mtlib-installed
 
-.PHONY: reproduce test lab bench clean venv notebooks
+.PHONY: reproduce test test-ui lab bench clean venv notebooks
 
 venv: $(STAMP)
 
@@ -30,6 +30,11 @@ notebooks: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# the real-browser tests (tests/ui, not part of `make test`): JupyterLab in headless Chromium. Installs Debian's
+# chromium (as root) and environment-ui.txt when missing; prints "SKIPPED: reason" when it cannot.
+test-ui: $(STAMP)
+	@bash tests/ui/run.sh $(BIN)/python
 
 lab: $(STAMP)
 	$(BIN)/jupyter lab notebooks/
