@@ -9,8 +9,9 @@ unexport MPLBACKEND
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.mtlib-installed
+DOCS_STAMP := $(VENV)/.mtlib-docs-installed
 
-.PHONY: reproduce test test-ui lab bench clean venv notebooks
+.PHONY: reproduce test test-ui docs docs-deps lab bench clean venv notebooks
 
 venv: $(STAMP)
 
@@ -30,6 +31,19 @@ notebooks: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# the documentation site in build/docs (open build/docs/index.html): Sphinx + myst-nb, the notebooks with their
+# stored outputs (none is executed), the API from the docstrings. Its tools are pinned in docs/requirements.txt
+# and installed into .venv; -E rebuilds every page so that -W sees every warning, and any warning fails it.
+docs-deps: $(DOCS_STAMP)
+
+$(DOCS_STAMP): docs/requirements.txt $(STAMP)
+	$(BIN)/python -m pip install --quiet -r docs/requirements.txt
+	@touch $@
+
+docs: $(DOCS_STAMP)
+	$(BIN)/python -m sphinx -b html -E -W --keep-going -q docs build/docs
+	@echo "docs: build/docs/index.html"
 
 # the real-browser tests (tests/ui, not part of `make test`): JupyterLab in headless Chromium. Installs Debian's
 # chromium (as root) and environment-ui.txt when missing; prints "SKIPPED: reason" when it cannot.
