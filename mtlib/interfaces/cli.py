@@ -16,8 +16,6 @@ import math
 import sys
 import time
 
-from ..model import MEDIA
-
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit 2 (argparse's default prints the usage too)
@@ -161,15 +159,13 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="mtlib", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
+def _solve_options(s: argparse.ArgumentParser) -> None:
+    """The options of ``mtlib solve``: its method choices and their summaries come from the registry, which
+    imports every method (and with them SymPy and SciPy), so they are built only when ``solve`` is asked for."""
     from ..methods import registry
+    from ..model import MEDIA
 
-    s = sub.add_parser("solve", help="solve one problem with any registered method",
-                       epilog="methods:\n" + "\n".join(f"  {m.name:<12} {m.summary}" for m in registry.methods()),
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    s.epilog = "methods:\n" + "\n".join(f"  {m.name:<12} {m.summary}" for m in registry.methods())
     s.add_argument("--phi", type=float, required=True, help="load f/f0 (>= 0)")
     s.add_argument("--eps", type=float, required=True, help="longitudinal coupling α∥/α⊥ (>= 0)")
     s.add_argument("--eta", type=float, default=None, help="quartic nonlinearity (> 0)")
@@ -186,7 +182,19 @@ def build_parser() -> argparse.ArgumentParser:
                    help="wall-time budget of the full numerics (default 60 s): past it the solve returns "
                         "converged=False with its best state")
     s.add_argument("--json", action="store_true", help="print one JSON object (NaN and infinities as null)")
+
+
+def build_parser(detail=("solve",)) -> argparse.ArgumentParser:
+    """The ``mtlib`` parser. ``detail``: the subcommands whose options need the heavy layers (only
+    ``solve``); :func:`main` leaves it empty unless the command line asks for ``solve``."""
+    parser = _Parser(prog="mtlib", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    s = sub.add_parser("solve", help="solve one problem with any registered method",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     s.set_defaults(func=_cmd_solve)
+    if "solve" in detail:
+        _solve_options(s)
 
     d = sub.add_parser("derive", help="the asymptotic results derived by SymPy (of the paper, or of --medium)")
     d.add_argument("--medium", default=None, help="a medium (name or expression in u): its averaged nonlinearity "
@@ -237,7 +245,9 @@ INTERNAL_ERROR = 70
 
 
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    args = build_parser(detail=("solve",) if command == "solve" else ()).parse_args(argv)
     try:
         return args.func(args)
     except (ValueError, NotImplementedError) as exc:
