@@ -89,6 +89,8 @@ def lab(tmp_path_factory):
     env = dict(os.environ, JUPYTER_CONFIG_DIR=str(conf), JUPYTER_RUNTIME_DIR=str(top / "runtime"),
                IPYTHONDIR=str(top / "ipython"), JUPYTER_PLATFORM_DIRS="1")
     env.pop("MPLBACKEND", None)  # the kernel draws with the inline backend, as for a person
+    # the kernel imports this checkout's mtlib, whatever the venv's editable install points at
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
     port, token = _free_port(), secrets.token_hex(16)
     log = top / "lab.log"
     cmd = [sys.executable, "-m", "jupyterlab", "--no-browser", "--ServerApp.ip=127.0.0.1",
