@@ -33,9 +33,11 @@ _LAZY = {
     "MEDIA": ("mtlib.model", "MEDIA"),
     "StrainLimitError": ("mtlib.model", "StrainLimitError"),
     "units": ("mtlib.analysis", "units"),
+    "states": ("mtlib.workflows.states", "states"),
+    "barrier": ("mtlib.workflows.states", "barrier"),
 }
 
-__all__ = ["solve", "describe", "Params", "Solution", "Medium", "MEDIA", "StrainLimitError", "registry", "units"]
+__all__ = ["solve", "states", "barrier", "describe", "Params", "Solution", "Medium", "MEDIA", "StrainLimitError", "registry", "units"]
 __version__ = "0.1.0"
 
 

@@ -34,3 +34,11 @@ def test_solve_still_lists_the_methods_in_its_help(capsys):
         assert exc.code == 0
     out = capsys.readouterr().out
     assert "--method" in out and "asymptotic" in out and "variational" in out
+
+
+def test_every_public_name_is_there_on_first_use():
+    import mtlib
+
+    assert set(mtlib.__all__) == set(mtlib._LAZY), "a name of __all__ needs its entry in mtlib._LAZY (and back)"
+    missing = [n for n in mtlib.__all__ if getattr(mtlib, n, None) is None]
+    assert not missing, missing
