@@ -35,9 +35,10 @@ _LAZY = {
     "units": ("mtlib.analysis", "units"),
     "states": ("mtlib.workflows.states", "states"),
     "barrier": ("mtlib.workflows.states", "barrier"),
+    "branch": ("mtlib.workflows.arclength", "branch"),
 }
 
-__all__ = ["solve", "states", "barrier", "describe", "Params", "Solution", "Medium", "MEDIA", "StrainLimitError", "registry", "units"]
+__all__ = ["solve", "states", "barrier", "branch", "describe", "Params", "Solution", "Medium", "MEDIA", "StrainLimitError", "registry", "units"]
 __version__ = "0.1.0"
 
 
