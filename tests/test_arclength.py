@@ -75,3 +75,25 @@ def test_refusals_say_what_to_change(kwargs, match):
         args.pop("a")
     with pytest.raises(ValueError, match=match):
         mtlib.branch(args.pop("parameter"), args.pop("start"), args.pop("stop"), **args)
+
+
+def test_the_snap_barrier_in_the_bistable_window_is_the_unstable_branch(s_curve):
+    from mtlib.workflows.arclength import snap_barrier
+    phi = 1.985
+    b = snap_barrier(phi, 0.1, medium=SUB, a=1.0, length=120.0, images=15)
+    assert b.string_converged and b.saddle_morse_index == 1
+    assert b.height > b.release > 0 and max(b.saddle_energy_error, b.buckled_energy_error) < 1e-5
+    # the saddle between the straight and the buckled rod is the unstable branch's state at that load
+    unstable = [p for p in s_curve.points if p["morse_index"] == 1]
+    phis, amps = np.array([p["lam"] for p in unstable]), np.array([p["amplitude"] for p in unstable])
+    order = np.argsort(phis)
+    assert abs(np.interp(phi, phis[order], amps[order]) - b.saddle_amplitude) < 0.01
+    # towards the lower fold the buckled state and the saddle merge: the release barrier vanishes
+    near_fold = snap_barrier(s_curve.folds[0]["value"] + 0.002, 0.1, medium=SUB, a=1.0, length=120.0, images=15)
+    assert near_fold.release < 0.2 * b.release
+
+
+def test_the_snap_barrier_refuses_a_load_above_the_onset():
+    from mtlib.workflows.arclength import snap_barrier
+    with pytest.raises(ValueError, match="unstable"):
+        snap_barrier(2.01, 0.1, medium=SUB, a=1.0, length=120.0)
