@@ -97,3 +97,20 @@ def test_the_snap_barrier_refuses_a_load_above_the_onset():
     from mtlib.workflows.arclength import snap_barrier
     with pytest.raises(ValueError, match="unstable"):
         snap_barrier(2.01, 0.1, medium=SUB, a=1.0, length=120.0)
+
+
+def test_switching_at_the_onset_follows_the_same_s_curve_from_the_other_end(s_curve):
+    up = mtlib.branch("phi", 1.9, 2.1, eps=0.1, medium=SUB, a=1.0, length=120.0, spacing=0.1, initial="straight")
+    assert abs(up.branch_point - s_curve.branch_point) < 1e-12
+    assert [p["morse_index"] for p in up.points][0] == 0  # the small branch is born stable: supercritical
+    assert len(up.folds) == 2
+    for f_up, f_down in zip(up.folds, reversed(s_curve.folds)):
+        assert abs(f_up["value"] - f_down["value"]) <= f_up["error"] + f_down["error"] + 1e-6
+
+
+def test_switching_on_the_quartic_rod_gives_the_supercritical_branch():
+    b = mtlib.branch("phi", 1.9, 2.5, eps=0.1, eta=1.0, spacing=0.1, ds=0.05, initial="straight")
+    assert b.folds == [] and all(p["morse_index"] == 0 for p in b.points)
+    assert b.points[0]["amplitude"] < 0.01 and abs(b.branch_point - 2.0) < 1e-3
+    with pytest.raises(ValueError, match="allowed"):
+        mtlib.branch("eps", 0.1, 0.2, phi=2.5, eta=1.0, initial="straight")

@@ -76,7 +76,8 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
 
     The problem is given as for :func:`mtlib.solve` (the followed parameter's own keyword may be omitted);
     ``initial`` = (x, u) a start profile (else the lowest stable buckled state Newton finds from a few
-    amplitudes); ``length`` the rod (required for a medium without a positive quartic term), ``spacing`` h;
+    amplitudes), or ``"straight"`` (``parameter="phi"``): start on the straight rod and switch, at its onset on the
+    grid (the branch point), onto the branch that bifurcates there (``start`` then only bounds the range); ``length`` the rod (required for a medium without a positive quartic term), ``spacing`` h;
     ``ds`` the first arclength step and ``ds_max`` its cap (default 5·ds); the first step goes from ``start`` towards
     ``stop``, and the branch is followed while the parameter stays within
     ``bounds`` (default: between start and stop; wider, to follow it back past start after a fold).
@@ -88,6 +89,8 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
     for label, val, lo in (("spacing", spacing, 0.0), ("ds", ds, 0.0)):
         if not (isinstance(val, (int, float)) and math.isfinite(val) and val > lo):
             raise ValueError(f"parameter {label}={val!r} is out of range; allowed: a finite number > 0")
+    if isinstance(initial, str) and (initial != "straight" or name != "phi"):
+        raise ValueError(f"initial={initial!r} is not allowed here; allowed: (x, u), or 'straight' with parameter='phi'")
     lo, hi = (min(start, stop), max(start, stop)) if bounds is None else (float(min(bounds)), float(max(bounds)))
     if not lo <= start <= hi:
         raise ValueError(f"start={start} lies outside bounds=({lo}, {hi})")
@@ -98,7 +101,7 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
     folds = _folds_refined(runs, spacing)
     changes = [dict(value=0.5 * (p["lam"] + q["lam"]), morse_from=p["morse_index"], morse_to=q["morse_index"])
                for p, q in zip(fine["points"], fine["points"][1:]) if p["morse_index"] != q["morse_index"]]
-    bp = None
+    bp = fine.get("onset")
     if name == "phi" and fine["stop"] == "reached the straight rod":
         bp = onset_load(_disc(params, name, L, spacing)(0.0))
     return ArcBranch(parameter=name, points=[{k: v for k, v in p.items() if k != "y"} for p in fine["points"]],
@@ -157,9 +160,42 @@ def _disc(params: Params, name, L, h):
 
 def _run(params, name, start, stop, bounds, L, h, initial, step, max_points):
     disc = _disc(params, name, L, h)
+    if isinstance(initial, str):  # "straight": switch onto the branch that bifurcates from the straight rod
+        y0, lam0, onset = _switch(disc, bounds)
+        run = continue_branch(disc, y0, lam0, bounds, ds=step[0], ds_max=step[1], max_points=max_points,
+                              direction=math.copysign(1.0, lam0 - onset))
+        return dict(run, onset=onset)
     y0 = _start_state(disc(start), initial)
     return continue_branch(disc, y0, start, bounds, ds=step[0], ds_max=step[1], max_points=max_points,
                            direction=math.copysign(1.0, stop - start))
+
+
+#: the offsets from the onset (in φ) and the amplitudes of the critical mode tried when switching branches
+SWITCH_OFFSETS, SWITCH_AMPLITUDES = (1e-3, 3e-3, 1e-2), (0.02, 0.05, 0.1)
+
+
+def _switch(disc, bounds):
+    """(a state on the branch that bifurcates from the straight rod at the grid's onset φ_c, its φ, φ_c): Newton on
+    ∇E = 0 from the critical mode (the straight rod's lowest Hessian eigenvector at φ_c), scaled, at φ_c ± δ —
+    the supercritical side first."""
+    from ..methods.full.deflation import equilibrium_newton
+    from ..methods.full.stability import lowest_eigenpairs
+
+    onset = onset_load(disc(0.0))
+    zero = np.zeros(disc(onset).size)
+    w = lowest_eigenpairs(disc(onset), zero, k=1)[1][:, 0]
+    w = w / np.max(np.abs(w))
+    for delta in SWITCH_OFFSETS:
+        for lam in (onset + delta, onset - delta):
+            if not bounds[0] <= lam <= bounds[1]:
+                continue
+            for a in SWITCH_AMPLITUDES:
+                r = equilibrium_newton(disc(lam), a * w)
+                if r["converged"] and np.max(np.abs(r["y"])) > 1e-4:
+                    return r["y"], lam, onset
+    raise ValueError(f"no branch found bifurcating from the straight rod at its onset phi_c = {onset:.6g} within "
+                     f"bounds {tuple(bounds)} (tried phi_c ± {SWITCH_OFFSETS} with the critical mode): widen bounds "
+                     "around phi_c")
 
 
 def _start_state(d: Discretisation, initial):
