@@ -30,3 +30,27 @@ def test_console_script_is_installed():
     out = subprocess.run([sys.executable, "-m", "mtlib", "solve", "--phi", "-2", "--eps", "0.1", "--eta", "1"],
                          capture_output=True, text=True)
     assert out.returncode == 2 and "phi" in out.stderr and out.stdout == ""
+
+
+def test_states_and_branch_on_the_command_line(capsys):
+    import json
+
+    assert main(["states", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--n-max", "2", "--tol", "1e-3", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert [r["morse_index"] for r in data["states"]] == [0, 1] and data["states"][0]["energy"] < -0.22
+    assert main(["branch", "phi", "1.99", "1.9", "--eps", "0.1", "--medium", "u**2/2 - a*u**4/4 + u**6/6",
+                 "--param", "a=1", "--length", "120", "--spacing", "0.2", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert len(data["folds"]) == 1 and 1.97 < data["folds"][0]["value"] < 1.98
+    assert data["stability_changes"][0]["morse_from"] == 0 and data["stability_changes"][0]["morse_to"] == 1
+
+
+@pytest.mark.parametrize("argv, word", [
+    (["branch", "zeta", "1", "2", "--eps", "0.1"], "cannot be followed"),
+    (["branch", "phi", "1.99", "1.9", "--eps", "0.1", "--medium", "u**2/2 - u**4/4", "--length", "120"], "stiffen"),
+    (["states", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--n-max", "0"], "n_max"),
+])
+def test_states_and_branch_refuse_bad_input_with_one_line(argv, word, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert word in err and len(err.strip().splitlines()) == 1

@@ -1,4 +1,4 @@
-"""Command line: ``mtlib solve | derive | units | sweep | reproduce`` (also ``python -m mtlib``).
+"""Command line: ``mtlib solve | states | branch | derive | units | sweep | reproduce`` (also ``python -m mtlib``).
 
 Bad input prints one line on stderr and exits with status 2; anything unexpected (a bug) one line
 ``mtlib: internal error: <type>: <first line> (please report)`` and status 70 (EX_SOFTWARE), never a traceback. ``--json`` prints strict JSON (RFC 8259):
@@ -65,6 +65,54 @@ def _cmd_solve(args) -> int:
     res = solve(phi=args.phi, eps=args.eps, eta=args.eta, medium=args.medium, us=args.us,
                 geometric=args.geometric, method=args.method, tol=args.tol, **own)
     return _report(res.summary(), args.json)
+
+
+def _problem_options(p, phi_required=True):
+    """The problem's options shared by ``states`` and ``branch`` (the medium given by name or expression)."""
+    p.add_argument("--phi", type=float, required=phi_required, default=None, help="load φ")
+    p.add_argument("--eps", type=float, required=True, help="longitudinal coupling ε")
+    p.add_argument("--eta", type=float, default=None, help="quartic nonlinearity η (if the medium has one)")
+    p.add_argument("--medium", default="quartic", help="a medium: name or an expression in u")
+    p.add_argument("--us", type=float, default=None, help="the stiffening medium's strain scale")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="a value of the medium's own parameter (repeatable)")
+    p.add_argument("--json", action="store_true", help="print one JSON object (NaN and infinities as null)")
+
+
+def _cmd_states(args) -> int:
+    from ..workflows.states import states
+
+    found = states(args.phi, args.eps, args.eta, medium=args.medium, us=args.us, tol=args.tol, n_max=args.n_max,
+                   **_own_parameters(args.param))
+    rows = found.table()
+    if args.json:
+        print(_dumps(dict(states=rows, domain_modes=found.domain_modes, found_on_start_grid=found.found_on_start_grid)))
+        return 0
+    for k, r in enumerate(rows):
+        print(f"state {k}: E = {r['energy']:.8g} ± {r['energy_err']:.1e}, max|u| = {r['amplitude']:.6g} ± "
+              f"{r['amplitude_err']:.1e}, Morse index {r['morse_index']}")
+    return 0
+
+
+def _cmd_branch(args) -> int:
+    from ..workflows.arclength import branch
+
+    b = branch(args.parameter, args.start, args.stop, phi=args.phi, eps=args.eps, eta=args.eta, medium=args.medium,
+               us=args.us, length=args.length, spacing=args.spacing, bounds=args.bounds,
+               initial="straight" if args.from_straight else None, **_own_parameters(args.param))
+    data = dict(parameter=b.parameter, points=b.table(), folds=b.folds, stability_changes=b.stability_changes,
+                branch_point=b.branch_point, stop=b.stop, length=b.length, spacing=b.spacing)
+    if args.json:
+        print(_dumps(data))
+        return 0
+    print(f"{len(b.points)} points in {b.parameter}; ended: {b.stop}")
+    for f in b.folds:
+        print(f"fold at {b.parameter} = {f['value']:.8g} ± {f['error']:.1e} (max|u| = {f['amplitude']:.4g})")
+    for c in b.stability_changes:
+        print(f"Morse index {c['morse_from']} -> {c['morse_to']} at {b.parameter} = {c['value']:.6g} ± {c['error']:.1e}")
+    if b.branch_point is not None:
+        print(f"branch point (the straight rod's onset on the grid): phi = {b.branch_point:.8g}")
+    return 0
 
 
 def _own_parameters(pairs) -> dict:
@@ -195,6 +243,26 @@ def build_parser(detail=("solve",)) -> argparse.ArgumentParser:
     s.set_defaults(func=_cmd_solve)
     if "solve" in detail:
         _solve_options(s)
+
+    st = sub.add_parser("states", help="every distinct equilibrium at one load, with its Morse index (deflation)")
+    _problem_options(st)
+    st.add_argument("--tol", type=float, default=1e-4, help="target relative accuracy of each state")
+    st.add_argument("--n-max", type=int, default=6, help="at most this many states (1 to 20)")
+    st.set_defaults(func=_cmd_states)
+
+    br = sub.add_parser("branch", help="follow a branch in one parameter through folds (pseudo-arclength)")
+    br.add_argument("parameter", help="phi, eps, eta, us or a medium's own parameter")
+    br.add_argument("start", type=float, help="the parameter's first value")
+    br.add_argument("stop", type=float, help="the value the first step heads for")
+    _problem_options(br, phi_required=False)
+    br.add_argument("--length", type=float, default=None, help="the rod (required for a medium without a positive "
+                    "quartic term)")
+    br.add_argument("--spacing", type=float, default=0.1, help="grid spacing h (the folds also use 2h and 4h)")
+    br.add_argument("--bounds", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
+                    help="follow while the parameter stays within these (default: between start and stop)")
+    br.add_argument("--from-straight", action="store_true",
+                    help="start on the straight rod and switch at its onset onto the branch born there (phi only)")
+    br.set_defaults(func=_cmd_branch)
 
     d = sub.add_parser("derive", help="the asymptotic results derived by SymPy (of the paper, or of --medium)")
     d.add_argument("--medium", default=None, help="a medium (name or expression in u): its averaged nonlinearity "

@@ -50,7 +50,7 @@ MODEL_PARAMETERS = ("phi", "eps", "eta", "us")
 @dataclass
 class ArcBranch:
     """A branch: ``points`` (value, energy, amplitude, morse_index), ``folds`` (value, error, amplitude, grids),
-    ``stability_changes`` (value between the two points, from → to), ``branch_point`` (the straight rod's onset on
+    ``stability_changes`` (value between the two points ± half their distance, from → to), ``branch_point`` (the straight rod's onset on
     the grid if the branch reached it, else None), ``stop`` (why it ended), the grid, and ``wall_time_s``."""
 
     parameter: str
@@ -99,7 +99,9 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
             for h in (spacing, 2 * spacing, 4 * spacing)]
     fine = runs[0]
     folds = _folds_refined(runs, spacing)
-    changes = [dict(value=0.5 * (p["lam"] + q["lam"]), morse_from=p["morse_index"], morse_to=q["morse_index"])
+    # a stability change lies between two points: its value is their midpoint, its error half their distance
+    changes = [dict(value=0.5 * (p["lam"] + q["lam"]), error=0.5 * abs(q["lam"] - p["lam"]),
+                    morse_from=p["morse_index"], morse_to=q["morse_index"])
                for p, q in zip(fine["points"], fine["points"][1:]) if p["morse_index"] != q["morse_index"]]
     bp = fine.get("onset")
     if name == "phi" and fine["stop"] == "reached the straight rod":
