@@ -216,6 +216,53 @@ def build_kernels(params: Params) -> Kernels:
     )
 
 
+def profile_kernels(params: Params, profile: dict, x: np.ndarray) -> Kernels:
+    """The kernels of ``params`` with some of the medium's parameters varying along the rod: ``profile`` maps a
+    parameter's name (``eta`` or one of the medium's own) to an expression in x, evaluated at the nodes ``x`` and
+    bound as node arrays (the local densities are evaluated at the nodes, so they broadcast). A constant profile
+    binds the same numbers as the scalar, so it reproduces the uniform medium to the last digit.
+
+    Refused with the reason: a name that is not one of the medium's parameters (φ, ε, us: the load, the coupling
+    and the strain scale stay uniform), an expression in anything but x, values that are not finite or for which
+    the medium would not be a valid medium (checked at the profile's smallest and largest values).
+    """
+    from dataclasses import replace
+
+    from ...model.expression import parse_expression
+
+    base = build_kernels(params)
+    subs = params.substitutions()
+    c = _compile(tuple(M.model_terms(params).items()), M.shortening_density(params))
+    allowed = {str(s) for s in c.parameters} & ({"eta"} | set(params.medium_type.own_parameters))
+    arrays = {}
+    for name, text in profile.items():
+        if name not in allowed:
+            raise ValueError(f"profile of {name!r}: only the medium's parameters can vary along the rod; allowed: "
+                             f"{sorted(allowed) or 'none (this medium has no parameter)'}")
+        expr = parse_expression(str(text), symbols={"x": M.x, "pi": sp.pi, "E": sp.E})
+        if expr.free_symbols - {M.x}:
+            raise ValueError(f"profile {name}={text!r} must be an expression in x alone; it has "
+                             f"{sorted(map(str, expr.free_symbols - {M.x}))}")
+        with np.errstate(all="ignore"):  # a value that is not finite is refused just below
+            vals = np.broadcast_to(np.asarray(sp.lambdify(M.x, expr, "numpy")(x), dtype=float), x.shape).copy()
+        if not np.all(np.isfinite(vals)):
+            raise ValueError(f"profile {name}={text!r} is not finite on the rod [0, {x[-1]:.4g}]")
+        for v in (float(vals.min()), float(vals.max())):  # the medium must be valid at every value it takes
+            field = {"eta": v} if name == "eta" else {}
+            own = dict(params.medium_params, **({} if name == "eta" else {name: v}))
+            reason = params.medium_type.supercritical(replace(params, medium_params=tuple(sorted(own.items())), **field))
+            if reason:
+                raise ValueError(f"profile {name}={text!r} takes the value {v:.4g} on the rod, where {reason}")
+        arrays[name] = vals
+    if any(str(s) in arrays for s in c.v_parameters):
+        raise ValueError("a profile may not change the coupling term (it is evaluated between the nodes)")
+    values = tuple(arrays.get(str(s), float(subs.get(s, math.nan))) for s in c.parameters)
+    return Kernels(local=_bind(c.local, values), local_grad=_bind(c.local_grad, values),
+                   local_hess_pairs=c.local_hess_pairs, local_hess=_bind(c.local_hess, values),
+                   coupling=base.coupling, shortening=base.shortening, work=base.work, uses=c.uses,
+                   has_coupling=base.has_coupling, strain_limit=base.strain_limit)
+
+
 def _strain_limit(params: Params):
     return params.medium_type.strain_limit(params)
 
@@ -332,7 +379,7 @@ class Discretisation:
     the axial translation c = v(L) as its last entry).
     """
 
-    def __init__(self, params: Params, length: float, intervals: int, problem: str = "one_end"):
+    def __init__(self, params: Params, length: float, intervals: int, problem: str = "one_end", profile=None):
         if problem not in PROBLEMS:
             raise ValueError(f"parameter problem={problem!r} is unknown; allowed: {list(PROBLEMS)}")
         length = float(length)
@@ -346,7 +393,9 @@ class Discretisation:
         self.N = N = int(intervals)
         self.h = length / N
         self.x = np.linspace(0.0, length, N + 1)
-        self.k = build_kernels(params)
+        #: the medium's parameters that vary along the rod (name -> expression in x), or None
+        self.profile = dict(profile) if profile else None
+        self.k = profile_kernels(params, self.profile, self.x) if self.profile else build_kernels(params)
         self.free_shift = problem == "symmetric" and self.k.has_coupling
         self.n_u = N - 1
         self.size = self.n_u + (1 if self.free_shift else 0)

@@ -128,7 +128,9 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     so far and says so in ``message``; a scene predicted beyond the budget (:func:`.scene.check_budget`: a decay
     longer than the default ``max_length`` = 2e4 holds, a grid beyond memory or ``time_limit``) is refused up front; ``fit_window`` =
     (x_first, x_last) measures the fields in that window (another solution's ``info['fit_window']``);
-    ``screen_starts=True`` adds a longer-decaying start; ``equilibrium=True`` (with ``initial=``) refines *any*
+    ``profile={"eta": "1 + 9*exp(-x/5)"}`` lets medium parameters vary along the rod (expressions in x, see
+    :func:`.discretisation.profile_kernels`; the scalar values in ``params`` size the scene and the start, so give the
+    far-field medium there); ``screen_starts=True`` adds a longer-decaying start; ``equilibrium=True`` (with ``initial=``) refines *any*
     equilibrium, a saddle as well as a minimum: every grid is solved by Newton on ∇E = 0 (no energy descent, no
     saddle escape), and ``info`` carries its ``morse_index`` (negative Hessian eigenvalues on the reported grid)
     and lowest ``eigenvalues`` instead of the stability verdict (see :mod:`mtlib.workflows.states`).
@@ -175,6 +177,8 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
         msgs.append(f"the state found is unstable (smallest Hessian eigenvalue {stab['lambda_min']:.2e})")
     observed = _observed_order(run, seq) if options.get("observed_order") else None
     info = _info(run, onset, scene, starts, seq, stab, qf, levels, observed)
+    if options.get("profile"):
+        info["profile"] = dict(options["profile"])
     d_f = seq.d_f
     return Solution.from_profile(params, method, seq.d_f.x, seq.u_f, ext["v"], energy=qf["energy"], measured=qf,
                                  error_estimate=err, converged=converged, message="; ".join(msgs), info=info,
@@ -192,11 +196,12 @@ class _Run:
     est: dict
 
     def grid(self, length, spacing) -> Discretisation:
-        return Discretisation(self.params, length, _intervals(length, spacing), self.problem)
+        return Discretisation(self.params, length, _intervals(length, spacing), self.problem,
+                              profile=self.options.get("profile"))
 
     def level(self, length, n0: int, k: int) -> Discretisation:
         """Level k of a nested sequence: n0·2^k intervals, so every node of level k is a node of level k+1."""
-        return Discretisation(self.params, length, n0 * 2**k, self.problem)
+        return Discretisation(self.params, length, n0 * 2**k, self.problem, profile=self.options.get("profile"))
 
     def minimise(self, d, y0, check_stability=False, options=None):
         options = self.options if options is None else options
@@ -214,7 +219,7 @@ class _Run:
 
 
 _OPTIONS = ("maxiter", "time_limit", "gtol", "observed_order", "warm_only", "fit_window", "screen_starts",
-            "equilibrium")
+            "equilibrium", "profile")
 
 
 def _check_options(method, problem, tol, length, spacing, options):
@@ -226,6 +231,11 @@ def _check_options(method, problem, tol, length, spacing, options):
     for name, val in (("length", length), ("spacing", spacing)):
         if val is not None and not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
             raise ValueError(f"parameter {name}={val!r} is out of range; allowed: a finite number > 0")
+    prof = options.get("profile")
+    if prof is not None and not (isinstance(prof, dict) and all(isinstance(k, str) for k in prof)
+                                 and all(isinstance(v, (str, int, float)) and not isinstance(v, bool) for v in prof.values())):
+        raise ValueError(f"option profile={prof!r} must be a dict of parameter name -> expression in x (a string), "
+                         "e.g. {'eta': '1 + 9*exp(-x/5)'}")
     unknown = set(options) - set(_OPTIONS)
     if unknown:
         raise ValueError(f"unknown option(s) {sorted(unknown)}; allowed: {', '.join(_OPTIONS)}")

@@ -1,0 +1,79 @@
+"""A medium that varies along the rod (``profile={"eta": "expression in x"}``, full numerics): a constant profile is
+the uniform medium to the last digit; a stiff layer at the load (a cortex) agrees with an independent solve_bvp of
+its Euler–Lagrange equation within the error estimate; bad profiles and reduced methods are refused with the reason.
+"""
+import numpy as np
+import pytest
+from scipy.integrate import solve_bvp
+from scipy.interpolate import make_interp_spline
+
+import mtlib
+
+PHI, EPS = 2.5, 0.1
+CORTEX = "1 + 9*exp(-x/5)"
+
+
+def _eta(x):
+    return 1 + 9 * np.exp(-x / 5)
+
+
+def test_a_constant_profile_is_the_uniform_medium_exactly():
+    a = mtlib.solve(phi=PHI, eps=EPS, eta=1.0, tol=1e-4)
+    b = mtlib.solve(phi=PHI, eps=EPS, eta=1.0, tol=1e-4, profile={"eta": "1"})
+    assert b.energy == a.energy and np.array_equal(a.u, b.u) and b.info["profile"] == {"eta": "1"}
+
+
+@pytest.fixture(scope="module")
+def cortex():
+    return mtlib.solve(phi=PHI, eps=EPS, eta=1.0, tol=1e-7, profile={"eta": CORTEX})
+
+
+def test_a_cortex_agrees_with_an_independent_euler_lagrange_solve(cortex):
+    s = cortex
+    assert s.converged, s.message
+
+    def fun(x, y):
+        uu, u1, u2, u3, w, v = y
+        return np.vstack([u1, u2, u3, -(PHI - EPS * w) * u2 + EPS * v * u1 - uu - _eta(x) * uu**3, v, -0.5 * u1**2])
+
+    def bc(ya, yb):
+        return np.array([ya[0], ya[2], ya[4], yb[0], yb[2], yb[5]])
+
+    spline = make_interp_spline(s.x, s.u, k=5)
+    w = np.concatenate([[0.0], np.cumsum(0.5 * (s.v[1:] + s.v[:-1]) * np.diff(s.x))])
+    sol = solve_bvp(fun, bc, s.x, np.vstack([spline(s.x, k) for k in range(4)] + [w, s.v]), tol=1e-9,
+                    max_nodes=500000)
+    assert sol.status == 0, sol.message
+    xf = np.linspace(0.0, s.x[-1], 400001)
+    yf = sol.sol(xf)
+    dens = 0.5 * yf[2] ** 2 + 0.5 * yf[0] ** 2 + 0.25 * _eta(xf) * yf[0] ** 4 + 0.5 * EPS * yf[5] ** 2
+    energy = -PHI * yf[5][0] + float(np.trapezoid(dens, xf))
+    assert abs(float(np.max(np.abs(yf[0]))) - s.amplitude) <= s.error_estimate["amplitude"] + 1e-8
+    assert abs(energy - s.energy) <= s.error_estimate["energy"] + 1e-7 * abs(energy)
+    assert s.error_estimate["amplitude"] < 1e-6 * s.amplitude
+
+
+def test_a_stiff_layer_at_the_load_holds_the_rod_down(cortex):
+    uniform = mtlib.solve(phi=PHI, eps=EPS, eta=1.0, tol=1e-4)
+    stiff = mtlib.solve(phi=PHI, eps=EPS, eta=10.0, tol=1e-4)
+    # between the uniform media it interpolates: near the load it is held down like the η = 10 medium
+    assert stiff.amplitude < cortex.amplitude < uniform.amplitude
+
+
+@pytest.mark.parametrize("profile, match", [
+    ({"eta": "u"}, "in x alone"),
+    ({"phi": "1"}, "only the medium's parameters"),
+    ({"eta": "-1 + 0*x"}, "eta"),
+    ({"eta": "1/x"}, "not finite"),
+    ({"eta": "__import__('os')"}, "is unknown"),
+    ("eta=1", "must be a dict"),
+])
+def test_bad_profiles_are_refused_with_the_reason(profile, match):
+    with pytest.raises(ValueError, match=match):
+        mtlib.solve(phi=PHI, eps=EPS, eta=1.0, profile=profile)
+
+
+def test_the_reduced_methods_refuse_a_profile_and_say_which_do_not():
+    for method in ("variational", "asymptotic", "envelope"):
+        with pytest.raises(ValueError, match="full numerics only"):
+            mtlib.solve(phi=PHI, eps=EPS, eta=1.0, method=method, profile={"eta": CORTEX})
