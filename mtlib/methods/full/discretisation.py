@@ -69,7 +69,9 @@ import sympy as sp
 import mtlib.model as M
 from ...model import Params
 
-PROBLEMS = ("one_end", "symmetric")
+#: one_end: loaded at x = 0, hinged at both ends; symmetric: the paper's loads at both ends; clamped_end: loaded and
+#: hinged at x = 0, clamped at x = L (u(L) = u'(L) = 0)
+PROBLEMS = ("one_end", "symmetric", "clamped_end")
 _LOCAL_SYMBOLS = (M.u, M.u_x, M.u_xx)
 
 
@@ -267,11 +269,12 @@ def _strain_limit(params: Params):
     return params.medium_type.strain_limit(params)
 
 
-def node_stencils(N: int, h: float):
+def node_stencils(N: int, h: float, clamped_end: bool = False):
     """The local stencils (u, u_x, u_xx) at the nodes i = 0..N, each as {offset: coefficient per node}.
 
     (D_a U)_i = Σ_o coef[o][i] U_{i+o} over the node values U (U_0 = U_N = 0); the hinged ends' ghosts
-    (odd reflection) are folded into the end rows.
+    (odd reflection) are folded into the end rows; a clamped far end (``clamped_end``) has the even ghost
+    U_{N+1} = U_{N−1} (u'(L) = 0), so u_xx(L) = 2U_{N−1}/h².
     """
     one = np.ones(N + 1)
     inner = one.copy()
@@ -281,6 +284,10 @@ def node_stencils(N: int, h: float):
     dx_m, dx_p = -inner / (2 * h), inner / (2 * h)
     dx_p[0] = 1 / h  # u'(0) = u_1/h   (ghost u_{-1} = -u_1)
     dx_m[-1] = -1 / h  # u'(L) = -u_{N-1}/h
+    if clamped_end:
+        dx_m[-1] = 0.0  # u'(L) = 0
+        dxx[-1] = dxx[-1].copy()
+        dxx[-1][-1] = 2 / h**2  # u_xx(L) = 2 u_{N-1}/h²
     return (du, {-1: dx_m, 1: dx_p}, dxx)
 
 
@@ -403,7 +410,7 @@ class Discretisation:
         self.omega[[0, -1]] = 0.5
         # one table of stencils (node values from the interior unknowns): the energy, the gradient and the
         # band assembly of the Hessian and of the Newton system all read it
-        self.node_stencils = node_stencils(N, self.h)
+        self.node_stencils = node_stencils(N, self.h, clamped_end=problem == "clamped_end")
         # midpoint slopes d_j = (u_{j+1} - u_j)/h, j = 0..N-1
         self.midpoint_stencil = midpoint_stencil(N, self.h)
         self._memo: list = []

@@ -121,7 +121,8 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     """Minimise the discretised energy for ``params`` to relative accuracy ``tol``.
 
     Options: ``method`` "newton" | "cg" | "lbfgs"; ``problem`` "one_end" (load at x = 0, v(L) = 0)
-    or "symmetric" (the paper's loads at both ends); ``length`` / ``spacing`` override the scene;
+    or "symmetric" (the paper's loads at both ends) or "clamped_end" (a finite rod clamped at x = L: give its
+    ``length``); ``length`` / ``spacing`` override the scene;
     ``initial`` = (x, u) adds a warm start; ``refine=False`` skips the refinement solves (then
     ``error_estimate`` holds NaN); ``maxiter`` (per minimisation) and ``time_limit`` (s, the whole solve; default
     ``DEFAULT_TIME_LIMIT`` = 60) cap the minimisers — reaching a cap gives ``converged=False`` with the best state

@@ -148,6 +148,8 @@ def _onset_from_sine_modes(d: Discretisation):
     and K = a h g''(0)(−T) (hinged ends; T the Dirichlet second difference, eigenvalues −μ_k with
     μ_k = (4/h²) sin²(kπ/2N); the load's work is −(c₀ + aφ) v(0)): φ_k = (w0 + b μ_k² + c₀ g''(0) μ_k)/(a g''(0) μ_k).
     """
+    if d.problem == "clamped_end":  # the sine modes are the hinged ends' eigenvectors, not the clamped end's
+        return None
     z = np.zeros(1)
     parts = []
     for phi in (0.0, 1.0):
