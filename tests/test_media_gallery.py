@@ -10,8 +10,7 @@ import math
 import numpy as np
 import pytest
 import sympy as sp
-from scipy.integrate import solve_bvp
-from scipy.interpolate import make_interp_spline
+from euler_lagrange import euler_lagrange
 
 import mtlib
 from mtlib.model import Params, parse, u
@@ -38,27 +37,8 @@ def _force_law(medium, kw):
 
 def _euler_lagrange(medium, kw, newton):
     dW, W = _force_law(medium, kw)
-
-    def fun(x, y):
-        uu, u1, u2, u3, w, v = y
-        P = PHI - EPS * w
-        return np.vstack([u1, u2, u3, -P * u2 + EPS * v * u1 - dW(uu) + 0 * x, v, -0.5 * u1**2])
-
-    def bc(ya, yb):
-        return np.array([ya[0], ya[2], ya[4], yb[0], yb[2], yb[5]])
-
-    x = newton.x
-    spline = make_interp_spline(x, newton.u, k=5)
-    v = newton.v
-    w = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(x))])
-    y0 = np.vstack([spline(x, k) for k in range(4)] + [w, v])
-    sol = solve_bvp(fun, bc, x, y0, tol=1e-9, max_nodes=500000)
-    assert sol.status == 0, sol.message
-    xf = np.linspace(0.0, LENGTH, 400001)
-    yf = sol.sol(xf)
-    dens = 0.5 * yf[2] ** 2 + W(yf[0]) + 0.5 * EPS * yf[5] ** 2
-    energy = -PHI * yf[5][0] + float(np.trapezoid(dens, xf))
-    return float(np.max(np.abs(yf[0]))), energy
+    assert newton.x[-1] == LENGTH
+    return euler_lagrange(newton, PHI, EPS, lambda x, uu: dW(uu) + 0 * x, lambda x, uu: W(uu) + 0 * x)
 
 
 @pytest.fixture(scope="module", params=sorted(GALLERY))

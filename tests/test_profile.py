@@ -4,8 +4,8 @@ its Euler–Lagrange equation within the error estimate; bad profiles and reduce
 """
 import numpy as np
 import pytest
-from scipy.integrate import solve_bvp
-from scipy.interpolate import make_interp_spline
+
+from euler_lagrange import euler_lagrange
 
 import mtlib
 
@@ -32,23 +32,9 @@ def test_a_cortex_agrees_with_an_independent_euler_lagrange_solve(cortex):
     s = cortex
     assert s.converged, s.message
 
-    def fun(x, y):
-        uu, u1, u2, u3, w, v = y
-        return np.vstack([u1, u2, u3, -(PHI - EPS * w) * u2 + EPS * v * u1 - uu - _eta(x) * uu**3, v, -0.5 * u1**2])
-
-    def bc(ya, yb):
-        return np.array([ya[0], ya[2], ya[4], yb[0], yb[2], yb[5]])
-
-    spline = make_interp_spline(s.x, s.u, k=5)
-    w = np.concatenate([[0.0], np.cumsum(0.5 * (s.v[1:] + s.v[:-1]) * np.diff(s.x))])
-    sol = solve_bvp(fun, bc, s.x, np.vstack([spline(s.x, k) for k in range(4)] + [w, s.v]), tol=1e-9,
-                    max_nodes=500000)
-    assert sol.status == 0, sol.message
-    xf = np.linspace(0.0, s.x[-1], 400001)
-    yf = sol.sol(xf)
-    dens = 0.5 * yf[2] ** 2 + 0.5 * yf[0] ** 2 + 0.25 * _eta(xf) * yf[0] ** 4 + 0.5 * EPS * yf[5] ** 2
-    energy = -PHI * yf[5][0] + float(np.trapezoid(dens, xf))
-    assert abs(float(np.max(np.abs(yf[0]))) - s.amplitude) <= s.error_estimate["amplitude"] + 1e-8
+    amp, energy = euler_lagrange(s, PHI, EPS, lambda x, u: u + _eta(x) * u**3,
+                                 lambda x, u: 0.5 * u**2 + 0.25 * _eta(x) * u**4)
+    assert abs(amp - s.amplitude) <= s.error_estimate["amplitude"] + 1e-8
     assert abs(energy - s.energy) <= s.error_estimate["energy"] + 1e-7 * abs(energy)
     assert s.error_estimate["amplitude"] < 1e-6 * s.amplitude
 

@@ -6,8 +6,8 @@ P = φ − εw, w' = v, v' = −½u'² (the ODE is the same at a saddle as at a 
 """
 import numpy as np
 import pytest
-from scipy.integrate import solve_bvp
-from scipy.interpolate import make_interp_spline
+
+from euler_lagrange import euler_lagrange
 
 import mtlib
 from mtlib.methods.full.deflation import deflated_newton, l2_distance
@@ -25,22 +25,8 @@ def found():
 
 
 def _euler_lagrange(s):
-    """(max|u|, E) of solve_bvp started from the Solution s on its own domain."""
-    def fun(x, y):
-        uu, u1, u2, u3, w, v = y
-        return np.vstack([u1, u2, u3, -(PHI - EPS * w) * u2 + EPS * v * u1 - uu - ETA * uu**3, v, -0.5 * u1**2])
-
-    def bc(ya, yb):
-        return np.array([ya[0], ya[2], ya[4], yb[0], yb[2], yb[5]])
-
-    x, spline = s.x, make_interp_spline(s.x, s.u, k=5)
-    w = np.concatenate([[0.0], np.cumsum(0.5 * (s.v[1:] + s.v[:-1]) * np.diff(x))])
-    sol = solve_bvp(fun, bc, x, np.vstack([spline(x, k) for k in range(4)] + [w, s.v]), tol=1e-9, max_nodes=500000)
-    assert sol.status == 0, sol.message
-    xf = np.linspace(0.0, x[-1], 400001)
-    yf = sol.sol(xf)
-    dens = 0.5 * yf[2] ** 2 + 0.5 * yf[0] ** 2 + 0.25 * ETA * yf[0] ** 4 + 0.5 * EPS * yf[5] ** 2
-    return float(np.max(np.abs(yf[0]))), -PHI * yf[5][0] + float(np.trapezoid(dens, xf))
+    """(max|u|, E) of solve_bvp started from the Solution s on its own domain (the quartic medium)."""
+    return euler_lagrange(s, PHI, EPS, lambda x, u: u + ETA * u**3, lambda x, u: 0.5 * u**2 + 0.25 * ETA * u**4)
 
 
 def test_states_at_fig1_are_the_ground_state_and_a_ladder_of_saddles(found):

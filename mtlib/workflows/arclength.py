@@ -33,10 +33,12 @@ import numpy as np
 import sympy as sp
 
 from ..methods.full.arclength import continue_branch
+from ..methods.full.deflation import equilibrium_newton
 from ..methods.full.discretisation import Discretisation
 from ..methods.full.minimise import newton_minimise
+from ..methods.full.path import string_method
 from ..methods.full.scene import _resample, choose_scene
-from ..methods.full.stability import onset_load
+from ..methods.full.stability import lowest_eigenpairs, morse_index, onset_load
 from ..methods.registry import split_medium_parameters
 from ..model import Params, parse
 from ..model.energy import u as U
@@ -98,7 +100,7 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
     runs = [_run(params, name, start, stop, (lo, hi), L, h, initial, step, max_points)
             for h in (spacing, 2 * spacing, 4 * spacing)]
     fine = runs[0]
-    folds = _folds_refined(runs, spacing)
+    folds = _folds_refined(runs)
     # a stability change lies between two points: its value is their midpoint, its error half their distance
     changes = [dict(value=0.5 * (p["lam"] + q["lam"]), error=0.5 * abs(q["lam"] - p["lam"]),
                     morse_from=p["morse_index"], morse_to=q["morse_index"])
@@ -180,9 +182,6 @@ def _switch(disc, bounds):
     """(a state on the branch that bifurcates from the straight rod at the grid's onset φ_c, its φ, φ_c): Newton on
     ∇E = 0 from the critical mode (the straight rod's lowest Hessian eigenvector at φ_c), scaled, at φ_c ± δ —
     the supercritical side first."""
-    from ..methods.full.deflation import equilibrium_newton
-    from ..methods.full.stability import lowest_eigenpairs
-
     onset = onset_load(disc(0.0))
     zero = np.zeros(disc(onset).size)
     w = lowest_eigenpairs(disc(onset), zero, k=1)[1][:, 0]
@@ -218,7 +217,7 @@ def _start_state(d: Discretisation, initial):
     return best["y"]
 
 
-def _folds_refined(runs, h):
+def _folds_refined(runs):
     """The folds of the finest run, Richardson-extrapolated over the three grids (matched in order)."""
     per = [r["folds"] for r in runs]
     out = []
@@ -268,10 +267,6 @@ def snap_barrier(phi, eps, eta=None, medium="quartic", us=None, *, length=None, 
     >>> b.saddle_morse_index, round(b.height, 4), round(b.release, 4)
     (1, 0.0129, 0.0016)
     """
-    from ..methods.full.deflation import equilibrium_newton
-    from ..methods.full.path import string_method
-    from ..methods.full.stability import morse_index
-
     params, _ = _problem("phi", phi, phi + 1.0, phi, eps, eta, medium, us, medium_params)
     _check_stiffens(params)
     L = _length(params, length)
