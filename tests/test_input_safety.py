@@ -332,3 +332,13 @@ def test_random_medium_strings_through_newton_with_a_tight_budget(medium, value,
         return
     _valid(s)
     assert time.perf_counter() - t0 < 30
+
+
+def test_a_vanishing_first_nonlinear_term_is_refused_not_overflowed():
+    # found by the fuzz test above: nsimplify turned the coefficient 1.2e-38 into 0 (K = 0, a division by zero);
+    # kept as a Float it gives an amplitude of ~1e9 l0, which no scene can hold: refused with the reason
+    from mtlib.symbolic.averaged import leading_laws
+    assert float(leading_laws(1.1754943508222875e-38, 6.0)["K"]) > 0
+    for method in ("newton", "variational", "envelope"):
+        with pytest.raises(ValueError, match="too weak to size the scene"):
+            mtlib.solve(phi=2.5, eps=0.1, medium="u**2/2+A*u**6", A=1.1754943508222875e-38, method=method)

@@ -68,6 +68,10 @@ def _lead(params: Params):
     return lead
 
 
+#: the largest leading-order amplitude (in l0) a scene is sized for: beyond it the sums of the energy lose their digits
+AMPLITUDE_MAX = 1e3
+
+
 @lru_cache(maxsize=64)
 def _amplitude_table(params: Params, top: float):
     """(log Y, log A) with Y = G(A) − 4 on a grid reaching Y = ``top`` (= P(0)² − 4)."""
@@ -76,6 +80,10 @@ def _amplitude_table(params: Params, top: float):
     c, p = _lead(params)
     K = float(leading_laws(c, p)["K"])
     limit = m.strain_limit(params)
+    if limit is None and not (K > 0 and (top / (4 * K)) ** (1 / (p - 2)) <= AMPLITUDE_MAX):
+        raise ValueError(f"the medium's first nonlinear term {c:.3g}|u|^{p:g} is too weak to size the scene: its "
+                         f"leading-order amplitude at the load, ((phi^2 - 4)/(4K))^(1/(p - 2)) with K = {K:.3g}, exceeds "
+                         f"{AMPLITUDE_MAX:g}; allowed: a larger coefficient (or a quartic term eta*u**4/4)")
     hi = 0.999 * limit if limit is not None else ((top / (4 * K)) ** (1 / (p - 2)))
     grow = 0
     while limit is None and 8 * float(dN(hi)) / hi < top * 1.01:

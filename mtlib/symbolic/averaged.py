@@ -139,6 +139,14 @@ def _averaged_kernel(W: sp.Expr, items: tuple) -> tuple:
     return average(0), average(1), average(2)
 
 
+def _exact(value):
+    """A number as SymPy sees it: the simple rational nsimplify finds (1/6 for 0.1666…), or the Float itself where that
+    rational is not the number to 1e-12 (nsimplify turns 1.2e-38 into 0: a silent wrong answer downstream)."""
+    r = sp.nsimplify(value)
+    f = float(value)
+    return r if abs(float(r) - f) <= 1e-12 * abs(f) else sp.Float(f)
+
+
 def leading_laws(c, p) -> dict:
     """The leading-order laws of a medium whose first nonlinear term is c|u|^p (c > 0, p > 2).
 
@@ -153,7 +161,7 @@ def leading_laws(c, p) -> dict:
     >>> leading_laws(sp.Rational(1, 3), 3)["force_exponent"]
     2
     """
-    c, p = sp.nsimplify(c), sp.nsimplify(p)
+    c, p = _exact(c), _exact(p)
     K = 2 * c * p * sine_moment(p)            # G(A) − 4 ≈ 4K A^(p−2) = P² − 4, so A^(p−2) ≈ (P − 2)/K near P = 2
     beta = 2 / (p - 2)                        # P'' ≈ (ε/4) ((P − 2)/K)^β
     out = {"coefficient": c, "power": p, "K": sp.simplify(K), "beta": sp.simplify(beta),

@@ -161,7 +161,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     onset = _cached_onset(params, L, _intervals(L, scene["coarse_spacing"]), problem)
     if params.phi <= onset:
         return _straight(params, run.grid(L, scene["spacing"]), method, t0, onset, run.est, scene, problem)
-    d_s = run.grid(L, _start_spacing(scene))
+    d_s = _start_grid(run, scene)
     starts = _screen_starts(run, d_s, _starts(run, d_s, onset, initial))
     seq, ext, err, levels, err_msgs = _resolve(run, d_s, starts["best"], scene, tol, length, spacing, max_length,
                                                refine)
@@ -266,6 +266,23 @@ def _start_spacing(scene):
     return max(h_coarse, min(START_SPACING, h_coarse * 4))
 
 
+def _start_grid(run: _Run, scene) -> Discretisation:
+    """The grid of the starts: at the start spacing, or, where one of the nested levels (level 0 or 1) is within a
+    factor 2 finer than that, the level itself, so that its minimisation is not repeated (starting on level 0 at
+    twice the start spacing was measured slower: the start takes as many Newton steps there and level 1 more)."""
+    L, h_coarse, h_start = scene["length"], scene["coarse_spacing"], _start_spacing(scene)
+    n0 = _level0_intervals(L, h_coarse)
+    for k in (0, 1):
+        if L / (n0 * 2**k) <= h_start * (1 + 1e-9) and L / (n0 * 2**k) >= 0.5 * h_start:
+            return run.level(L, n0, k)
+    return run.grid(L, h_start)
+
+
+def _level0_intervals(L, h_coarse) -> int:
+    """n0, the intervals of level 0 (spacing about 2·h_coarse) of the nested sequence n0·2^k on a rod of length L."""
+    return max(4, math.ceil(L / (2 * h_coarse)))
+
+
 #: the screening start (``screen_starts=True``): a longer-decaying adiabatic profile that looks for a lower state.
 #: Off by default: over 60 cases (the quartic, stiffening, sextic and quartic + sextic media; ε = 0.1, 0.01, 1e-3;
 #: φ = 2.02 … 4; tol 1e-3) it ended in the ansatz's state 47 times and unfinished at a higher energy 13 times,
@@ -328,6 +345,8 @@ class _Sequence:
     u_f: np.ndarray
     far: float
     doublings: int
+    #: level 0's minimiser, when the start grid was level 0 (else None: :func:`_refinement` solves it)
+    r_0: dict | None = None
 
 
 def _sequence_grids(run: _Run, d_s, best, scene, tol, length, max_length) -> _Sequence:
@@ -337,7 +356,7 @@ def _sequence_grids(run: _Run, d_s, best, scene, tol, length, max_length) -> _Se
     doublings = 0
     x_prev, u_prev, h_prev = d_s.x, d_s.full_u(best["y"]), d_s.h
     while True:
-        n0 = max(4, math.ceil(L / (2 * h_coarse)))
+        n0 = _level0_intervals(L, h_coarse)
         d_c = d_s if (d_s.N == 2 * n0 and d_s.length == L) else run.level(L, n0, 1)
         r_c = best if d_c is d_s else run.minimise(d_c, _extend(x_prev, u_prev, d_c, run.warp(h_prev, d_c.h)))
         d_f = run.level(L, n0, 2)
@@ -345,7 +364,8 @@ def _sequence_grids(run: _Run, d_s, best, scene, tol, length, max_length) -> _Se
         u_f = d_f.full_u(r_f["y"])
         far = _far_end_ratio(d_f, u_f, run.problem)
         if _quiet(far, tol) or 2 * L > max_length or length is not None or run.out_of_time():
-            return _Sequence(L, n0, d_c, r_c, d_f, r_f, u_f, far, doublings)
+            r_0 = best if (d_s.N == n0 and d_s.length == L and d_s.profile == d_c.profile) else None
+            return _Sequence(L, n0, d_c, r_c, d_f, r_f, u_f, far, doublings, r_0)
         doublings += 1
         x_prev, u_prev, h_prev = d_f.x, u_f, d_f.h
         L = 2 * L
@@ -501,7 +521,7 @@ def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs):
         return dict(nan), levels, (nan, nan)
     d_c, r_c = seq.d_c, seq.r_c
     d_0 = run.level(seq.L, seq.n0, 0)
-    r_0 = run.minimise(d_0, _resample(d_c.x, d_c.full_u(r_c["y"]), d_0, run.warp(d_c.h, d_0.h)))
+    r_0 = seq.r_0 or run.minimise(d_0, _resample(d_c.x, d_c.full_u(r_c["y"]), d_0, run.warp(d_c.h, d_0.h)))
     # level 0 in the crests the coarse level used (qc's window), as the extrapolation of each pair does
     q0 = _quantities(d_0, r_0, qc["fit_window"])
     qlow = _richardson(qc, q0, (d_0.h / d_c.h) ** ORDER - 1.0)

@@ -89,6 +89,12 @@ def smallest_eigenvalue(d: Discretisation, y, *, return_vector=False, tol=1e-6):
     return (lam, vecs[:, 0]) if return_vector else lam
 
 
+#: the smallest Lanczos basis of the shift-invert iteration (4k + 8 vectors beyond k = 1): against 24, measured in
+#: the solves of Fig 1, eps = 0.01, 1e-3, 1e-4, phi = 2.02 and 3.5 at tol 1e-3 and 1e-6, the stability checks took
+#: 0.55-0.96x the time (never longer) and gave the same lambda_min to 1e-12 relative
+NCV_MIN = 12
+
+
 def lowest_eigenpairs(d: Discretisation, y, *, k=1, tol=1e-6):
     """The k smallest eigenvalues of H/h at y, ascending, and their eigenvectors (see ``smallest_eigenvalue``)."""
     sigma = _certified_shift(d, y)
@@ -103,7 +109,7 @@ def lowest_eigenpairs(d: Discretisation, y, *, k=1, tol=1e-6):
     v0 = rng.standard_normal(n)
     try:
         vals, vecs = spla.eigsh(op, k=k, sigma=sigma, OPinv=opinv, which="LM", v0=v0, tol=tol,
-                                ncv=min(n, max(24, 4 * k + 8)), maxiter=2000)
+                                ncv=min(n, max(NCV_MIN, 4 * k + 8)), maxiter=2000)
     except spla.ArpackNoConvergence as exc:  # pragma: no cover - reported, not hidden
         if len(exc.eigenvalues) == 0:
             raise
