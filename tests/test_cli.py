@@ -16,6 +16,9 @@ from mtlib.interfaces.cli import main
     (["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--method", "magic"], "method"),
     (["solve", "--phi", "abc", "--eps", "0.1"], "phi"),
     (["solve", "--eps", "0.1"], "phi"),
+    (["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--stretch-modulus", "-3"], "stretch_modulus"),
+    (["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--stretch-modulus", "10", "--method", "variational"],
+     "stretch_modulus"),
     (["frobnicate"], "frobnicate"),
 ])
 def test_bad_input_exits_2_with_one_line(argv, word, capsys):
@@ -54,3 +57,11 @@ def test_states_and_branch_refuse_bad_input_with_one_line(argv, word, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert word in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_compressible_rod_on_the_command_line(capsys):
+    import json
+
+    assert main(["solve", "--phi", "1.5", "--eps", "0.1", "--eta", "1", "--stretch-modulus", "10", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["converged"] and abs(data["energy"] + 1.5**2 / (2 * (10 * 0.1) ** 0.5)) < 1e-4

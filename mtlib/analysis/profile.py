@@ -275,8 +275,10 @@ def local_decay_length(x, u):
     return 0.5 * (xp[1:] + xp[:-1]), lam
 
 
-def axial_force(x, v, phi, eps):
-    """Compressive force carried by the rod, F(x) = φ − ε ∫₀ˣ v dy (in units of f0).
+def axial_force(x, v=None, phi=None, eps=None):
+    """Compressive force carried by the rod, F(x) = φ − ε ∫₀ˣ v dy (in units of f0): ``axial_force(solution)`` on
+    its grid, for every method and scene, or ``axial_force(x, v, phi, eps)`` from a profile v. The relation holds for
+    a compressible rod too (its v holds the compression as well, and F = μe there).
 
     The medium's longitudinal coupling takes up ε v per unit length, so the load φ applied at
     x = 0 falls along the rod; F is the coefficient of u'' in the Euler–Lagrange equation
@@ -288,6 +290,12 @@ def axial_force(x, v, phi, eps):
     >>> round(float(F[-1]), 4)  # 2.5 − 0.1·5
     2.0
     """
+    if v is None:
+        if not all(hasattr(x, a) for a in ("x", "v", "params")):
+            raise ValueError("axial_force takes a Solution, or (x, v, phi, eps)")
+        x, v, phi, eps = x.x, x.v, x.params.phi, x.params.eps
+    elif phi is None or eps is None:
+        raise ValueError("axial_force(x, v, phi, eps) needs the load phi and the coupling eps")
     x = np.asarray(x, float)
     v = np.asarray(v, float)
     if x.shape != v.shape or x.ndim != 1:

@@ -138,6 +138,17 @@ class MediumScales:
             out["force"] = _positive("phi", phi, allow_zero=True) * self.f0
         return out
 
+    def stretch_modulus(self, youngs_modulus, radius, inner_radius=0.0) -> float:
+        """The dimensionless stretch modulus μ/(α⊥ℓ0²) = μ/f0 of a rod of Young's modulus E [Pa] and radii [m]
+        (``mtlib.solve(..., stretch_modulus=)``); its compression decays over √(μ̃/ε) ℓ0 = √(μ/α∥).
+
+        >>> s = medium_scales(2e-23, 1e3)
+        >>> mu = s.stretch_modulus(1e9, 10e-9)
+        >>> round(mu), round(s.length((mu / 0.01) ** 0.5) / compressibility_length(0.01 * s.alpha_perp, 1e9, 10e-9), 12)
+        (1435, 1.0)
+        """
+        return rod_stretch_modulus(youngs_modulus, radius, inner_radius) / self.f0
+
     def summary(self) -> dict:
         """Plain dict of every field (SI) plus ``alpha_par_max``."""
         return dict(asdict(self), alpha_par_max=self.alpha_par_max)
@@ -276,6 +287,7 @@ def physical_problem(kappa, G, a=DEFAULT_CUTOFF, *, alpha_par=None, attachment=N
             raise ValueError("the compressibility length needs alpha_par > 0 (or attachment > 0)")
         out["compressibility_length_um"] = compressibility_length(out["alpha_par"], youngs_modulus, radius,
                                                                   inner_radius) * 1e6
+        out["stretch_modulus"] = s.stretch_modulus(youngs_modulus, radius, inner_radius)
     return out
 
 
@@ -291,4 +303,4 @@ def compressive_force_profile(solution):
     >>> round(float(N[0]), 3), round(float(N[-1]), 2)
     (2.5, 2.0)
     """
-    return solution.x, axial_force(solution.x, solution.v, solution.params.phi, solution.params.eps)
+    return solution.x, axial_force(solution)

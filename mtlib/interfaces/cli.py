@@ -62,6 +62,8 @@ def _cmd_solve(args) -> int:
     own = _own_parameters(args.param)
     if args.time_limit is not None:  # only when given: the reduced methods take no time budget (milliseconds)
         own["time_limit"] = args.time_limit
+    if args.stretch_modulus is not None:  # a compressible rod (the full numerics only)
+        own["stretch_modulus"] = args.stretch_modulus
     res = solve(phi=args.phi, eps=args.eps, eta=args.eta, medium=args.medium, us=args.us,
                 geometric=args.geometric, method=args.method, tol=args.tol, **own)
     return _report(res.summary(), args.json)
@@ -229,6 +231,8 @@ def _solve_options(s: argparse.ArgumentParser) -> None:
     s.add_argument("--time-limit", type=float, default=None, metavar="SECONDS",
                    help="wall-time budget of the full numerics (default 60 s): past it the solve returns "
                         "converged=False with its best state")
+    s.add_argument("--stretch-modulus", type=float, default=None, metavar="MU",
+                   help="a compressible rod: its stretch modulus mu/(alpha_perp l0^2) (> 0; the full numerics only)")
     s.add_argument("--json", action="store_true", help="print one JSON object (NaN and infinities as null)")
 
 

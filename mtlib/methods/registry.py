@@ -142,6 +142,10 @@ def run(method: str, params: Params, *, tol: float = 1e-4, **options):
         full = ", ".join(x.name for x in methods() if x.family == "full")
         raise ValueError(f"option profile (a medium that varies along the rod) is treated by the full numerics only "
                          f"(method {full}); method {m.name!r} assumes a uniform medium")
+    if options.get("stretch_modulus") is not None and m.family != "full":
+        full = ", ".join(x.name for x in methods() if x.family == "full")
+        raise ValueError(f"option stretch_modulus (a compressible rod) is treated by the full numerics only "
+                         f"(method {full}); method {m.name!r} assumes an inextensible rod")
     _check_keywords(m, options)
     sol = m.run(params, tol=tol, **options)
     _check_strain_limit(sol, m)

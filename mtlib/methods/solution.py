@@ -125,13 +125,15 @@ class Solution:
 
     @classmethod
     def straight(cls, params: Params, method: str, x, *, onset_load: float, message: str = "", info=None,
-                 started: float | None = None) -> "Solution":
-        """The straight rod u ≡ 0 on the grid ``x`` (below the onset ``onset_load``): converged, exact."""
+                 started: float | None = None, v=None, energy: float = 0.0) -> "Solution":
+        """The straight rod u ≡ 0 on the grid ``x`` (below the onset ``onset_load``): converged, exact (a compressible
+        rod's straight state has its own axial displacement ``v`` and ``energy``)."""
         x = np.asarray(x, dtype=float)
         err = {k: 0.0 for k in ERROR_FIELDS}
         err["decay_length"] = err["wavenumber"] = math.nan
         info = dict(info or {}, state="straight", onset_load=onset_load)
-        return cls(params=params, method=method, x=x, u=np.zeros_like(x), v=np.zeros_like(x), energy=0.0,
+        v = np.zeros_like(x) if v is None else np.asarray(v, dtype=float)
+        return cls(params=params, method=method, x=x, u=np.zeros_like(x), v=v, energy=float(energy),
                    amplitude=0.0, envelope_prefactor=0.0, decay_length=math.nan, wavenumber=math.nan,
                    status=CONVERGED, error_estimate=err, grid_points=x.size, domain_length=float(x[-1]),
                    wall_time_s=_since(started), message=message, info=info)

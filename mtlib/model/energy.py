@@ -29,6 +29,9 @@ phi = sp.Symbol("phi", nonnegative=True)
 eps = sp.Symbol("epsilon", nonnegative=True)
 eta = sp.Symbol("eta", positive=True)
 us = sp.Symbol("u_s", positive=True)
+#: the rod's compressive strain (a compressible rod, ``stretch_modulus=``) and its stretch modulus mu/(alpha_perp l0^2)
+strain = sp.Symbol("e", real=True)
+mu = sp.Symbol("mu", positive=True)
 
 #: parameter name (as used in Python and on the command line) -> SymPy symbol
 PARAMETER_SYMBOLS = {"phi": phi, "eps": eps, "eta": eta, "us": us}
@@ -44,6 +47,9 @@ SHORTENING = u_x**2 / 2
 SHORTENING_GEOMETRIC = sp.sqrt(1 + u_x**2) - 1
 #: the work of the load: WORK_COEFFICIENT * v(0) is added to the energy
 WORK_COEFFICIENT = -phi
+#: a compressible rod (``stretch_modulus=`` mu): the elastic energy of its compressive strain e, which adds to the
+#: shortening, v(x) = ∫_x^∞ [g(u') + e] dy (Hooke's law mu e = P, the axial force, follows from minimising over e)
+STRETCH = mu * strain**2 / 2
 
 
 

@@ -143,6 +143,8 @@ def _exact(value):
     """A number as SymPy sees it: the simple rational nsimplify finds (1/6 for 0.1666…), or the Float itself where that
     rational is not the number to 1e-12 (nsimplify turns 1.2e-38 into 0: a silent wrong answer downstream)."""
     r = sp.nsimplify(value)
+    if getattr(sp.sympify(value), "free_symbols", None):  # symbolic (a coefficient in the medium's parameters)
+        return r
     f = float(value)
     return r if abs(float(r) - f) <= 1e-12 * abs(f) else sp.Float(f)
 

@@ -68,6 +68,7 @@ import sympy as sp
 
 import mtlib.model as M
 from ...model import Params
+from .compression import Compression
 
 #: one_end: loaded at x = 0, hinged at both ends; symmetric: the paper's loads at both ends; clamped_end: loaded and
 #: hinged at x = 0, clamped at x = L (u(L) = u'(L) = 0)
@@ -386,7 +387,8 @@ class Discretisation:
     the axial translation c = v(L) as its last entry).
     """
 
-    def __init__(self, params: Params, length: float, intervals: int, problem: str = "one_end", profile=None):
+    def __init__(self, params: Params, length: float, intervals: int, problem: str = "one_end", profile=None,
+                 stretch_modulus: float | None = None):
         if problem not in PROBLEMS:
             raise ValueError(f"parameter problem={problem!r} is unknown; allowed: {list(PROBLEMS)}")
         length = float(length)
@@ -415,6 +417,9 @@ class Discretisation:
         self.midpoint_stencil = midpoint_stencil(N, self.h)
         self._memo: list = []
         self._plans: dict = {}
+        #: a compressible rod's eliminated axial problem (:mod:`.compression`), or None (inextensible)
+        self.stretch_modulus = None if stretch_modulus is None else float(stretch_modulus)
+        self.compression = None if stretch_modulus is None else Compression(self, stretch_modulus)
 
     @cached_property
     def stencils(self):
@@ -591,6 +596,9 @@ class Discretisation:
             out = full[1:N]
             if not self.k.has_coupling:
                 return out
+            if self.compression is not None:  # the eliminated axial Hessian applied by one tridiagonal solve
+                back = self.compression.coupling_product(self, g1 * self.slopes(su))
+                return out + apply_stencil_transposed(self.midpoint_stencil, g1 * back, N)
             dg = np.empty(N + 1)  # δĝ: δg_j and δc/h
             dg[:-1] = g1 * self.slopes(su)
             dg[-1] = sc / h if self.free_shift else 0.0
@@ -626,6 +634,8 @@ class Discretisation:
         matrix products), u_k and z_j interleaved so that the half-bandwidth is 4.
         """
         af = self.axial_force(y)
+        if self.compression is not None:
+            return self.compression.newton_band(self, self.local_band(y, af), af, shift)
         return _newton_band(self, self.local_band(y, af), af, shift)
 
     def factor(self, y, shift=0.0):
@@ -675,10 +685,13 @@ class _State:
         d = self.d
         slopes = d.slopes(self.ui)
         g, g1, g2 = d.k.shortening(slopes)
-        v = np.empty(d.N + 1)
-        v[:-1] = d.h * np.cumsum(g[::-1])[::-1]
-        v[-1] = 0.0
-        v += self.c
+        if d.compression is not None:
+            v = d.compression.solve(g, d.k.work)
+        else:
+            v = np.empty(d.N + 1)
+            v[:-1] = d.h * np.cumsum(g[::-1])[::-1]
+            v[-1] = 0.0
+            v += self.c
         return _Axial(slopes, g, g1, g2, v, d.k.coupling(v) if d.k.has_coupling else None)
 
     @cached_property
@@ -688,9 +701,13 @@ class _State:
         d, ax = self.d, self.axial
         hw = d.h * d.omega
         e = np.sum(hw * d.k.local(*self.fields)[0])
+        comp = d.compression
         if d.k.has_coupling:
-            n = d.N + 1 if d.free_shift else d.N  # v(L) = 0 is fixed unless the axial translation is free
+            # v(L) = 0 is fixed unless the axial translation is free (or the compressible tail's spring moves it)
+            n = d.N + 1 if (d.free_shift or (comp is not None and comp.spring)) else d.N
             e += np.sum(hw[:n] * ax.cv[0][:n])
+        if comp is not None:  # the work on v(0) = v_N + h Σ (g + e), the stretch and the tail
+            return float(e + d.k.work * ax.v[0] + comp.energy(ax.v, self.force.lam))
         return float(e + d.k.work * d.h * ax.g.sum())
 
     @cached_property

@@ -287,19 +287,34 @@ def _phase_warp(params, est, h_from, h_to):
     return warp
 
 
+def compression_reach(params: Params, stretch_modulus: float, tol: float) -> float:
+    """The length a compressible rod's onset mode needs. Near onset its envelope is Airy's, Ai((x − x_t)/w) with
+    w = (2ℓ_c)^{1/3}, ℓ_c = √(μ/ε), turning at x_t = |a'₁| w (:mod:`mtlib.symbolic.compression`): the rod reaches to
+    where (2/3) z^{3/2} = ln(10/tol), the mode fallen to tol/10. Measured at μ = 1e8 (w = 40): the onset's excess
+    φ_c − 2 is 1.3 % off the Airy law on the default scene's 125, 0.3 % on this reach (307 at tol 1e-4), 0.07 % (374 at
+    tol 1e-6)."""
+    w = (2 * math.sqrt(stretch_modulus / params.eps)) ** (1 / 3) if params.eps > 0 else math.inf
+    z = (1.5 * math.log(10 / tol)) ** (2 / 3)
+    return AIRY_TURNING * w + z * w
+
+
+#: |a'₁|, the first zero of Ai' (mtlib.symbolic.compression.onset_airy)
+AIRY_TURNING = 1.0187929716474710
+
+
 def _intervals(length, spacing):
     return max(8, int(math.ceil(length / spacing)))
 
 
 @lru_cache(maxsize=256)
-def _onset_of(params_at_zero_load: Params, length: float, intervals: int, problem: str) -> float:
-    return onset_load(Discretisation(params_at_zero_load, length, intervals, problem))
+def _onset_of(params_at_zero_load: Params, length: float, intervals: int, problem: str, stretch_modulus=None) -> float:
+    return onset_load(Discretisation(params_at_zero_load, length, intervals, problem, stretch_modulus=stretch_modulus))
 
 
-def _cached_onset(params: Params, length, intervals, problem) -> float:
+def _cached_onset(params: Params, length, intervals, problem, stretch_modulus=None) -> float:
     """``onset_load`` of a grid, cached: it does not depend on φ (H(φ) = A − φK at u = 0), so a load
     sweep or a continuation on one scene computes it once."""
-    return _onset_of(replace(params, phi=0.0), float(length), int(intervals), problem)
+    return _onset_of(replace(params, phi=0.0), float(length), int(intervals), problem, stretch_modulus)
 
 
 def discrete_onset(params: Params, length: float, spacing: float, problem="one_end") -> float:

@@ -46,7 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...analysis import profile as analysis
-from ...model import Params, check_tol
+from ...model import Params, check_number, check_tol
 from .. import registry
 from ..conditions import stiffening
 from ..solution import ERROR_FIELDS, Solution, refinement_error
@@ -54,7 +54,7 @@ from .deflation import equilibrium_newton
 from .discretisation import PROBLEMS, Discretisation
 from .minimise import newton_minimise, scipy_minimise
 from .scene import (DOMAIN_POWER, START_SPACING, _adiabatic_start, _cached_onset, _extend, _intervals, _phase_warp, _resample,
-                    asymptotic_estimates, check_budget, choose_scene, discrete_onset)
+                    asymptotic_estimates, check_budget, choose_scene, compression_reach, discrete_onset)
 from .stability import certify_positive_definite, morse_index, onset_load, smallest_eigenvalue
 
 __all__ = ["solve_full", "choose_scene", "asymptotic_estimates", "onset_load", "discrete_onset",
@@ -104,6 +104,13 @@ def _same_state(d, ya, yb, rel=1e-3):
 def _straight(params, d, method, t0, onset, est, scene, problem):
     info = dict(phi_c_asymptotic=est["phi_c"], onset_minus_phi_c=onset - est["phi_c"], problem=problem,
                 scene=scene, lambda_min=None, message_detail="phi <= onset load of the discretised straight rod")
+    if d.compression is not None:  # the straight compressible rod carries its force P(x) = μe along the rod
+        zero = np.zeros(d.size)
+        info.update(stretch_modulus=d.stretch_modulus)
+        return Solution.straight(params, method, d.x, onset_load=onset, info=info, started=t0, v=d.v(zero),
+                                 energy=d.energy(zero), message=(
+                                     f"straight rod: phi={params.phi} <= onset {onset:.6f} of the discretised "
+                                     f"compressible rod"))
     return Solution.straight(params, method, d.x, onset_load=onset, info=info, started=t0,
                              message=(f"straight rod: phi={params.phi} <= onset {onset:.6f} of the discretised "
                                       f"problem (asymptotic phi_c = {est['phi_c']:.6f})"))
@@ -155,10 +162,10 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     capped, max_length = max_length is None and length is None, MAX_LENGTH if max_length is None else max_length
     budget = options.get("time_limit", DEFAULT_TIME_LIMIT)
     run = _Run(params, problem, method, dict(options, deadline=t0 + budget), asymptotic_estimates(params))
-    scene = _scene(params, tol, length, spacing, max_length)
+    scene = _scene(params, tol, length, spacing, max_length, options.get("stretch_modulus"))
     check_budget(params, tol, scene, time_limit=budget, capped=capped)
     L = scene["length"]
-    onset = _cached_onset(params, L, _intervals(L, scene["coarse_spacing"]), problem)
+    onset = _cached_onset(params, L, _intervals(L, scene["coarse_spacing"]), problem, options.get("stretch_modulus"))
     if params.phi <= onset:
         return _straight(params, run.grid(L, scene["spacing"]), method, t0, onset, run.est, scene, problem)
     d_s = _start_grid(run, scene)
@@ -180,6 +187,9 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     info = _info(run, onset, scene, starts, seq, stab, qf, levels, observed)
     if options.get("profile"):
         info["profile"] = dict(options["profile"])
+    if options.get("stretch_modulus") is not None:
+        info["stretch_modulus"] = float(options["stretch_modulus"])
+        info["compression_decay_length"] = math.sqrt(info["stretch_modulus"] / params.eps)
     d_f = seq.d_f
     return Solution.from_profile(params, method, seq.d_f.x, seq.u_f, ext["v"], energy=qf["energy"], measured=qf,
                                  error_estimate=err, converged=converged, message="; ".join(msgs), info=info,
@@ -197,12 +207,12 @@ class _Run:
     est: dict
 
     def grid(self, length, spacing) -> Discretisation:
-        return Discretisation(self.params, length, _intervals(length, spacing), self.problem,
-                              profile=self.options.get("profile"))
+        return self.level(length, _intervals(length, spacing), 0)
 
     def level(self, length, n0: int, k: int) -> Discretisation:
         """Level k of a nested sequence: n0·2^k intervals, so every node of level k is a node of level k+1."""
-        return Discretisation(self.params, length, n0 * 2**k, self.problem, profile=self.options.get("profile"))
+        return Discretisation(self.params, length, n0 * 2**k, self.problem, profile=self.options.get("profile"),
+                              stretch_modulus=self.options.get("stretch_modulus"))
 
     def minimise(self, d, y0, check_stability=False, options=None):
         options = self.options if options is None else options
@@ -220,7 +230,7 @@ class _Run:
 
 
 _OPTIONS = ("maxiter", "time_limit", "gtol", "observed_order", "warm_only", "fit_window", "screen_starts",
-            "equilibrium", "profile")
+            "equilibrium", "profile", "stretch_modulus")
 
 
 def _check_options(method, problem, tol, length, spacing, options):
@@ -237,6 +247,13 @@ def _check_options(method, problem, tol, length, spacing, options):
                                  and all(isinstance(v, (str, int, float)) and not isinstance(v, bool) for v in prof.values())):
         raise ValueError(f"option profile={prof!r} must be a dict of parameter name -> expression in x (a string), "
                          "e.g. {'eta': '1 + 9*exp(-x/5)'}")
+    if options.get("stretch_modulus") is not None:
+        check_number("stretch_modulus", options["stretch_modulus"], low=0.0, low_open=True, zero=False,
+                     allowed="a stretch modulus mu/(alpha_perp l0^2) > 0 (mtlib.units.stretch_modulus converts from "
+                             "the rod's radius and Young's modulus); leave it out for an inextensible rod")
+        if problem == "symmetric":
+            raise ValueError("stretch_modulus is treated for problem='one_end' and 'clamped_end'; the symmetric rod "
+                             "(loads at both ends) is not")
     unknown = set(options) - set(_OPTIONS)
     if unknown:
         raise ValueError(f"unknown option(s) {sorted(unknown)}; allowed: {', '.join(_OPTIONS)}")
@@ -245,9 +262,12 @@ def _check_options(method, problem, tol, length, spacing, options):
         raise ValueError(f"parameter time_limit={limit!r} is out of range; allowed: a number of seconds > 0")
 
 
-def _scene(params, tol, length, spacing, max_length) -> dict:
-    """The scene of :func:`.scene.choose_scene`, with the caller's length / spacing, checked."""
+def _scene(params, tol, length, spacing, max_length, stretch_modulus=None) -> dict:
+    """The scene of :func:`.scene.choose_scene`, with the caller's length / spacing, checked; a compressible rod's is
+    long enough for the onset's Airy mode (:func:`.scene.compression_reach`)."""
     scene = choose_scene(params, tol, max_length=max_length)
+    if stretch_modulus is not None:
+        scene["length"] = min(max(scene["length"], compression_reach(params, stretch_modulus, tol)), max_length)
     if length is not None:
         scene["length"] = float(length)
     if spacing is not None:

@@ -154,7 +154,7 @@ def _onset_from_sine_modes(d: Discretisation):
     and K = a h g''(0)(−T) (hinged ends; T the Dirichlet second difference, eigenvalues −μ_k with
     μ_k = (4/h²) sin²(kπ/2N); the load's work is −(c₀ + aφ) v(0)): φ_k = (w0 + b μ_k² + c₀ g''(0) μ_k)/(a g''(0) μ_k).
     """
-    if d.problem == "clamped_end":  # the sine modes are the hinged ends' eigenvectors, not the clamped end's
+    if d.problem == "clamped_end" or d.compression is not None:  # the sine modes need hinged ends and a uniform force
         return None
     z = np.zeros(1)
     parts = []
@@ -178,8 +178,9 @@ def _onset_by_lanczos(d: Discretisation) -> float:
     """The smallest generalised eigenvalue of A s = φ K s by shift-invert Lanczos (sparse LU)."""
     D = Discretisation
     zero = np.zeros(d.size)
-    d0 = D(replace(d.params, phi=0.0), d.length, d.N, d.problem)
-    d1 = D(replace(d.params, phi=1.0), d.length, d.N, d.problem)
+    # (a compressible rod's straight state carries the force P(x) ∝ φ, so H(φ) = A − φK still holds at u = 0)
+    d0, d1 = (D(replace(d.params, phi=phi), d.length, d.N, d.problem, profile=d.profile,
+                stretch_modulus=d.stretch_modulus) for phi in (0.0, 1.0))
     A = d0.local_hessian(zero)
     K = (A - d1.local_hessian(zero)).tocsc()
     # Every generalised eigenvalue is >= 2 sqrt(W''(0)) / g''(0) (sine modes: μ + W''(0)/μ over

@@ -1,0 +1,135 @@
+"""A compressible rod in the full numerics (``stretch_modulus=`` μ; docs/physics.md §7d).
+
+The rod's axial displacement is its shortening plus its elastic compression e_j at the midpoints,
+v_i = v_N + h Σ_{j ≥ i} (g(d_j) + e_j), and the energy gains the stretch term h Σ_j μe_j²/2 (``model.energy.STRETCH``).
+For a given u the axial unknowns (e and, on a semi-infinite rod, v_N) enter quadratically: they are eliminated
+exactly, so the optimisation vector stays u and every part of the pipeline (starts, grids, extrapolation,
+stability, analysis) is unchanged. Their stationarity is Hooke's law μe_j = P_j = −λ_j/h, and with
+F_v = εv²/2 it is one symmetric tridiagonal system T v = b (``Compression.solve``), fixed per grid, factored once:
+
+    (1 + a_0) v_0 − v_1                     = h g_0 + φh/μ
+    −v_{j−1} + (2 + a_j) v_j − v_{j+1}      = h (g_j − g_{j−1})          j = 1..N−1
+    −v_{N−1} + (1 + a_N + h k/μ) v_N        = −h g_{N−1}                  (semi-infinite: the tail's spring)
+
+with a_i = h² ω_i F_v''/μ. The far end of a semi-infinite rod is straight, and a straight compressible tail pushes
+back like a spring, P(L) = k v(L), k = √(με) (:func:`mtlib.symbolic.compression.compression_results`); a finite rod
+clamped at L is anchored there (v_N = 0, the last row dropped).
+
+By the envelope theorem the gradient in u is the incompressible formula with the compressible λ_j. The Hessian is
+the Schur complement of the joint (u, v) Hessian on u; Newton's step solves the joint system, which is banded
+(u_k at 2k − 1, v_k at 2k, v_N at 2N − 1: half-bandwidth 4), with zero right-hand side for v (``newton_band``).
+Hessian-vector products use that the eliminated axial energy is quadratic in g: its Hessian times w is λ at g = w
+with no load (``coupling_product``).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.linalg import cho_solve_banded, cholesky_banded
+
+__all__ = ["Compression"]
+
+
+class Compression:
+    """The eliminated axial problem of a compressible rod on one grid (``d`` a :class:`.Discretisation`)."""
+
+    def __init__(self, d, stretch_modulus: float):
+        k = d.k
+        if not k.has_coupling:
+            raise ValueError("stretch_modulus needs the longitudinal coupling (eps > 0): without it nothing takes up "
+                             "the force along the rod")
+        if d.problem not in ("one_end", "clamped_end"):
+            raise ValueError(f"stretch_modulus is treated for problem='one_end' and 'clamped_end', not {d.problem!r}")
+        probe = [np.asarray(c, dtype=float) * np.ones(d.N + 1) for c in k.coupling(np.full(d.N + 1, 0.3))]
+        probe2 = np.asarray(k.coupling(np.full(d.N + 1, 1.7))[2], dtype=float) * np.ones(d.N + 1)
+        if not np.allclose(probe[2], probe2, rtol=1e-12, atol=0.0) or np.any(probe[2] <= 0):
+            raise ValueError("stretch_modulus needs a coupling quadratic in v (eps*v**2/2): the axial unknowns are "
+                             "eliminated exactly")
+        self.mu = float(stretch_modulus)
+        self.h, self.N = d.h, d.N
+        #: F_v'' at the nodes (eps, or eps(x) of a profile)
+        self.m_hat = probe[2]
+        self.spring = d.problem == "one_end"
+        #: the tail's stiffness sqrt(mu eps) at the far end (semi-infinite rod), else None (anchored)
+        self.stiffness = math.sqrt(self.mu * self.m_hat[-1]) if self.spring else None
+        a = d.h**2 * d.omega * self.m_hat / self.mu
+        self._a = a
+        n = d.N + 1 if self.spring else d.N
+        diag = np.full(n, 2.0) + a[:n]
+        diag[0] = 1.0 + a[0]
+        if self.spring:
+            diag[-1] = 1.0 + a[-1] + d.h * self.stiffness / self.mu
+        self.n = n
+        self._band = np.vstack([np.r_[0.0, -np.ones(n - 1)], diag])  # upper form: [superdiagonal; diagonal]
+        self._chol = cholesky_banded(self._band, lower=False, check_finite=False)
+
+    def solve(self, g, work) -> np.ndarray:
+        """v at the N + 1 nodes for the midpoint shortenings g and the work coefficient c_w = −φ.
+
+        Solved as the inextensible rod's v₀ = h S g (cumulative sums, exact to round-off) plus the compression's
+        correction δ, T δ = −a ⊙ v₀ − (c_w h/μ) e₀ (the rows of T v₀ cancel the shortening terms exactly). For a stiff
+        rod T is ill-conditioned (its soft mode, a rigid axial slide, costs ε where a link costs μ/h: condition ~ 1e11
+        at μ = 1e10), but the correction's right-hand side is small and formed without cancellation, so v keeps its
+        digits (solving T v = b directly lost ~1e-5 of the energy at μ = 1e10)."""
+        h, N = self.h, self.N
+        v0 = np.zeros(N + 1)
+        v0[:-1] = h * np.cumsum(g[::-1])[::-1]
+        r = -self._a[: self.n] * v0[: self.n]
+        r[0] -= work * h / self.mu
+        v = v0
+        v[: self.n] += cho_solve_banded((self._chol, False), r, check_finite=False)
+        return v
+
+    def strain(self, lam) -> np.ndarray:
+        """e_j = P_j/μ = −λ_j/(μh) at the midpoints."""
+        return -lam / (self.mu * self.h)
+
+    def energy(self, v, lam) -> float:
+        """The stretch energy h Σ μe²/2 plus the tail's spring k v_N²/2 (what the eliminated unknowns add)."""
+        e = self.strain(lam)
+        tail = 0.5 * self.stiffness * v[-1] ** 2 if self.spring else 0.0
+        return float(0.5 * self.mu * self.h * np.sum(e * e) + tail)
+
+    def coupling_product(self, d, dg) -> np.ndarray:
+        """The eliminated axial Hessian (in the shortenings g) times dg: λ of the linear problem at g = dg, c_w = 0."""
+        v = self.solve(dg, 0.0)
+        q = d.h * d.omega * self.m_hat * v
+        return d.h * np.cumsum(q)[:-1]
+
+    def newton_band(self, d, B, af, shift):
+        """LAPACK band storage (ab, kl, ku, perm, n_total) of the joint (u, v) Newton matrix (see the module docstring):
+        H_B + D1ᵀ diag(μh g'²) D1 on u, (μ/h) T on v and −μ g'_j (D1_j)ᵀ(δ_j − δ_{j+1}) between them."""
+        N, h, mu = d.N, d.h, self.mu
+        kl = ku = 4
+        ntot = 2 * N if self.spring else 2 * N - 1
+        ab = np.zeros((2 * kl + ku + 1, ntot))
+        top = kl + ku
+        for o in range(-2, 3):  # H_B: entry (c + o, c) of the nodes -> ab[top + 2o, 2c − 1]
+            ab[top + 2 * o, 1: 2 * (N - 1): 2] = B[2 + o, 1:N]
+        if shift:
+            ab[top, 1: 2 * (N - 1): 2] += shift * h
+        pu = np.full(N + 1, -1)
+        pu[1:N] = 2 * np.arange(1, N) - 1  # u_k; the end nodes are not unknowns
+        pv = 2 * np.arange(N + 1)
+        pv[N] = 2 * N - 1 if self.spring else -1
+        rows, cols, vals = [], [], []
+
+        def add(p, q, val):
+            keep = (p >= 0) & (q >= 0)
+            rows.append(p[keep]); cols.append(q[keep]); vals.append(val[keep])
+
+        j = np.arange(N)
+        w = mu * h * af.g1**2 / h**2  # D1ᵀ diag(μh g'²) D1: (u_j, u_j), (u_{j+1}, u_{j+1}) +w, (u_j, u_{j+1}) −w
+        add(pu[j], pu[j], w); add(pu[j + 1], pu[j + 1], w); add(pu[j], pu[j + 1], -w); add(pu[j + 1], pu[j], -w)
+        c = mu * af.g1 / h  # the (u, v) block and its transpose
+        for pa, pb, sgn in ((pu[j], pv[j], 1.0), (pu[j], pv[j + 1], -1.0), (pu[j + 1], pv[j], -1.0),
+                            (pu[j + 1], pv[j + 1], 1.0)):
+            add(pa, pb, sgn * c); add(pb, pa, sgn * c)
+        T = (mu / h) * self._band  # the (v, v) block: (μ/h) T
+        k = np.arange(self.n)
+        add(pv[k], pv[k], T[1])
+        add(pv[k[1:]], pv[k[:-1]], T[0, 1:]); add(pv[k[:-1]], pv[k[1:]], T[0, 1:])
+        p, q, val = (np.concatenate(a) for a in (rows, cols, vals))
+        np.add.at(ab, (top + p - q, q), val)
+        return ab, kl, ku, pu[1:N], ntot
