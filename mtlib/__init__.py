@@ -29,6 +29,7 @@ _LAZY = {
     "registry": ("mtlib.methods", "registry"),
     "Solution": ("mtlib.methods.solution", "Solution"),
     "Params": ("mtlib.model", "Params"),
+    "Scene": ("mtlib.model", "Scene"),
     "Medium": ("mtlib.model", "Medium"),
     "MEDIA": ("mtlib.model", "MEDIA"),
     "StrainLimitError": ("mtlib.model", "StrainLimitError"),
@@ -38,7 +39,7 @@ _LAZY = {
     "branch": ("mtlib.workflows.arclength", "branch"),
 }
 
-__all__ = ["solve", "states", "barrier", "branch", "describe", "Params", "Solution", "Medium", "MEDIA", "StrainLimitError", "registry", "units"]
+__all__ = ["solve", "states", "barrier", "branch", "describe", "Params", "Scene", "Solution", "Medium", "MEDIA", "StrainLimitError", "registry", "units"]
 __version__ = "0.1.0"
 
 

@@ -204,7 +204,7 @@ def test_iteration_cap_is_reported_honestly():
     (dict(phi=2.5, eps=0.1, eta=1.0, method="simplex"), "method"),
     (dict(phi=2.5, eps=0.1, eta=1.0, length=-3.0), "length"),
     (dict(phi=2.5, eps=0.1, eta=1.0, problem="both"), "problem"),
-    (dict(phi=2.5, eps=0.1, eta=1.0, length=10.0), "too short"),
+    (dict(phi=2.5, eps=0.1, eta=1.0, length=10.0), "four wavelengths"),
     (dict(phi=2.5, eps=0.1, eta=1.0, bogus=1), "unknown option"),
 ])
 def test_bad_input_is_rejected_clearly(kwargs, word):

@@ -61,5 +61,6 @@ def test_bad_profiles_are_refused_with_the_reason(profile, match):
 
 def test_the_reduced_methods_refuse_a_profile_and_say_which_do_not():
     for method in ("variational", "asymptotic", "envelope"):
-        with pytest.raises(ValueError, match="full numerics only"):
+        with pytest.raises(ValueError, match="uniform medium; this scene has a medium varying along the rod.*use "
+                                             "method newton, cg, lbfgs"):
             mtlib.solve(phi=PHI, eps=EPS, eta=1.0, method=method, profile={"eta": CORTEX})

@@ -279,5 +279,5 @@ def solve_auto(params: Params, *, tol: float = 1e-4, fields=FIELDS, models=None,
 
 
 registry.register(registry.Method(
-    name=NAME, rank=90, family="meta", run=solve_auto,
+    name=NAME, rank=90, family="meta", run=solve_auto, scenes=registry.every_scene,
     summary="the cheapest method predicted by measured error models to meet tol (falls back to the full numerics)"))

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from ..model import Params, StrainLimitError, check_tol, parse
+from ..model.scene import Scene
 
 __all__ = ["Method", "register", "unregister", "get", "names", "solve"]
 
@@ -35,6 +36,20 @@ _LOADED = False
 
 
 def _no_limits(params: Params) -> str | None:
+    return None
+
+
+def paper_scene_only(scene: Scene) -> str | None:
+    """The ``scenes`` of a method built on the paper's rod: semi-infinite, inextensible, uniform medium, one load."""
+    if scene.is_default():
+        return None
+    treat = ", ".join(m.name for m in methods() if m.scenes is not paper_scene_only and m.scenes(scene) is None)
+    return (f"this method treats the paper's semi-infinite, inextensible rod in a uniform medium; this scene has "
+            f"{' and '.join(scene.parts())}: use method {treat or 'none registered'}")
+
+
+def every_scene(scene: Scene) -> str | None:
+    """The ``scenes`` of a method that treats every scene (the full numerics)."""
     return None
 
 
@@ -64,6 +79,9 @@ class Method:
     warm_start : callable, optional
         ``warm_start(info) -> dict``: options that start the next point of a sweep from a solved one's
         ``info`` (the variational method: its (Λ, q)).
+    scenes : callable, optional
+        ``scenes(scene) -> None | str``: None if the method treats the :class:`mtlib.model.scene.Scene` (a finite rod,
+        a compressible one, a medium varying along it), else the reason; the default treats the paper's scene only.
     rank : int
         Where it is listed: the full numerics first, then the reduced models, then the meta-methods.
     exact_medium : bool
@@ -82,6 +100,7 @@ class Method:
     exact_medium: bool = False
     warm_start: Callable[[dict], dict] | None = None
     rank: int = 50
+    scenes: Callable[[Scene], str | None] = paper_scene_only
 
 
 def register(method: Method) -> Method:
@@ -138,14 +157,11 @@ def run(method: str, params: Params, *, tol: float = 1e-4, **options):
     reason = m.supports(params)
     if reason:
         raise ValueError(reason)
-    if options.get("profile") and m.family != "full":
-        full = ", ".join(x.name for x in methods() if x.family == "full")
-        raise ValueError(f"option profile (a medium that varies along the rod) is treated by the full numerics only "
-                         f"(method {full}); method {m.name!r} assumes a uniform medium")
-    if options.get("stretch_modulus") is not None and m.family != "full":
-        full = ", ".join(x.name for x in methods() if x.family == "full")
-        raise ValueError(f"option stretch_modulus (a compressible rod) is treated by the full numerics only "
-                         f"(method {full}); method {m.name!r} assumes an inextensible rod")
+    scene, options = Scene.from_keywords(options)  # every method reads the scene, and treats it or says why not
+    why = m.scenes(scene)
+    if why:
+        raise ValueError(f"method {m.name!r}: {why}")
+    options.update(scene.options())
     _check_keywords(m, options)
     sol = m.run(params, tol=tol, **options)
     _check_strain_limit(sol, m)
@@ -203,7 +219,9 @@ def solve(phi, eps, eta=None, medium="quartic", us=None, geometric=False, method
         The target relative accuracy, 0 < tol < 1.
     **options
         The medium's own parameters by name (``medium="u**2/2 + a*u**4/4", a=0.5``); every other keyword is
-        passed to the method (e.g. ``problem="symmetric"`` for the full numerics).
+        passed to the method. The scene (:class:`mtlib.model.scene.Scene`): ``length=`` and ``far_end=`` ("hinged",
+        "clamped", "loaded") of a finite rod, ``stretch_modulus=`` of a compressible one, ``profile=`` of a medium
+        varying along it, or ``scene=Scene(...)``; each method treats it or refuses it with the reason.
 
     Returns
     -------

@@ -46,7 +46,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...analysis import profile as analysis
-from ...model import Params, check_number, check_tol
+from ...model import Params, check_tol
+from ...model.scene import Scene
 from .. import registry
 from ..conditions import stiffening
 from ..solution import ERROR_FIELDS, Solution, refinement_error
@@ -242,15 +243,9 @@ def _check_options(method, problem, tol, length, spacing, options):
     for name, val in (("length", length), ("spacing", spacing)):
         if val is not None and not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
             raise ValueError(f"parameter {name}={val!r} is out of range; allowed: a finite number > 0")
-    prof = options.get("profile")
-    if prof is not None and not (isinstance(prof, dict) and all(isinstance(k, str) for k in prof)
-                                 and all(isinstance(v, (str, int, float)) and not isinstance(v, bool) for v in prof.values())):
-        raise ValueError(f"option profile={prof!r} must be a dict of parameter name -> expression in x (a string), "
-                         "e.g. {'eta': '1 + 9*exp(-x/5)'}")
+    # the profile and the stretch modulus are validated as the Scene validates them (one rule)
+    Scene(stretch_modulus=options.get("stretch_modulus"), profile=options.get("profile"))
     if options.get("stretch_modulus") is not None:
-        check_number("stretch_modulus", options["stretch_modulus"], low=0.0, low_open=True, zero=False,
-                     allowed="a stretch modulus mu/(alpha_perp l0^2) > 0 (mtlib.units.stretch_modulus converts from "
-                             "the rod's radius and Young's modulus); leave it out for an inextensible rod")
         if problem == "symmetric":
             raise ValueError("stretch_modulus is treated for problem='one_end' and 'clamped_end'; the symmetric rod "
                              "(loads at both ends) is not")
@@ -275,7 +270,7 @@ def _scene(params, tol, length, spacing, max_length, stretch_modulus=None) -> di
         scene["coarse_spacing"] = 2 * float(spacing)
     L, h_fine = scene["length"], scene["spacing"]
     if L < 4 * 2 * math.pi:
-        raise ValueError(f"domain length {L:.3g} is too short; allowed: at least 4 wavelengths (8π)")
+        raise ValueError(f"domain length {L:.3g} is too short; allowed: at least four wavelengths (8π)")
     if L / h_fine > 2e7:
         raise ValueError(f"the grid would have {L / h_fine:.3g} points; allowed: at most 2e7 (raise tol or spacing)")
     return scene
@@ -591,4 +586,4 @@ for _rank, (_name, (_, _, _summary)) in enumerate(MINIMISERS.items()):
         name=_name, rank=_rank, family="full", summary=_summary, supports=stiffening, exact_medium=True,
         run=lambda params, *, tol=1e-4, _name=_name, **options: solve_full(params, tol=tol, method=_name, **options),
         style=dict(marker="o", markersize=4.5, linestyle="none", label="numerics") if _rank == 0 else None,
-        interactive=False, auto_tols=(1e-2, 1e-3, 1e-4) if _rank == 0 else ()))
+        interactive=False, auto_tols=(1e-2, 1e-3, 1e-4) if _rank == 0 else (), scenes=registry.every_scene))

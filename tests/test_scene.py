@@ -1,0 +1,53 @@
+"""The scene every method reads (mtlib.Scene): its keywords, their checks, and the refusal of the methods that
+treat only the paper's rod."""
+import math
+
+import pytest
+
+import mtlib
+from mtlib.methods import registry
+from mtlib.model.scene import Scene
+
+KW = dict(phi=2.5, eps=0.1, eta=1.0, tol=1e-3)
+
+
+def test_keywords_problem_and_scene_describe_the_same_rod():
+    a = mtlib.solve(**KW, length=60.0, far_end="clamped")
+    b = mtlib.solve(**KW, problem="clamped_end", length=60.0)
+    c = mtlib.solve(**KW, scene=Scene(length=60.0, far_end="clamped"))
+    assert a.info["problem"] == "clamped_end" and a.energy == b.energy == c.energy
+    d = mtlib.solve(**KW)  # the default scene: the paper's semi-infinite rod, every result unchanged
+    assert mtlib.solve(**KW, scene=Scene()).energy == d.energy == mtlib.solve(**KW, problem="one_end").energy
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(far_end="free", length=60.0), "far_end='free' is unknown"),
+    (dict(length=10.0), r"length >= 8π"),
+    (dict(length=-1.0), "length"),
+    (dict(length=math.nan), "length"),
+    (dict(problem="nope"), "problem='nope' is unknown"),
+    (dict(problem="symmetric", far_end="clamped", length=60.0), "disagree"),
+    (dict(scene=Scene(), length=60.0), "not both"),
+    (dict(scene="a rod"), "must be a mtlib.Scene"),
+    (dict(stretch_modulus=0.0), "stretch_modulus"),
+    (dict(profile="eta=2"), "must be a dict"),
+])
+def test_bad_scenes_are_refused_with_what_to_change(kw, match):
+    with pytest.raises(ValueError, match=match):
+        mtlib.solve(**KW, **kw)
+
+
+@pytest.mark.parametrize("method", ["variational", "asymptotic", "envelope"])
+@pytest.mark.parametrize("kw, part", [(dict(length=60.0), "a finite rod"),
+                                      (dict(stretch_modulus=10.0), "a compressible rod"),
+                                      (dict(far_end="loaded"), "pushed at both ends")])
+def test_methods_of_the_paper_s_rod_refuse_other_scenes_naming_those_that_treat_them(method, kw, part):
+    with pytest.raises(ValueError, match=f"{part}.*use method newton, cg, lbfgs, auto"):
+        mtlib.solve(**KW, method=method, **kw)
+
+
+def test_every_registered_method_declares_its_scenes():
+    finite = Scene(length=60.0)
+    treat = [m.name for m in registry.methods() if m.scenes(finite) is None]
+    assert treat == ["newton", "cg", "lbfgs", "auto"]
+    assert all(m.scenes(Scene()) is None for m in registry.methods())
