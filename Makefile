@@ -62,6 +62,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/estimate_bounds.py --write
 	$(BIN)/python benchmarks/sweep_throughput.py --write
 	$(BIN)/python benchmarks/state_space.py --write
+	$(BIN)/python benchmarks/scenes.py --write
 
 clean:
 	rm -rf figures results .mtlib-cache build *.egg-info

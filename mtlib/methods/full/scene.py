@@ -290,16 +290,25 @@ def _phase_warp(params, est, h_from, h_to):
 def compression_reach(params: Params, stretch_modulus: float, tol: float) -> float:
     """The length a compressible rod's onset mode needs. Near onset its envelope is Airy's, Ai((x − x_t)/w) with
     w = (2ℓ_c)^{1/3}, ℓ_c = √(μ/ε), turning at x_t = |a'₁| w (:mod:`mtlib.symbolic.compression`): the rod reaches to
-    where (2/3) z^{3/2} = ln(10/tol), the mode fallen to tol/10. Measured at μ = 1e8 (w = 40): the onset's excess
+    where (2/3) z^{3/2} = ln(10/tol), the mode fallen to tol/10; 0 well above onset (``AIRY_NEAR``). Measured at μ = 1e8 (w = 40): the onset's excess
     φ_c − 2 is 1.3 % off the Airy law on the default scene's 125, 0.3 % on this reach (307 at tol 1e-4), 0.07 % (374 at
     tol 1e-6)."""
-    w = (2 * math.sqrt(stretch_modulus / params.eps)) ** (1 / 3) if params.eps > 0 else math.inf
+    if params.eps <= 0:
+        return math.inf
+    ell = math.sqrt(stretch_modulus / params.eps)
+    w = (2 * ell) ** (1 / 3)
+    if params.phi > 2 + AIRY_NEAR * 2 ** (4 / 3) * AIRY_TURNING * ell ** (-2 / 3):  # well above onset: the buckled
+        return 0.0                                                                     # zone's reach (the default)
     z = (1.5 * math.log(10 / tol)) ** (2 / 3)
     return AIRY_TURNING * w + z * w
 
 
 #: |a'₁|, the first zero of Ai' (mtlib.symbolic.compression.onset_airy)
 AIRY_TURNING = 1.0187929716474710
+#: the Airy reach is taken up to this many times the onset's excess 2^{4/3}|a'₁| ℓ_c^{-2/3} above 2 (at and below onset,
+#: the straight rod's threshold and the weakly buckled states; above it the buckled zone, which the default scene and
+#: the domain estimate size, reaches less far: at Fig 1's φ = 2.5 and μ = 1e8 the Airy reach made the solve 2.4x dearer)
+AIRY_NEAR = 4.0
 
 
 def _intervals(length, spacing):

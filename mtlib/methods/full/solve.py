@@ -496,7 +496,8 @@ MAX_REFINEMENTS = 3
 def _resolve(run: _Run, d_s, best, scene, tol, length, spacing, max_length, refine):
     """Grid sequencing, extrapolation and its error estimate; while the estimate exceeds ``tol``, act on its larger
     part: the grid's (halve the spacings, if they are the scene's own) or the domain's (lengthen the rod by half,
-    if the length is the scene's own), and go on from the finest solution so far."""
+    if the length is the scene's own; a given length is the rod's, and no finer grid changes how the answer depends
+    on it: then stop), and go on from the finest solution so far."""
     grid, state = d_s, best
     for refinements in range(MAX_REFINEMENTS + 1):
         seq = _sequence_grids(run, grid, state, scene, tol, length, max_length)
@@ -508,7 +509,9 @@ def _resolve(run: _Run, d_s, best, scene, tol, length, spacing, max_length, refi
         grid_part, domain_part = (_worst_relative(p, ext["fields"]) for p in parts)
         if not (refine and _worst_relative(err, ext["fields"]) > tol) or run.out_of_time():
             break
-        if domain_part > grid_part and length is None and 1.5 * seq.L <= max_length:
+        if domain_part > grid_part:  # a finer grid cannot cut a domain error: lengthen the rod if it is the scene's
+            if length is not None or 1.5 * seq.L > max_length:
+                break
             scene = dict(scene, length=1.5 * seq.L)
         elif spacing is None:
             scene = dict(scene, coarse_spacing=scene["coarse_spacing"] / 2, spacing=scene["spacing"] / 2)
