@@ -375,15 +375,39 @@ def _sequence_grids(run: _Run, d_s, best, scene, tol, length, max_length) -> _Se
         d_c = d_s if (d_s.N == 2 * n0 and d_s.length == L) else run.level(L, n0, 1)
         r_c = best if d_c is d_s else run.minimise(d_c, _extend(x_prev, u_prev, d_c, run.warp(h_prev, d_c.h)))
         d_f = run.level(L, n0, 2)
-        r_f = run.minimise(d_f, _resample(d_c.x, d_c.full_u(r_c["y"]), d_f, run.warp(d_c.h, d_f.h)))
+        r_0 = best if (d_s.N == n0 and d_s.length == L and d_s.profile == d_c.profile) else None
+        r_0, y_f = _fine_start(run, d_c, r_c, d_f, r_0)
+        r_f = run.minimise(d_f, y_f)
         u_f = d_f.full_u(r_f["y"])
         far = _far_end_ratio(d_f, u_f, run.problem)
         if _quiet(far, tol) or 2 * L > max_length or length is not None or run.out_of_time():
-            r_0 = best if (d_s.N == n0 and d_s.length == L and d_s.profile == d_c.profile) else None
             return _Sequence(L, n0, d_c, r_c, d_f, r_f, u_f, far, doublings, r_0)
         doublings += 1
         x_prev, u_prev, h_prev = d_f.x, u_f, d_f.h
         L = 2 * L
+
+
+#: from this many intervals of the coarse level on, the reported grid starts from the extrapolation of levels 0 and 1
+EXTRAPOLATED_START_MIN = 16000
+
+
+def _fine_start(run: _Run, d_c, r_c, d_f, r_0):
+    """(level 0's minimiser or None, the start of the reported grid d_f): the coarse state carried over, or on a large
+    grid its Richardson prediction U_c + (U_c − U_0)/4 from levels 1 and 0 (each carried to d_f with its phase warp).
+
+    A long rod's grids differ by O(h²) in the force that reaches its far field, where the wavenumber is most sensitive
+    to it: at ε = 1e-5 the coarse state, copied to h/2, slipped by 0.09 rad and fell 1 % short in amplitude over 10⁴,
+    and Newton took 14 steps on the largest grid to unwind it. Level 0 is needed anyway (the error estimate); solved
+    first, it makes the prediction."""
+    u_c = d_c.full_u(r_c["y"])
+    carried = _resample(d_c.x, u_c, d_f, run.warp(d_c.h, d_f.h))
+    if d_c.N < EXTRAPOLATED_START_MIN or d_f.free_shift:
+        return r_0, carried
+    d_0 = run.level(d_c.length, d_c.N // 2, 0)
+    if r_0 is None:
+        r_0 = run.minimise(d_0, _resample(d_c.x, u_c, d_0, run.warp(d_c.h, d_0.h)))
+    from_0 = _resample(d_0.x, d_0.full_u(r_0["y"]), d_f, run.warp(d_0.h, d_f.h))
+    return r_0, carried + (carried - from_0) / 4
 
 
 def _quiet(far, tol) -> bool:
