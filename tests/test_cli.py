@@ -17,6 +17,8 @@ from mtlib.interfaces.cli import main
     (["solve", "--phi", "abc", "--eps", "0.1"], "phi"),
     (["solve", "--eps", "0.1"], "phi"),
     (["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--stretch-modulus", "-3"], "stretch_modulus"),
+    (["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--length", "60", "--far-end", "free"], "far_end"),
+    (["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--length", "10"], "length"),
     (["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--stretch-modulus", "10", "--method", "variational"],
      "stretch_modulus"),
     (["frobnicate"], "frobnicate"),
@@ -65,3 +67,7 @@ def test_a_compressible_rod_on_the_command_line(capsys):
     assert main(["solve", "--phi", "1.5", "--eps", "0.1", "--eta", "1", "--stretch-modulus", "10", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["converged"] and abs(data["energy"] + 1.5**2 / (2 * (10 * 0.1) ** 0.5)) < 1e-4
+    assert main(["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--length", "60", "--far-end", "clamped",
+                 "--tol", "1e-3", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["converged"] and data["domain_length"] == 60.0

@@ -62,8 +62,9 @@ def _cmd_solve(args) -> int:
     own = _own_parameters(args.param)
     if args.time_limit is not None:  # only when given: the reduced methods take no time budget (milliseconds)
         own["time_limit"] = args.time_limit
-    if args.stretch_modulus is not None:  # a compressible rod (the full numerics only)
-        own["stretch_modulus"] = args.stretch_modulus
+    for name in ("stretch_modulus", "length", "far_end"):  # the scene (mtlib.Scene): each method treats it or says why not
+        if getattr(args, name) is not None:
+            own[name] = getattr(args, name)
     res = solve(phi=args.phi, eps=args.eps, eta=args.eta, medium=args.medium, us=args.us,
                 geometric=args.geometric, method=args.method, tol=args.tol, **own)
     return _report(res.summary(), args.json)
@@ -233,6 +234,10 @@ def _solve_options(s: argparse.ArgumentParser) -> None:
                         "converged=False with its best state")
     s.add_argument("--stretch-modulus", type=float, default=None, metavar="MU",
                    help="a compressible rod: its stretch modulus mu/(alpha_perp l0^2) (> 0; the full numerics only)")
+    s.add_argument("--length", type=float, default=None, metavar="L",
+                   help="a finite rod of this length (>= 8π; the full numerics only)")
+    s.add_argument("--far-end", default=None, metavar="END", help="the far end: hinged | clamped | loaded (pushed "
+                                                                   "at both ends)")
     s.add_argument("--json", action="store_true", help="print one JSON object (NaN and infinities as null)")
 
 
