@@ -103,7 +103,7 @@ class Compression:
         N, h, mu = d.N, d.h, self.mu
         kl = ku = 4
         ntot = 2 * N if self.spring else 2 * N - 1
-        ab = np.zeros((2 * kl + ku + 1, ntot))
+        ab = np.zeros((2 * kl + ku + 1, ntot), order="F")  # LAPACK's order (no copy by f2py)
         top = kl + ku
         for o in range(-2, 3):  # H_B: entry (c + o, c) of the nodes -> ab[top + 2o, 2c − 1]
             ab[top + 2 * o, 1: 2 * (N - 1): 2] = B[2 + o, 1:N]

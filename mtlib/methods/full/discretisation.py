@@ -740,7 +740,7 @@ def _newton_band(d: Discretisation, B, af: AxialForce, shift):
     s = 2 if coupled else 1  # node k at position s·k − 1
     kl = ku = 2 * s
     ntot = (2 * N - 1 + (2 if d.free_shift else 0)) if coupled else d.n_u
-    ab = np.zeros((2 * kl + ku + 1, ntot))
+    ab = np.zeros((2 * kl + ku + 1, ntot), order="F")  # LAPACK's order: f2py would otherwise copy it (dgbtrf 2x slower)
     top = kl + ku
     for o in range(-2, 3):  # entry (c + o, c) of nodes -> ab[top + s·o, s·c − 1]
         ab[top + s * o, s - 1: s * (N - 1): s] = B[2 + o, 1:N]
