@@ -106,3 +106,16 @@ def test_bad_stretch_modulus_is_refused(bad):
 def test_unsupported_scenes_are_refused_with_the_reason(kw):
     with pytest.raises(ValueError, match="stretch_modulus"):
         mtlib.solve(phi=2.5, eps=EPS, eta=1.0, stretch_modulus=10.0, **kw)
+
+
+def test_the_straight_compressible_rod_converges_at_second_order_to_the_exact_energy():
+    # a stiff rod's axial problem is ill-conditioned (T = Laplacian + h^2 eps/mu): eliminating T directly lost the
+    # digits of h^2 eps/mu and the energy wandered by 2e-8 at h = 0.025; the sweep from the far end keeps them
+    mu, eps, phi = 1435.4, 0.01, 1.8
+    exact = -phi**2 / (2 * math.sqrt(mu * eps))
+    errs = []
+    for n in (2255, 4510, 9020, 18040):
+        d = Discretisation(Params(phi=phi, eps=eps, eta=1.0), 451.0, n, "one_end", stretch_modulus=mu)
+        errs.append(d.energy(np.zeros(d.size)) - exact)
+    ratios = [errs[i] / errs[i + 1] for i in range(3)]
+    assert all(3.9 < r < 4.1 for r in ratios), ratios

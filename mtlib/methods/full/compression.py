@@ -5,13 +5,13 @@ v_i = v_N + h Σ_{j ≥ i} (g(d_j) + e_j), and the energy gains the stretch term
 For a given u the axial unknowns (e and, on a semi-infinite rod, v_N) enter quadratically: they are eliminated
 exactly, so the optimisation vector stays u and every part of the pipeline (starts, grids, extrapolation,
 stability, analysis) is unchanged. Their stationarity is Hooke's law μe_j = P_j = −λ_j/h, and with
-F_v = εv²/2 it is one symmetric tridiagonal system T v = b (``Compression.solve``), fixed per grid, factored once:
+F_v = εv²/2 it is one symmetric tridiagonal system T v = b, fixed per grid:
 
     (1 + a_0) v_0 − v_1                     = h g_0 + φh/μ
     −v_{j−1} + (2 + a_j) v_j − v_{j+1}      = h (g_j − g_{j−1})          j = 1..N−1
     −v_{N−1} + (1 + a_N + h k/μ) v_N        = −h g_{N−1}                  (semi-infinite: the tail's spring)
 
-with a_i = h² ω_i F_v''/μ. The far end of a semi-infinite rod is straight, and a straight compressible tail pushes
+with a_i = h² ω_i F_v''/μ (solved by a sweep from the far end, ``Compression.solve``, that never forms 2 + a_i). The far end of a semi-infinite rod is straight, and a straight compressible tail pushes
 back like a spring, P(L) = k v(L), k = √(με) (:func:`mtlib.symbolic.compression.compression_results`); a finite rod
 clamped at L is anchored there (v_N = 0, the last row dropped).
 
@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.linalg import cho_solve_banded, cholesky_banded
+from scipy.linalg import solve_banded
 
 __all__ = ["Compression"]
 
@@ -54,31 +54,51 @@ class Compression:
         #: the tail's stiffness sqrt(mu eps) at the far end (semi-infinite rod), else None (anchored)
         self.stiffness = math.sqrt(self.mu * self.m_hat[-1]) if self.spring else None
         a = d.h**2 * d.omega * self.m_hat / self.mu
-        self._a = a
         n = d.N + 1 if self.spring else d.N
         diag = np.full(n, 2.0) + a[:n]
         diag[0] = 1.0 + a[0]
         if self.spring:
             diag[-1] = 1.0 + a[-1] + d.h * self.stiffness / self.mu
         self.n = n
-        self._band = np.vstack([np.r_[0.0, -np.ones(n - 1)], diag])  # upper form: [superdiagonal; diagonal]
-        self._chol = cholesky_banded(self._band, lower=False, check_finite=False)
+        #: T in upper band form [superdiagonal; diagonal], for the Newton band (there its rounding only slows Newton)
+        self._band = np.vstack([np.r_[0.0, -np.ones(n - 1)], diag])
+        self._m = d.h * d.omega * self.m_hat  # h ω_i F_v'': what node i's medium takes up per unit v
+        self._alpha, self._c = self._sweep()
+
+    def _sweep(self):
+        """The far end's response, swept to the load: v_j = α_j P_{j−1} + β_j, with α, and the factors c_j of β, from
+        the grid alone. Every term is positive, so nothing cancels (T's own elimination forms 2 + a_j with a_j ~
+        h²ε/μ, and loses the digits of a: at μ = 1435, h = 0.025 the straight rod's energy was 2e-8 off, erratically)."""
+        N, h, mu, m = self.N, self.h, self.mu, self._m
+        alpha, c = np.empty(N + 1), np.empty(N)
+        alpha[N] = 1.0 / (self.stiffness + m[N]) if self.spring else 0.0  # P_N = k v_N, or v_N = 0 (held)
+        for j in range(N - 1, -1, -1):  # once per grid
+            gamma = alpha[j + 1] + h / mu
+            c[j] = 1.0 / (1.0 + gamma * m[j])
+            alpha[j] = gamma * c[j]
+        return alpha, c
 
     def solve(self, g, work) -> np.ndarray:
         """v at the N + 1 nodes for the midpoint shortenings g and the work coefficient c_w = −φ.
 
-        Solved as the inextensible rod's v₀ = h S g (cumulative sums, exact to round-off) plus the compression's
-        correction δ, T δ = −a ⊙ v₀ − (c_w h/μ) e₀ (the rows of T v₀ cancel the shortening terms exactly). For a stiff
-        rod T is ill-conditioned (its soft mode, a rigid axial slide, costs ε where a link costs μ/h: condition ~ 1e11
-        at μ = 1e10), but the correction's right-hand side is small and formed without cancellation, so v keeps its
-        digits (solving T v = b directly lost ~1e-5 of the energy at μ = 1e10)."""
-        h, N = self.h, self.N
-        v0 = np.zeros(N + 1)
-        v0[:-1] = h * np.cumsum(g[::-1])[::-1]
-        r = -self._a[: self.n] * v0[: self.n]
-        r[0] -= work * h / self.mu
-        v = v0
-        v[: self.n] += cho_solve_banded((self._chol, False), r, check_finite=False)
+        The kinematics v_j = v_{j+1} + h g_j + h P_j/μ and the balance P_j = P_{j−1} − m_j v_j (P_{−1} = φ) as two
+        first-order recursions: β_j = c_j (β_{j+1} + h g_j) from the far end (β_N = 0), then P from the load; each is one
+        bidiagonal solve."""
+        N, h = self.N, self.h
+        alpha, c, m = self._alpha, self._c, self._m
+        ab = np.empty((2, N))
+        ab[0, 0], ab[0, 1:], ab[1] = 0.0, -c[:-1], 1.0  # β_j − c_j β_{j+1} = c_j h g_j
+        beta = np.zeros(N + 1)
+        beta[:N] = solve_banded((0, 1), ab, c * h * np.asarray(g, dtype=float), check_finite=False)
+        s = 1.0 - m * alpha  # P_j = s_j P_{j−1} − m_j β_j, P_{−1} = φ = −c_w
+        rhs = -m * beta
+        rhs[0] += s[0] * (-work)
+        lo = np.empty((2, N + 1))
+        lo[0], lo[1, :-1], lo[1, -1] = 1.0, -s[1:], 0.0
+        P = solve_banded((1, 0), lo, rhs, check_finite=False)
+        v = alpha * np.r_[-work, P[:-1]] + beta
+        if not self.spring:
+            v[N] = 0.0
         return v
 
     def strain(self, lam) -> np.ndarray:

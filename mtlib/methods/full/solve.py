@@ -106,12 +106,18 @@ def _straight(params, d, method, t0, onset, est, scene, problem):
     info = dict(phi_c_asymptotic=est["phi_c"], onset_minus_phi_c=onset - est["phi_c"], problem=problem,
                 scene=scene, lambda_min=None, message_detail="phi <= onset load of the discretised straight rod")
     if d.compression is not None:  # the straight compressible rod carries its force P(x) = μe along the rod
-        zero = np.zeros(d.size)
+        # its energy is second order in h: extrapolated over h and 2h, with Richardson's estimate (not exact)
+        d_c = Discretisation(params, d.length, max(4, d.N // 2), d.problem, profile=d.profile,
+                             stretch_modulus=d.stretch_modulus)
+        e_f, e_c = d.energy(np.zeros(d.size)), d_c.energy(np.zeros(d_c.size))
+        factor = (d_c.h / d.h) ** ORDER - 1.0
         info.update(stretch_modulus=d.stretch_modulus)
-        return Solution.straight(params, method, d.x, onset_load=onset, info=info, started=t0, v=d.v(zero),
-                                 energy=d.energy(zero), message=(
-                                     f"straight rod: phi={params.phi} <= onset {onset:.6f} of the discretised "
-                                     f"compressible rod"))
+        sol = Solution.straight(params, method, d.x, onset_load=onset, info=info, started=t0, v=d.v(np.zeros(d.size)),
+                                energy=e_f + (e_f - e_c) / factor, message=(
+                                    f"straight rod: phi={params.phi} <= onset {onset:.6f} of the discretised "
+                                    f"compressible rod"))
+        sol.error_estimate["energy"] = abs(e_f - e_c) / factor
+        return sol
     return Solution.straight(params, method, d.x, onset_load=onset, info=info, started=t0,
                              message=(f"straight rod: phi={params.phi} <= onset {onset:.6f} of the discretised "
                                       f"problem (asymptotic phi_c = {est['phi_c']:.6f})"))
