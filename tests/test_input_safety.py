@@ -342,3 +342,40 @@ def test_a_vanishing_first_nonlinear_term_is_refused_not_overflowed():
     for method in ("newton", "variational", "envelope"):
         with pytest.raises(ValueError, match="too weak to size the scene"):
             mtlib.solve(phi=2.5, eps=0.1, medium="u**2/2+A*u**6", A=1.1754943508222875e-38, method=method)
+
+
+SCENE_LENGTHS = st.one_of(st.none(), st.sampled_from([30.0, 60.0, 8 * math.pi, 25.0, 1e6]), JUNK)
+SCENE_MODULI = st.one_of(st.none(), st.sampled_from([1e-3, 1.0, 1435.4, 1e8, 1e12]), JUNK)
+SCENE_PROFILES = st.one_of(st.none(), st.sampled_from([{"eta": "1 + 9*exp(-x/5)"}, {"eta": "x"}, {"eta": "-1"},
+                                                       {"eta": "1/(x - 3)"}, {"eps": "x"}, {"zeta": "1"}, "eta",
+                                                       {"eta": 2.0}, {}]))
+
+
+@settings(max_examples=30, **SETTINGS)
+@given(length=SCENE_LENGTHS, far_end=st.sampled_from([None, "hinged", "clamped", "loaded", "free", 3]),
+       stretch_modulus=SCENE_MODULI, profile=SCENE_PROFILES, phi=st.sampled_from([1.5, 2.5, 4.0]))
+def test_random_scenes_answer_or_refuse(length, far_end, stretch_modulus, profile, phi):
+    with _small_budget():
+        try:
+            s = mtlib.solve(phi=phi, eps=0.1, eta=1.0, tol=1e-2, time_limit=5.0, length=length, far_end=far_end,
+                            stretch_modulus=stretch_modulus, profile=profile)
+        except ValueError as exc:
+            assert str(exc) and "\n" not in str(exc).strip()
+            return
+    _valid(s)
+
+
+@settings(max_examples=20, **SETTINGS)
+@given(length=st.sampled_from([None, 30.0, 60.0]), far_end=st.sampled_from([None, "clamped", "loaded"]),
+       stretch_modulus=st.sampled_from([None, 0.1, 10.0, 1435.4, 1e8]),
+       profile=st.sampled_from([None, {"eta": "1 + 9*exp(-x/5)"}, {"eta": "2"}]),
+       phi=st.sampled_from([1.5, 2.2, 4.0, 8.0]), eps=st.sampled_from([0.1, 0.01]))
+def test_random_valid_scenes_are_solved_or_refused_with_the_reason(length, far_end, stretch_modulus, profile, phi, eps):
+    try:
+        s = mtlib.solve(phi=phi, eps=eps, eta=1.0, tol=1e-3, time_limit=10.0, length=length, far_end=far_end,
+                        stretch_modulus=stretch_modulus, profile=profile)
+    except ValueError as exc:  # e.g. a compressible rod pushed at both ends
+        assert str(exc) and "\n" not in str(exc).strip()
+        return
+    _valid(s)
+    assert s.converged or "time budget" in s.message or "exceeds tol" in s.message, s.message

@@ -28,7 +28,11 @@ import math
 import numpy as np
 from scipy.linalg import solve_banded
 
-__all__ = ["Compression"]
+__all__ = ["Compression", "MIN_DECAY_LENGTH"]
+
+#: the shortest compression decay length sqrt(mu/eps) treated (in l0): at 1 the onset is 4.75 (eps = 0.1), at 0.14 it was
+#: 16.6 on a grid of 0.2, and at 0.1 the onset's Lanczos failed: such a rod's force is gone within a cell
+MIN_DECAY_LENGTH = 1.0
 
 
 class Compression:
@@ -50,6 +54,12 @@ class Compression:
         self.h, self.N = d.h, d.N
         #: F_v'' at the nodes (eps, or eps(x) of a profile)
         self.m_hat = probe[2]
+        ell = math.sqrt(self.mu / float(np.max(self.m_hat)))
+        if ell < MIN_DECAY_LENGTH:
+            raise ValueError(f"parameter stretch_modulus={self.mu:g} is out of range: the force would decay over "
+                             f"sqrt(mu/eps) = {ell:.3g} l0, a fraction of the wavelength 2π, which neither the rod "
+                             f"model (small slopes) nor the grid resolves; allowed: stretch_modulus >= "
+                             f"{MIN_DECAY_LENGTH**2 * float(np.max(self.m_hat)):g} (= eps: a decay length >= 1 l0)")
         self.spring = d.problem == "one_end"
         #: the tail's stiffness sqrt(mu eps) at the far end (semi-infinite rod), else None (anchored)
         self.stiffness = math.sqrt(self.mu * self.m_hat[-1]) if self.spring else None
