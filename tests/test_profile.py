@@ -60,7 +60,31 @@ def test_bad_profiles_are_refused_with_the_reason(profile, match):
 
 
 def test_the_reduced_methods_refuse_a_profile_and_say_which_do_not():
-    for method in ("variational", "asymptotic", "envelope"):
+    for method in ("variational", "asymptotic"):  # the envelope model takes a profile of eta (below)
         with pytest.raises(ValueError, match="uniform medium; this scene has a medium varying along the rod.*use "
-                                             "method newton, cg, lbfgs"):
+                                             "method newton, cg, lbfgs, envelope"):
             mtlib.solve(phi=PHI, eps=EPS, eta=1.0, method=method, profile={"eta": CORTEX})
+
+
+@pytest.mark.parametrize("ell", [5.0, 40.0])
+def test_the_envelope_model_takes_a_profile_of_eta_and_its_estimate_bounds_the_full_numerics(ell):
+    prof = {"eta": f"1 + 9*exp(-x/{ell})"}
+    e = mtlib.solve(phi=PHI, eps=EPS, eta=1.0, method="envelope", tol=1e-4, profile=prof)
+    n = mtlib.solve(phi=PHI, eps=EPS, eta=1.0, tol=1e-6, profile=prof)
+    assert e.converged and e.info["state"] == "buckled"
+    for field in ("amplitude", "energy"):
+        assert abs(getattr(e, field) - getattr(n, field)) <= e.error_estimate[field]
+    uniform = mtlib.solve(phi=PHI, eps=EPS, eta=1.0, method="envelope", tol=1e-4)
+    same = mtlib.solve(phi=PHI, eps=EPS, eta=1.0, method="envelope", tol=1e-4, profile={"eta": "1"})
+    assert same.energy == uniform.energy and same.amplitude == uniform.amplitude
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(profile={"eta": "1 + 9*exp(-x/1)"}), "faster than the envelope model"),
+    (dict(profile={"us": "1"}), "eta only"),
+    (dict(profile={"eta": "2"}, geometric=True), "quartic medium's eta only"),
+    (dict(profile={"eta": "2"}, length=60.0, far_end="clamped"), "clamped"),
+])
+def test_the_envelope_model_refuses_what_its_reduction_does_not_hold(kw, match):
+    with pytest.raises(ValueError, match=match):
+        mtlib.solve(phi=PHI, eps=EPS, eta=1.0, method="envelope", **kw)

@@ -38,16 +38,26 @@ def test_bad_scenes_are_refused_with_what_to_change(kw, match):
 
 
 @pytest.mark.parametrize("method", ["variational", "asymptotic", "envelope"])
-@pytest.mark.parametrize("kw, part", [(dict(length=60.0), "a finite rod"),
-                                      (dict(stretch_modulus=10.0), "a compressible rod"),
-                                      (dict(far_end="loaded"), "pushed at both ends")])
-def test_methods_of_the_paper_s_rod_refuse_other_scenes_naming_those_that_treat_them(method, kw, part):
-    with pytest.raises(ValueError, match=f"{part}.*use method newton, cg, lbfgs, auto"):
+@pytest.mark.parametrize("kw, part, treat", [
+    (dict(length=60.0, far_end="clamped"), "a finite rod", "newton, cg, lbfgs, auto"),
+    (dict(stretch_modulus=10.0), "a compressible rod", "newton, cg, lbfgs, auto"),
+    (dict(far_end="loaded"), "pushed at both ends", "newton, cg, lbfgs, auto")])
+def test_methods_of_the_paper_s_rod_refuse_other_scenes_naming_those_that_treat_them(method, kw, part, treat):
+    with pytest.raises(ValueError, match=f"{part}.*use method {treat}"):
         mtlib.solve(**KW, method=method, **kw)
+
+
+def test_a_hinged_length_is_the_envelope_s_own_truncation_and_the_others_refuse_it():
+    for method in ("variational", "asymptotic"):
+        with pytest.raises(ValueError, match="a finite rod.*use method newton, cg, lbfgs, envelope, auto"):
+            mtlib.solve(**KW, method=method, length=200.0)
+    assert mtlib.solve(**KW, method="envelope", length=200.0).domain_length == 200.0
 
 
 def test_every_registered_method_declares_its_scenes():
     finite = Scene(length=60.0)
     treat = [m.name for m in registry.methods() if m.scenes(finite) is None]
-    assert treat == ["newton", "cg", "lbfgs", "auto"]
+    assert treat == ["newton", "cg", "lbfgs", "envelope", "auto"]
+    clamped = Scene(length=60.0, far_end="clamped")
+    assert [m.name for m in registry.methods() if m.scenes(clamped) is None] == ["newton", "cg", "lbfgs", "auto"]
     assert all(m.scenes(Scene()) is None for m in registry.methods())

@@ -233,12 +233,16 @@ class EnvelopeProblem:
     True
     """
 
-    def __init__(self, params: Params, X: np.ndarray, eta: float | None = None):
+    def __init__(self, params: Params, X: np.ndarray, eta: float | None = None, eta_profile=None):
         self.params = params
         self.X = np.asarray(X, dtype=float)
         self.h = np.diff(self.X)
         self.M = self.X.size - 1
-        self.pars = (params.phi, params.eps, params.eta_effective if eta is None else eta)
+        #: the scalar parameters (the start's plateau and decay length: the far-field medium)
+        self.scalar_pars = (params.phi, params.eps, params.eta_effective if eta is None else eta)
+        #: the parameters of the element kernels: η at the element midpoints for a medium varying along the rod
+        self.pars = self.scalar_pars if eta_profile is None else (
+            params.phi, params.eps, eta_profile(0.5 * (self.X[:-1] + self.X[1:])))
         self.k = _medium_kernels(params)
 
     # elements: midpoint value and slope
@@ -401,8 +405,8 @@ class EnvelopeProblem:
 
     def initial_guess(self):
         """The exact exponential solution without A'' (the plateau amplitude and Λ of the derivation)."""
-        a0 = float(self.k["plateau"](*self.pars))
-        lam = float(self.k["decay"](*self.pars))
+        a0 = float(self.k["plateau"](*self.scalar_pars))
+        lam = float(self.k["decay"](*self.scalar_pars))
         A = a0 * np.exp(-self.X / lam)
         A[-1] = 0.0
         return A
@@ -463,9 +467,9 @@ def _scales(params: Params, eta: float):
     return a0, lam, xi
 
 
-def _level(params, eta, length, xi, lam, n, guess=None, refinements=0):
+def _level(params, eta, length, xi, lam, n, guess=None, refinements=0, eta_profile=None):
     X = envelope_grid(length, xi, lam, n, refinements)
-    prob = EnvelopeProblem(params, X, eta)
+    prob = EnvelopeProblem(params, X, eta, eta_profile)
     A0 = prob.initial_guess() if guess is None else np.interp(X, guess[0], guess[1], right=0.0)
     A, info = prob.newton(A0)
     return prob, A, info
@@ -546,7 +550,7 @@ def _local_eta(params: Params) -> float:
 
 def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | None = None,
                    length: float | None = None, points_per_wavelength: int = POINTS_PER_WAVELENGTH,
-                   refine: bool = True, guess=None, **options) -> Solution:
+                   refine: bool = True, guess=None, profile=None, **options) -> Solution:
     """Minimise the envelope energy F[A] on the slow scale and report u = A(x) sin x.
 
     ``tol`` sets the domain length (the envelope falls to ~tol/100 of its start at the far end) and the
@@ -560,7 +564,10 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
     profile ``x`` (``info['sample_points']``).
 
     Options: ``nodes_per_scale`` and ``length`` override the choices from ``tol``; ``refine=False`` skips
-    the two refinement solves (``error_estimate`` then holds NaN); ``guess`` = (X, A) warm-starts Newton.
+    the two refinement solves (``error_estimate`` then holds NaN); ``guess`` = (X, A) warm-starts Newton;
+    ``profile={"eta": "1 + 9*exp(-x/40)"}`` lets the quartic medium's η vary along the rod where the slow-scale
+    reduction is measured to hold (η evaluated at the elements, :func:`_eta_profile`; the scalar ``eta`` is the far
+    field's).
 
     ``info``: state, onset, eta_used, xi (load boundary layer), Lambda_exponential, A0_exponential,
     nodes_per_scale, levels (per-level numbers), iterations, gradient_norm, lambda_min (the eigenvalue of
@@ -591,14 +598,16 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
         length = max(st.zone_end + lam * math.log(100 / tol), 8 * math.pi)
     L, n = _extent(tol, length, nodes_per_scale, lam, xi)
     _check_budget(L * (2 if refine else 1), n, xi, lam, points_per_wavelength)
-    prob_c, A_c, it_c = _level(params, eta, L, xi, lam, n, guess)
-    prob, A, it = _level(params, eta, L, xi, lam, n, (prob_c.X, A_c), refinements=1)
+    eta_profile = _eta_profile(params, profile, 2 * L if refine else L, lam)
+    prob_c, A_c, it_c = _level(params, eta, L, xi, lam, n, guess, eta_profile=eta_profile)
+    prob, A, it = _level(params, eta, L, xi, lam, n, (prob_c.X, A_c), refinements=1, eta_profile=eta_profile)
     res, (x, u, v) = _quantities(prob, A, points_per_wavelength, params.geometric)
     levels = {"reported": dict(nodes=prob.M + 1, length=L, **_pick(res))}
     err = {k: math.nan for k in _FIELDS}
     converged = it["converged"] and it_c["converged"]
     if refine:
-        err, more, it_L = _refinement(params, eta, L, xi, lam, n, (prob_c, A_c), res, points_per_wavelength)
+        err, more, it_L = _refinement(params, eta, L, xi, lam, n, (prob_c, A_c), res, points_per_wavelength,
+                                      eta_profile)
         levels.update(more)
         converged = converged and it_L["converged"]
     model_error = _wavenumber_shift_gain(params, prob, A)
@@ -665,13 +674,13 @@ def _check_budget(L, n, xi, lam, ppw):
                "wavelength)", fix=fix)
 
 
-def _refinement(params, eta, L, xi, lam, n, coarse, res, ppw):
+def _refinement(params, eta, L, xi, lam, n, coarse, res, ppw, eta_profile=None):
     """(error_estimate, levels, Newton info of the doubled domain): the coarse level and the doubled domain
     (n, 2L), analysed in the reported level's fit window."""
     prob_c, A_c = coarse
     win = res["fit_window"]
     res_c, _ = _quantities(prob_c, A_c, ppw, params.geometric, window=win)
-    prob_L, A_L, it_L = _level(params, eta, 2 * L, xi, lam, n, (prob_c.X, A_c))
+    prob_L, A_L, it_L = _level(params, eta, 2 * L, xi, lam, n, (prob_c.X, A_c), eta_profile=eta_profile)
     res_L, _ = _quantities(prob_L, A_L, ppw, params.geometric, window=win)
     levels = {"coarse": dict(nodes=prob_c.M + 1, length=L, **_pick(res_c)),
               "doubled_domain": dict(nodes=prob_L.M + 1, length=2 * L, **_pick(res_L))}
@@ -689,6 +698,37 @@ def _wavenumber_shift_gain(params, prob, A):
     """
     _, W_nodes = prob.fields(A)
     return float(np.sum(prob.nodal_weights() * A**2 * (params.phi - params.eps * W_nodes - 2.0) ** 2) / 16)
+
+
+#: the fastest a profile of η may vary for the envelope model: its local scale |η/η'| at least this (in ℓ0). Measured
+#: against the full numerics with η = 1 + 9 exp(−x/ℓ), ℓ = 2, 5, 10, 20, 40, 80 (|η/η'| ≥ 1.11ℓ), φ = 2.2, 2.5, 3: the
+#: envelope's estimate is 2.6–50× its actual error in max|u| and E; its error is the model's own truncation at the
+#: load's η (1.3e-2 … 8e-2 in max|u|, as for a uniform η = 10), not the profile's speed. Faster is not measured: refused
+MIN_PROFILE_SCALE = 2.0
+
+
+def _eta_profile(params: Params, profile, length: float, lam: float):
+    """η(X) of a ``profile`` for the envelope model, or None; refused with the reason where the reduction fails: a
+    parameter other than the quartic medium's η, or a profile that varies faster than ``MIN_PROFILE_SCALE`` (the
+    envelope averages W over one wavelength with η held fixed across it; measured to hold down to that scale)."""
+    if not profile:
+        return None
+    from ..model.scene import profile_values
+
+    if not (params.medium_type.is_polynomial(4) and "eta" in map(str, params.medium_type.parameters)) \
+            or params.geometric:
+        raise ValueError("method 'envelope' takes a profile of the quartic medium's eta only (here the medium is "
+                         f"{params.medium!r}{', geometric' if params.geometric else ''}): use method='newton'")
+    x = np.linspace(0.0, length, max(2001, int(length / 0.05)))
+    eta = profile_values(params, profile, x, {"eta"})["eta"]
+    slope = np.abs(np.gradient(eta, x))
+    scale = float(np.min(eta / np.maximum(slope, 1e-300)))
+    if scale < MIN_PROFILE_SCALE:
+        raise ValueError(f"profile eta={profile['eta']!r} varies over |eta/eta'| = {scale:.3g} somewhere on the rod, "
+                         f"faster than the envelope model is measured to hold (|eta/eta'| >= {MIN_PROFILE_SCALE:g}): "
+                         "use method='newton'")
+    text = profile["eta"]
+    return lambda X: profile_values(params, {"eta": text}, X, {"eta"})["eta"]
 
 
 def _pick(res):
@@ -709,7 +749,21 @@ def _exponential_or_finite_tail(params: Params) -> str | None:
             "--medium): use method='newton'")
 
 
+def _scenes(scene) -> str | None:
+    """The envelope treats the paper's rod, its own truncation at a ``length`` (A(L) = 0, V(L) = 0: a hinged, held
+    far end) and a profile of η (where it varies slowly: :func:`_eta_profile`); any other scene is refused."""
+    from ..model.scene import Scene
+
+    if scene.profile and set(dict(scene.profile)) - {"eta"}:
+        return (f"method 'envelope' takes a profile of eta only, not of {sorted(set(dict(scene.profile)) - {'eta'})}: "
+                "use method newton")
+    rest = Scene(length=scene.length, far_end=scene.far_end, stretch_modulus=scene.stretch_modulus)
+    if scene.far_end in (None, "hinged") and scene.stretch_modulus is None:
+        return None
+    return registry.paper_scene_only(rest)
+
+
 registry.register(registry.Method(
-    name=NAME, rank=5, family="reduced", run=solve_envelope, interactive=True, auto_tols=(1e-2, 1e-4),
+    name=NAME, rank=5, family="reduced", run=solve_envelope, interactive=True, auto_tols=(1e-2, 1e-4), scenes=_scenes,
     summary="the reduced envelope model on the slow scale, u = A(x) sin x (15–80 ms)",
     supports=lambda p: first(stiffening(p), _exponential_or_finite_tail(p), coupled(p, NAME))))

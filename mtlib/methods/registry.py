@@ -39,11 +39,21 @@ def _no_limits(params: Params) -> str | None:
     return None
 
 
+_LISTING = False
+
+
 def paper_scene_only(scene: Scene) -> str | None:
     """The ``scenes`` of a method built on the paper's rod: semi-infinite, inextensible, uniform medium, one load."""
+    global _LISTING
     if scene.is_default():
         return None
-    treat = ", ".join(m.name for m in methods() if m.scenes is not paper_scene_only and m.scenes(scene) is None)
+    if _LISTING:  # asked while listing the methods that do treat it (a method's own rule may call this one)
+        return "the paper's scene only"
+    _LISTING = True
+    try:
+        treat = ", ".join(m.name for m in methods() if m.scenes is not paper_scene_only and m.scenes(scene) is None)
+    finally:
+        _LISTING = False
     return (f"this method treats the paper's semi-infinite, inextensible rod in a uniform medium; this scene has "
             f"{' and '.join(scene.parts())}: use method {treat or 'none registered'}")
 

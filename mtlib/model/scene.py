@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 from .params import check_number
 
-__all__ = ["Scene", "FAR_ENDS", "SCENE_KEYWORDS"]
+__all__ = ["Scene", "FAR_ENDS", "SCENE_KEYWORDS", "profile_values"]
 
 #: far end -> the full numerics' problem
 FAR_ENDS = {"hinged": "one_end", "clamped": "clamped_end", "loaded": "symmetric"}
@@ -140,3 +140,40 @@ class Scene:
         if "length" in given and "far_end" not in given:
             given["far_end"] = "hinged"
         return cls(**given), rest
+
+
+def profile_values(params, profile: dict, x, allowed) -> dict:
+    """name -> the profile's values at the points ``x`` (an array), each expression parsed by the whitelisting parser.
+
+    Refused with the reason: a name not in ``allowed`` (the medium's parameters a method lets vary), an expression in
+    anything but x, values that are not finite on the rod, or values at which the medium would not be a valid medium
+    (checked at the profile's smallest and largest values)."""
+    from dataclasses import replace
+
+    import numpy as np
+    import sympy as sp
+
+    from . import energy as M
+    from .expression import parse_expression
+
+    out = {}
+    for name, text in dict(profile).items():
+        if name not in allowed:
+            raise ValueError(f"profile of {name!r}: only the medium's parameters can vary along the rod; allowed: "
+                             f"{sorted(allowed) or 'none (this medium has no parameter)'}")
+        expr = parse_expression(str(text), symbols={"x": M.x, "pi": sp.pi, "E": sp.E})
+        if expr.free_symbols - {M.x}:
+            raise ValueError(f"profile {name}={text!r} must be an expression in x alone; it has "
+                             f"{sorted(map(str, expr.free_symbols - {M.x}))}")
+        with np.errstate(all="ignore"):  # a value that is not finite is refused just below
+            vals = np.broadcast_to(np.asarray(sp.lambdify(M.x, expr, "numpy")(x), dtype=float), np.shape(x)).copy()
+        if not np.all(np.isfinite(vals)):
+            raise ValueError(f"profile {name}={text!r} is not finite on the rod [0, {float(np.max(x)):.4g}]")
+        for v in (float(vals.min()), float(vals.max())):  # the medium must be valid at every value it takes
+            field = {"eta": v} if name == "eta" else {}
+            own = dict(params.medium_params, **({} if name == "eta" else {name: v}))
+            reason = params.medium_type.supercritical(replace(params, medium_params=tuple(sorted(own.items())), **field))
+            if reason:
+                raise ValueError(f"profile {name}={text!r} takes the value {v:.4g} on the rod, where {reason}")
+        out[name] = vals
+    return out

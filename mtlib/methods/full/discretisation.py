@@ -229,34 +229,13 @@ def profile_kernels(params: Params, profile: dict, x: np.ndarray) -> Kernels:
     and the strain scale stay uniform), an expression in anything but x, values that are not finite or for which
     the medium would not be a valid medium (checked at the profile's smallest and largest values).
     """
-    from dataclasses import replace
-
-    from ...model.expression import parse_expression
+    from ...model.scene import profile_values
 
     base = build_kernels(params)
     subs = params.substitutions()
     c = _compile(tuple(M.model_terms(params).items()), M.shortening_density(params))
     allowed = {str(s) for s in c.parameters} & ({"eta"} | set(params.medium_type.own_parameters))
-    arrays = {}
-    for name, text in profile.items():
-        if name not in allowed:
-            raise ValueError(f"profile of {name!r}: only the medium's parameters can vary along the rod; allowed: "
-                             f"{sorted(allowed) or 'none (this medium has no parameter)'}")
-        expr = parse_expression(str(text), symbols={"x": M.x, "pi": sp.pi, "E": sp.E})
-        if expr.free_symbols - {M.x}:
-            raise ValueError(f"profile {name}={text!r} must be an expression in x alone; it has "
-                             f"{sorted(map(str, expr.free_symbols - {M.x}))}")
-        with np.errstate(all="ignore"):  # a value that is not finite is refused just below
-            vals = np.broadcast_to(np.asarray(sp.lambdify(M.x, expr, "numpy")(x), dtype=float), x.shape).copy()
-        if not np.all(np.isfinite(vals)):
-            raise ValueError(f"profile {name}={text!r} is not finite on the rod [0, {x[-1]:.4g}]")
-        for v in (float(vals.min()), float(vals.max())):  # the medium must be valid at every value it takes
-            field = {"eta": v} if name == "eta" else {}
-            own = dict(params.medium_params, **({} if name == "eta" else {name: v}))
-            reason = params.medium_type.supercritical(replace(params, medium_params=tuple(sorted(own.items())), **field))
-            if reason:
-                raise ValueError(f"profile {name}={text!r} takes the value {v:.4g} on the rod, where {reason}")
-        arrays[name] = vals
+    arrays = profile_values(params, profile, x, allowed)
     if any(str(s) in arrays for s in c.v_parameters):
         raise ValueError("a profile may not change the coupling term (it is evaluated between the nodes)")
     values = tuple(arrays.get(str(s), float(subs.get(s, math.nan))) for s in c.parameters)
