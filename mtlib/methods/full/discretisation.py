@@ -396,8 +396,9 @@ class Discretisation:
         self.midpoint_stencil = midpoint_stencil(N, self.h)
         self._memo: list = []
         self._plans: dict = {}
-        #: a compressible rod's eliminated axial problem (:mod:`.compression`), or None (inextensible)
+        #: a compressible rod's stretch modulus, or None (an inextensible rod)
         self.stretch_modulus = None if stretch_modulus is None else float(stretch_modulus)
+        #: its eliminated axial problem (:mod:`mtlib.methods.full.compression`), or None
         self.compression = None if stretch_modulus is None else Compression(self, stretch_modulus)
 
     @cached_property
