@@ -366,7 +366,8 @@ class _Sequence:
     u_f: np.ndarray
     far: float
     doublings: int
-    #: level 0's minimiser, when the start grid was level 0 (else None: :func:`_refinement` solves it)
+    #: level 0's minimiser, when the start grid was level 0 or a large grid solved it first (:func:`_fine_start`); else
+    #: None, and :func:`_refinement` solves it
     r_0: dict | None = None
 
 
