@@ -119,8 +119,11 @@ class Medium:
 
     @property
     def symbols(self) -> dict:
-        """Parameter name -> its SymPy symbol, in the order of :attr:`parameters`."""
-        return _symbols(self.expression)
+        """Parameter name -> its SymPy symbol, in the order of :attr:`parameters` (computed once: a solve asks 18
+        times, each a walk of the expression tree)."""
+        if "_symbols_cache" not in self.__dict__:
+            object.__setattr__(self, "_symbols_cache", _symbols(self.expression))
+        return dict(self._symbols_cache)
 
     def values(self, params) -> dict:
         """SymPy symbol -> value of the parameters this medium uses."""
