@@ -50,6 +50,22 @@ def _wait_for_new_figure(page, cell, old: str, timeout_s: float = 60.0) -> str:
     raise AssertionError(f"the figure did not change within {timeout_s:.0f} s")
 
 
+def _run_cell(page, cell, attempts: int = 3, wait_s: float = 20.0) -> None:
+    """Run the cell as a person does (click into it, Shift+Enter), and again if the keypress was lost: a page still
+    loading its kernel can drop it, and then the prompt stays "[ ]:" (a fresh clone's first run saw no figure in
+    120 s). Once the prompt shows "[*]:" or a count the cell has run."""
+    for _ in range(attempts):
+        cell.locator(".cm-content").click()
+        page.keyboard.press("Shift+Enter")
+        end = time.monotonic() + wait_s
+        while time.monotonic() < end:
+            prompt = cell.locator(".jp-InputPrompt").first.inner_text().strip()
+            if prompt not in ("", "[ ]:"):
+                return
+            page.wait_for_timeout(200)
+    raise AssertionError(f"the cell did not start running after {attempts} tries (prompt {prompt!r})")
+
+
 def _errors(cell) -> list[str]:
     err = cell.locator('[data-mime-type="application/vnd.jupyter.stderr"], [data-mime-type="application/vnd.jupyter.error"]')
     return [err.nth(i).inner_text() for i in range(err.count())]
@@ -63,8 +79,7 @@ def test_the_explorer_redraws_when_a_slider_moves(browser, lab, shots):
     page.on("pageerror", lambda exc: page_errors.append(str(exc)))
     page.goto(f"{base}/lab/tree/{name}?token={token}")
     cell = page.locator(".jp-Notebook .jp-CodeCell").first
-    cell.locator(".cm-content").click()
-    page.keyboard.press("Shift+Enter")  # run the cell as a person does
+    _run_cell(page, cell)
 
     first = _wait_for_new_figure(page, cell, old="", timeout_s=120)
     phi = cell.locator(".widget-hslider", has_text="φ")
