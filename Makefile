@@ -63,6 +63,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/sweep_throughput.py --write
 	$(BIN)/python benchmarks/state_space.py --write
 	$(BIN)/python benchmarks/scenes.py --write
+	$(BIN)/python benchmarks/long_rods.py --write
 
 clean:
 	rm -rf figures results .mtlib-cache build *.egg-info

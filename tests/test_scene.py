@@ -27,6 +27,7 @@ def test_keywords_problem_and_scene_describe_the_same_rod():
     (dict(length=math.nan), "length"),
     (dict(problem="nope"), "problem='nope' is unknown"),
     (dict(problem="symmetric", far_end="clamped", length=60.0), "disagree"),
+    (dict(problem="clamped_end", far_end="free", length=60.0), "disagree"),
     (dict(scene=Scene(), length=60.0), "not both"),
     (dict(scene="a rod"), "must be a mtlib.Scene"),
     (dict(stretch_modulus=0.0), "stretch_modulus"),

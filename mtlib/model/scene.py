@@ -133,7 +133,7 @@ class Scene:
             problem = given.pop("problem")
             if problem not in _PROBLEM_FAR_END:
                 raise ValueError(f"parameter problem={problem!r} is unknown; allowed: {list(_PROBLEM_FAR_END)}")
-            if "far_end" in given and FAR_ENDS[given["far_end"]] != problem:
+            if "far_end" in given and FAR_ENDS.get(given["far_end"]) != problem:
                 raise ValueError(f"problem={problem!r} and far_end={given['far_end']!r} disagree; give one of them")
             if problem != "one_end" or "length" in given:
                 given["far_end"] = _PROBLEM_FAR_END[problem]

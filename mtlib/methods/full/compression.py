@@ -106,10 +106,7 @@ class Compression:
         lo = np.empty((2, N + 1))
         lo[0], lo[1, :-1], lo[1, -1] = 1.0, -s[1:], 0.0
         P = solve_banded((1, 0), lo, rhs, check_finite=False)
-        v = alpha * np.r_[-work, P[:-1]] + beta
-        if not self.spring:
-            v[N] = 0.0
-        return v
+        return alpha * np.r_[-work, P[:-1]] + beta  # a held far end: α_N = β_N = 0, so v_N = 0
 
     def strain(self, lam) -> np.ndarray:
         """e_j = P_j/μ = −λ_j/(μh) at the midpoints."""
@@ -150,7 +147,7 @@ class Compression:
             rows.append(p[keep]); cols.append(q[keep]); vals.append(val[keep])
 
         j = np.arange(N)
-        w = mu * h * af.g1**2 / h**2  # D1ᵀ diag(μh g'²) D1: (u_j, u_j), (u_{j+1}, u_{j+1}) +w, (u_j, u_{j+1}) −w
+        w = mu * af.g1**2 / h  # D1ᵀ diag(μh g'²) D1: (u_j, u_j), (u_{j+1}, u_{j+1}) +w, (u_j, u_{j+1}) −w
         add(pu[j], pu[j], w); add(pu[j + 1], pu[j + 1], w); add(pu[j], pu[j + 1], -w); add(pu[j + 1], pu[j], -w)
         c = mu * af.g1 / h  # the (u, v) block and its transpose
         for pa, pb, sgn in ((pu[j], pv[j], 1.0), (pu[j], pv[j + 1], -1.0), (pu[j + 1], pv[j], -1.0),

@@ -47,7 +47,7 @@ import numpy as np
 
 from ...analysis import profile as analysis
 from ...model import Params, check_tol
-from ...model.scene import Scene
+from ...model.scene import MIN_LENGTH, Scene
 from .. import registry
 from ..conditions import stiffening
 from ..solution import ERROR_FIELDS, Solution, refinement_error
@@ -275,7 +275,7 @@ def _scene(params, tol, length, spacing, max_length, stretch_modulus=None) -> di
         scene["spacing"] = float(spacing)
         scene["coarse_spacing"] = 2 * float(spacing)
     L, h_fine = scene["length"], scene["spacing"]
-    if L < 4 * 2 * math.pi:
+    if L < MIN_LENGTH:
         raise ValueError(f"domain length {L:.3g} is too short; allowed: at least four wavelengths (8π)")
     if L / h_fine > 2e7:
         raise ValueError(f"the grid would have {L / h_fine:.3g} points; allowed: at most 2e7 (raise tol or spacing)")

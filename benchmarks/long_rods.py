@@ -1,0 +1,73 @@
+"""Weak coupling (long rods): the time of one solve and the Newton steps on each grid, ε = 1e-3, 1e-4, 1e-5.
+
+Issue 12 asks ε = 1e-5 < 4 s. Each case is solved ``--repeat`` times in one process (the first, which fills the
+caches, is dropped); the table gives the median wall time, the grid, the steps of each minimisation in the order the
+pipeline runs them (start, level 0 on large grids, reported, doubled domain ...), and the error estimate.
+
+    PYTHONPATH=. OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/long_rods.py [--write]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import mtlib  # noqa: E402
+from mtlib.methods.full import solve as full_solve  # noqa: E402
+
+from common import write_section  # noqa: E402
+
+CASES = [1e-3, 1e-4, 1e-5]
+
+
+def _solve_logged(eps, steps):
+    original = full_solve._Run.minimise
+
+    def logged(run, d, y0, check_stability=False, options=None):
+        r = original(run, d, y0, check_stability, options)
+        steps.append((d.N, r["iterations"]))
+        return r
+
+    full_solve._Run.minimise = logged
+    try:
+        t0 = time.perf_counter()
+        s = mtlib.solve(phi=2.5, eps=eps, eta=1.0, tol=1e-4)
+        return time.perf_counter() - t0, s
+    finally:
+        full_solve._Run.minimise = original
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=4)
+    ap.add_argument("--write", action="store_true", help="replace the section in benchmarks/RESULTS.md")
+    args = ap.parse_args()
+    lines = ["## Weak coupling: long rods (`benchmarks/long_rods.py`)", "",
+             f"φ = 2.5, η = 1, tol 1e-4, default method; median of {args.repeat - 1} solves after a first that fills "
+             "the caches; one BLAS thread.", "",
+             "| ε | time (s) | points | length | Newton steps per grid (intervals: steps) | est. max\\|u\\| (rel.) |",
+             "|---|---|---|---|---|---|"]
+    for eps in CASES:
+        times, steps = [], []
+        for k in range(args.repeat):
+            steps.clear()
+            t, s = _solve_logged(eps, steps)
+            if k:
+                times.append(t)
+        row = (f"| {eps:g} | {statistics.median(times):.2f} | {s.grid_points} | {s.domain_length:.0f} | "
+               f"{', '.join(f'{n}: {i}' for n, i in steps)} | {s.error_estimate['amplitude'] / s.amplitude:.1e} |")
+        print(row, flush=True)
+        lines.append(row)
+    text = "\n".join(lines)
+    print(text)
+    if args.write:
+        write_section(text)
+
+
+if __name__ == "__main__":
+    main()
