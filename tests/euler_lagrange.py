@@ -8,14 +8,17 @@ from scipy.integrate import solve_bvp
 from scipy.interpolate import make_interp_spline
 
 
-def euler_lagrange(s, phi, eps, dW, W, stretch_modulus=None):
+def euler_lagrange(s, phi, eps, dW, W, stretch_modulus=None, far_end="hinged"):
     """(max|u|, E) of solve_bvp (tol 1e-9) from the Solution ``s``; ``dW(x, u)``, ``W(x, u)`` the medium's force and
     energy density (x for a medium that varies along the rod). The energy by the trapezoid rule on 4e5 points.
 
     A compressible rod (``stretch_modulus`` mu): v' = −(½u'² + P/mu), the stretch energy P²/(2mu), and at x = L the
-    straight tail's spring P(L) = √(mu eps) v(L) with its energy ½√(mu eps) v(L)²."""
+    straight tail's spring P(L) = √(mu eps) v(L) with its energy ½√(mu eps) v(L)².
+
+    ``far_end="free"``: no moment, no shear and no axial force at x = L: u''(L) = 0, u'''(L) + P u'(L) = 0, P(L) = 0,
+    and u(L), v(L) free."""
     mu = math.inf if stretch_modulus is None else stretch_modulus
-    k = math.sqrt(mu * eps) if stretch_modulus is not None else None
+    k = math.sqrt(mu * eps) if stretch_modulus is not None and far_end == "hinged" else None
 
     def fun(x, y):
         uu, u1, u2, u3, w, v = y
@@ -23,7 +26,10 @@ def euler_lagrange(s, phi, eps, dW, W, stretch_modulus=None):
         return np.vstack([u1, u2, u3, -P * u2 + eps * v * u1 - dW(x, uu), v, -0.5 * u1**2 - P / mu])
 
     def bc(ya, yb):
-        far = yb[5] if k is None else (phi - eps * yb[4]) - k * yb[5]
+        P_L = phi - eps * yb[4]
+        if far_end == "free":
+            return np.array([ya[0], ya[2], ya[4], yb[2], yb[3] + P_L * yb[1], P_L])
+        far = yb[5] if k is None else P_L - k * yb[5]
         return np.array([ya[0], ya[2], ya[4], yb[0], yb[2], far])
 
     spline = make_interp_spline(s.x, s.u, k=5)

@@ -17,7 +17,8 @@ from mtlib.interfaces.cli import main
     (["solve", "--phi", "abc", "--eps", "0.1"], "phi"),
     (["solve", "--eps", "0.1"], "phi"),
     (["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--stretch-modulus", "-3"], "stretch_modulus"),
-    (["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--length", "60", "--far-end", "free"], "far_end"),
+    (["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--length", "60", "--far-end", "sliding"], "far_end"),
+    (["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--far-end", "free"], "length"),
     (["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--length", "10"], "length"),
     (["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--stretch-modulus", "10", "--method", "variational"],
      "stretch_modulus"),
@@ -71,3 +72,8 @@ def test_a_compressible_rod_on_the_command_line(capsys):
                  "--tol", "1e-3", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["converged"] and data["domain_length"] == 60.0
+    # a free far end: below its onset the whole rod slides, E = -phi^2/(2 eps L) exactly
+    assert main(["solve", "--phi", "2.05", "--eps", "0.1", "--eta", "1", "--length", "100", "--far-end", "free",
+                 "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["converged"] and abs(data["energy"] + 2.05**2 / (2 * 0.1 * 100)) < 1e-12

@@ -1,35 +1,23 @@
 """A finite rod with a clamped far end (``problem="clamped_end"``): its threshold against the linear theory of
-u'''' + φu'' + u = 0 computed independently (the fundamental matrix of the ODE and the end conditions' determinant),
+u'''' + φu'' + u = 0 computed independently (the fundamental matrix of the ODE and the end conditions' determinant, mtlib.analysis.threshold),
 the hinged rod's against min_n (q_n² + 1/q_n²), q_n = nπ/L; the crossover to the semi-infinite threshold 2; and
 the buckled solve, second order and equal to the hinged rod's once the far end is quiet."""
 import numpy as np
 import pytest
-from scipy.linalg import expm
-from scipy.optimize import brentq
 
 import mtlib
+from mtlib.analysis.threshold import linear_threshold
 from mtlib.methods.full.discretisation import Discretisation
 from mtlib.methods.full.stability import onset_load
 from mtlib.model import Params
 
 
-def _determinant(phi, L):
-    """det of the conditions u(L) = u'(L) = 0 on the solutions with u(0) = u''(0) = 0."""
-    M = np.array([[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1], [-1.0, 0, -phi, 0]])
-    E = expm(M * L)
-    return np.linalg.det(np.array([[E[0, 1], E[0, 3]], [E[1, 1], E[1, 3]]]))
-
-
 def clamped_threshold(L):
-    phis = np.linspace(0.5, 40.0, 4000)
-    vals = [_determinant(p, L) for p in phis]
-    k = next(i for i in range(len(phis) - 1) if vals[i] * vals[i + 1] < 0)
-    return brentq(_determinant, phis[k], phis[k + 1], args=(L,), xtol=1e-14)
+    return linear_threshold(L, "clamped")
 
 
 def hinged_threshold(L):
-    q = np.arange(1, 4000) * np.pi / L
-    return float(np.min(q**2 + q**-2))
+    return linear_threshold(L, "hinged")
 
 
 def _onset(L, h, problem):

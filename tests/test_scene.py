@@ -21,7 +21,8 @@ def test_keywords_problem_and_scene_describe_the_same_rod():
 
 
 @pytest.mark.parametrize("kw, match", [
-    (dict(far_end="free", length=60.0), "far_end='free' is unknown"),
+    (dict(far_end="sliding", length=60.0), "far_end=.sliding. is unknown"),
+    (dict(far_end="free"), "needs the rod.s length"),
     (dict(length=10.0), r"length >= 8π"),
     (dict(length=-1.0), "length"),
     (dict(length=math.nan), "length"),

@@ -236,8 +236,8 @@ def _solve_options(s: argparse.ArgumentParser) -> None:
                    help="a compressible rod: its stretch modulus mu/(alpha_perp l0^2) (> 0; the full numerics only)")
     s.add_argument("--length", type=float, default=None, metavar="L",
                    help="a finite rod of this length (>= 8π; the full numerics only)")
-    s.add_argument("--far-end", default=None, metavar="END", help="the far end: hinged | clamped | loaded (pushed "
-                                                                   "at both ends)")
+    s.add_argument("--far-end", default=None, metavar="END", help="the far end: hinged | clamped | free (needs "
+                                                                   "--length) | loaded (pushed at both ends)")
     s.add_argument("--json", action="store_true", help="print one JSON object (NaN and infinities as null)")
 
 

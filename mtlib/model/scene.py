@@ -8,19 +8,24 @@ with the reason, naming the methods that do. The keywords ``length=``, ``far_end
 ``profile=`` of :func:`mtlib.solve` (and the full numerics' own ``problem=``) build it; ``scene=Scene(...)`` passes
 one whole.
 
-``far_end``: ``"hinged"`` (u = u'' = 0, held axially), ``"clamped"`` (u = u' = 0, held axially) or ``"loaded"``
-(pushed at both ends by the same load: the paper's own numerics, symmetric about L/2). Without a ``length`` the
-method picks one long enough that the far end is not felt (within tol): a hinged far end is then the paper's
-semi-infinite rod itself.
+``far_end``: ``"hinged"`` (u = u'' = 0, held axially), ``"clamped"`` (u = u' = 0, held axially), ``"free"`` (no moment,
+no shear and no axial force: the end moves, and the medium alone holds the rod against its load; needs a ``length``)
+or ``"loaded"`` (pushed at both ends by the same load: the paper's own numerics, symmetric about L/2). Without a
+``length`` the method picks one long enough that the far end is not felt (within tol): a hinged far end is then the
+paper's semi-infinite rod itself.
 
 >>> Scene().is_default(), Scene(length=40.0, far_end="clamped").problem, Scene(far_end="hinged").is_default()
 (True, 'clamped_end', True)
 >>> Scene(stretch_modulus=10.0).parts()
 ['a compressible rod (stretch_modulus=10)']
+>>> Scene(far_end="sliding")
+Traceback (most recent call last):
+...
+ValueError: parameter far_end='sliding' is unknown; allowed: ['hinged', 'clamped', 'free', 'loaded']
 >>> Scene(far_end="free")
 Traceback (most recent call last):
 ...
-ValueError: parameter far_end='free' is unknown; allowed: ['hinged', 'clamped', 'loaded']
+ValueError: far_end='free' needs the rod's length=: a free end's rod is held by the medium alone, along its whole length
 """
 from __future__ import annotations
 
@@ -32,7 +37,7 @@ from .params import check_number
 __all__ = ["Scene", "FAR_ENDS", "SCENE_KEYWORDS", "profile_values"]
 
 #: far end -> the full numerics' problem
-FAR_ENDS = {"hinged": "one_end", "clamped": "clamped_end", "loaded": "symmetric"}
+FAR_ENDS = {"hinged": "one_end", "clamped": "clamped_end", "free": "free_end", "loaded": "symmetric"}
 _PROBLEM_FAR_END = {v: k for k, v in FAR_ENDS.items()}
 #: the keywords of :func:`mtlib.solve` that describe the scene
 SCENE_KEYWORDS = ("scene", "length", "far_end", "stretch_modulus", "profile", "problem")
@@ -64,6 +69,9 @@ class Scene:
                 raise ValueError(f"parameter far_end={self.far_end!r} is unknown; allowed: {list(FAR_ENDS)}")
             if self.length is None and self.far_end == "hinged":  # the semi-infinite rod's own truncation
                 object.__setattr__(self, "far_end", None)
+            if self.length is None and self.far_end == "free":
+                raise ValueError("far_end='free' needs the rod's length=: a free end's rod is held by the medium alone, "
+                                 "along its whole length")
         if self.stretch_modulus is not None:
             object.__setattr__(self, "stretch_modulus", check_number(
                 "stretch_modulus", self.stretch_modulus, low=0.0, low_open=True, zero=False,
@@ -81,7 +89,7 @@ class Scene:
 
     @property
     def problem(self) -> str:
-        """The full numerics' problem: ``"one_end"``, ``"clamped_end"`` or ``"symmetric"``."""
+        """The full numerics' problem: ``"one_end"``, ``"clamped_end"``, ``"free_end"`` or ``"symmetric"``."""
         return FAR_ENDS.get(self.far_end, "one_end")
 
     def is_default(self) -> bool:
@@ -120,7 +128,7 @@ class Scene:
     def from_keywords(cls, options: dict) -> tuple["Scene", dict]:
         """(the scene, the remaining options) from :func:`mtlib.solve`'s keywords: ``scene=`` or ``length``,
         ``far_end``, ``stretch_modulus``, ``profile`` and the full numerics' ``problem`` (one_end | clamped_end |
-        symmetric, the same as far_end hinged | clamped | loaded)."""
+        free_end | symmetric, the same as far_end hinged | clamped | free | loaded)."""
         rest = {k: v for k, v in options.items() if k not in SCENE_KEYWORDS}
         given = {k: options[k] for k in SCENE_KEYWORDS if options.get(k) is not None}
         if "scene" in given:

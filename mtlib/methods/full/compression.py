@@ -13,7 +13,7 @@ F_v = εv²/2 it is one symmetric tridiagonal system T v = b, fixed per grid:
 
 with a_i = h² ω_i F_v''/μ (solved by a sweep from the far end, ``Compression.solve``, that never forms 2 + a_i). The far end of a semi-infinite rod is straight, and a straight compressible tail pushes
 back like a spring, P(L) = k v(L), k = √(με) (:func:`mtlib.symbolic.compression.compression_results`); a finite rod
-clamped at L is anchored there (v_N = 0, the last row dropped).
+clamped at L is anchored there (v_N = 0, the last row dropped); a free far end carries no force, P(L) = 0 (k = 0).
 
 By the envelope theorem the gradient in u is the incompressible formula with the compressible λ_j. The Hessian is
 the Schur complement of the joint (u, v) Hessian on u; Newton's step solves the joint system, which is banded
@@ -43,8 +43,9 @@ class Compression:
         if not k.has_coupling:
             raise ValueError("stretch_modulus needs the longitudinal coupling (eps > 0): without it nothing takes up "
                              "the force along the rod")
-        if d.problem not in ("one_end", "clamped_end"):
-            raise ValueError(f"stretch_modulus is treated for problem='one_end' and 'clamped_end', not {d.problem!r}")
+        if d.problem not in ("one_end", "clamped_end", "free_end"):
+            raise ValueError("stretch_modulus is treated for problem='one_end', 'clamped_end' and 'free_end', not "
+                             f"{d.problem!r}")
         probe = [np.asarray(c, dtype=float) * np.ones(d.N + 1) for c in k.coupling(np.full(d.N + 1, 0.3))]
         probe2 = np.asarray(k.coupling(np.full(d.N + 1, 1.7))[2], dtype=float) * np.ones(d.N + 1)
         if not np.allclose(probe[2], probe2, rtol=1e-12, atol=0.0) or np.any(probe[2] <= 0):
@@ -60,9 +61,10 @@ class Compression:
                              f"sqrt(mu/eps) = {ell:.3g} l0, a fraction of the wavelength 2π, which neither the rod "
                              f"model (small slopes) nor the grid resolves; allowed: stretch_modulus >= "
                              f"{MIN_DECAY_LENGTH**2 * float(np.max(self.m_hat)):g} (= eps: a decay length >= 1 l0)")
-        self.spring = d.problem == "one_end"
-        #: the tail's stiffness sqrt(mu eps) at the far end (semi-infinite rod), else None (anchored)
-        self.stiffness = math.sqrt(self.mu * self.m_hat[-1]) if self.spring else None
+        #: whether v_N is an unknown: the far end moves (semi-infinite: the tail's spring; free: no force there)
+        self.spring = d.problem in ("one_end", "free_end")
+        #: the far end's stiffness: sqrt(mu eps) of the straight tail (semi-infinite rod), 0 (free), None (anchored)
+        self.stiffness = (math.sqrt(self.mu * self.m_hat[-1]) if d.problem == "one_end" else 0.0) if self.spring else None
         a = d.h**2 * d.omega * self.m_hat / self.mu
         n = d.N + 1 if self.spring else d.N
         diag = np.full(n, 2.0) + a[:n]
@@ -127,19 +129,21 @@ class Compression:
     def newton_band(self, d, B, af, shift):
         """LAPACK band storage (ab, kl, ku, perm, n_total) of the joint (u, v) Newton matrix (see the module docstring):
         H_B + D1ᵀ diag(μh g'²) D1 on u, (μ/h) T on v and −μ g'_j (D1_j)ᵀ(δ_j − δ_{j+1}) between them."""
-        N, h, mu = d.N, d.h, self.mu
+        N, h, mu, n = d.N, d.h, self.mu, d.n_u
         kl = ku = 4
-        ntot = 2 * N if self.spring else 2 * N - 1
+        free = n == N  # a free far end: u_N at 2N − 1, v_N at 2N
+        ntot = 2 * N + 1 if free else (2 * N if self.spring else 2 * N - 1)
         ab = np.zeros((2 * kl + ku + 1, ntot), order="F")  # LAPACK's order (no copy by f2py)
         top = kl + ku
         for o in range(-2, 3):  # H_B: entry (c + o, c) of the nodes -> ab[top + 2o, 2c − 1]
-            ab[top + 2 * o, 1: 2 * (N - 1): 2] = B[2 + o, 1:N]
+            ab[top + 2 * o, 1: 2 * n: 2] = B[2 + o, 1: n + 1]
         if shift:
-            ab[top, 1: 2 * (N - 1): 2] += shift * h
+            ab[top, 1: 2 * n: 2] += shift * h
         pu = np.full(N + 1, -1)
-        pu[1:N] = 2 * np.arange(1, N) - 1  # u_k; the end nodes are not unknowns
+        pu[1: n + 1] = 2 * np.arange(1, n + 1) - 1  # u_k; the held end nodes are not unknowns
         pv = 2 * np.arange(N + 1)
-        pv[N] = 2 * N - 1 if self.spring else -1
+        if not free:
+            pv[N] = 2 * N - 1 if self.spring else -1
         rows, cols, vals = [], [], []
 
         def add(p, q, val):
@@ -159,4 +163,4 @@ class Compression:
         add(pv[k[1:]], pv[k[:-1]], T[0, 1:]); add(pv[k[:-1]], pv[k[1:]], T[0, 1:])
         p, q, val = (np.concatenate(a) for a in (rows, cols, vals))
         np.add.at(ab, (top + p - q, q), val)
-        return ab, kl, ku, pu[1:N], ntot
+        return ab, kl, ku, pu[1: n + 1], ntot

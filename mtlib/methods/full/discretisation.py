@@ -71,8 +71,9 @@ from ...model import Params
 from .compression import Compression
 
 #: one_end: loaded at x = 0, hinged at both ends; symmetric: the paper's loads at both ends; clamped_end: loaded and
-#: hinged at x = 0, clamped at x = L (u(L) = u'(L) = 0)
-PROBLEMS = ("one_end", "symmetric", "clamped_end")
+#: hinged at x = 0, clamped at x = L (u(L) = u'(L) = 0); free_end: loaded and hinged at x = 0, free at x = L (no moment,
+#: no shear, no axial force: u(L) and v(L) are unknowns)
+PROBLEMS = ("one_end", "symmetric", "clamped_end", "free_end")
 _LOCAL_SYMBOLS = (M.u, M.u_x, M.u_xx)
 
 
@@ -249,12 +250,14 @@ def _strain_limit(params: Params):
     return params.medium_type.strain_limit(params)
 
 
-def node_stencils(N: int, h: float, clamped_end: bool = False):
+def node_stencils(N: int, h: float, clamped_end: bool = False, free_end: bool = False):
     """The local stencils (u, u_x, u_xx) at the nodes i = 0..N, each as {offset: coefficient per node}.
 
-    (D_a U)_i = Σ_o coef[o][i] U_{i+o} over the node values U (U_0 = U_N = 0); the hinged ends' ghosts
-    (odd reflection) are folded into the end rows; a clamped far end (``clamped_end``) has the even ghost
-    U_{N+1} = U_{N−1} (u'(L) = 0), so u_xx(L) = 2U_{N−1}/h².
+    (D_a U)_i = Σ_o coef[o][i] U_{i+o} over the node values U (U_0 = 0, and U_N = 0 unless the far end is free); the
+    hinged ends' ghosts (odd reflection) are folded into the end rows; a clamped far end (``clamped_end``) has the even
+    ghost U_{N+1} = U_{N−1} (u'(L) = 0), so u_xx(L) = 2U_{N−1}/h². A free far end (``free_end``) has the linear ghost
+    U_{N+1} = 2U_N − U_{N−1}: no moment, u_xx(L) = 0 (the hinged row), and u'(L) = (U_N − U_{N−1})/h. Its shear
+    condition is natural: the half weight of node N in the trapezoid rule makes it second order (docs/physics.md §7c).
     """
     one = np.ones(N + 1)
     inner = one.copy()
@@ -264,11 +267,15 @@ def node_stencils(N: int, h: float, clamped_end: bool = False):
     dx_m, dx_p = -inner / (2 * h), inner / (2 * h)
     dx_p[0] = 1 / h  # u'(0) = u_1/h   (ghost u_{-1} = -u_1)
     dx_m[-1] = -1 / h  # u'(L) = -u_{N-1}/h
+    dx = {-1: dx_m, 1: dx_p}
     if clamped_end:
         dx_m[-1] = 0.0  # u'(L) = 0
         dxx[-1] = dxx[-1].copy()
         dxx[-1][-1] = 2 / h**2  # u_xx(L) = 2 u_{N-1}/h²
-    return (du, {-1: dx_m, 1: dx_p}, dxx)
+    if free_end:
+        dx[0] = np.zeros(N + 1)
+        dx[0][-1] = 1 / h  # u'(L) = (u_N − u_{N−1})/h
+    return (du, dx, dxx)
 
 
 def midpoint_stencil(N: int, h: float):
@@ -291,8 +298,8 @@ def _stencil_matrix(stencil, nrows: int, N: int):
 
 
 def padded_nodes(ui) -> np.ndarray:
-    """The node values U_0..U_N (U_0 = U_N = 0) of the interior unknowns, padded by one zero each side:
-    P[i + 1] = U_i, so that a stencil's offsets −1..1 read P by slices."""
+    """The node values U_0..U_N (U_0 = 0, U_N = 0 unless it is an unknown) of the unknowns u_1.., padded by zeros
+    each side: P[i + 1] = U_i, so that a stencil's offsets −1..1 read P by slices."""
     P = np.zeros(ui.size + 4)
     P[2:-2] = ui
     return P
@@ -308,25 +315,26 @@ def apply_stencil(stencil, P, nrows: int) -> np.ndarray:
     return out
 
 
-def apply_stencil_transposed(stencil, w, N: int) -> np.ndarray:
-    """(Dᵀ w)_k on the interior unknowns k = 1..N−1, w given on the stencil's rows (row j feeds node j + o)."""
+def apply_stencil_transposed(stencil, w, last: int) -> np.ndarray:
+    """(Dᵀ w)_k on the unknown nodes k = 1..last (N − 1, or N at a free far end), w given on the stencil's rows
+    (row j feeds node j + o)."""
     nrows = w.size
-    out = np.zeros(N - 1)
+    out = np.zeros(last)
     for o in sorted(stencil, reverse=True):
-        lo, hi = max(1, o), min(N - 1, nrows - 1 + o)  # the interior nodes k whose row k − o exists
+        lo, hi = max(1, o), min(last, nrows - 1 + o)  # the unknown nodes k whose row k − o exists
         if hi >= lo:
             out[lo - 1: hi] += stencil[o][lo - o: hi - o + 1] * w[lo - o: hi - o + 1]
     return out
 
 
-def _pair_plan(sa, sb, nrows: int, N: int) -> tuple:
+def _pair_plan(sa, sb, nrows: int, last: int) -> tuple:
     """The terms of Σ_i w_i (D_a)_{i, i+oa} (D_b)_{i, i+ob} in node-band storage (B[2 + r − c, c] is entry (r, c)),
-    interior nodes only: (band row, first column, the rows' slice, ca and cb on it) per pair of offsets."""
+    unknown nodes 1..last only: (band row, first column, the rows' slice, ca and cb on it) per pair of offsets."""
     plan = []
     for oa, ca in sa.items():
         for ob, cb in sb.items():
             i0 = max(0, 1 - oa, 1 - ob)
-            i1 = min(nrows - 1, N - 1 - oa, N - 1 - ob)
+            i1 = min(nrows - 1, last - oa, last - ob)
             if i1 >= i0:
                 sl = slice(i0, i1 + 1)
                 plan.append((2 + oa - ob, slice(i0 + ob, i1 + ob + 1), sl, ca[sl], cb[sl]))
@@ -362,8 +370,8 @@ class Discretisation:
     """The discretised energy of one problem on one grid.
 
     Parameters: ``params`` (a Params), ``length`` L, ``intervals`` N, ``problem`` one of
-    ``PROBLEMS``. The optimisation vector y holds u_1..u_{N-1} (and, for the symmetric problem,
-    the axial translation c = v(L) as its last entry).
+    ``PROBLEMS``. The optimisation vector y holds u_1..u_{N-1} (u_1..u_N at a free far end) and, for the
+    symmetric problem and an inextensible rod's free far end, the axial translation c = v(L) as its last entry.
     """
 
     def __init__(self, params: Params, length: float, intervals: int, problem: str = "one_end", profile=None,
@@ -384,14 +392,20 @@ class Discretisation:
         #: the medium's parameters that vary along the rod (name -> expression in x), or None
         self.profile = dict(profile) if profile else None
         self.k = profile_kernels(params, self.profile, self.x) if self.profile else build_kernels(params)
-        self.free_shift = problem == "symmetric" and self.k.has_coupling
-        self.n_u = N - 1
+        if problem == "free_end" and not self.k.has_coupling:
+            raise ValueError("a free far end needs the longitudinal coupling (eps > 0): without it nothing holds the "
+                             "rod against its load")
+        self.free_shift = (problem == "symmetric" or (problem == "free_end" and stretch_modulus is None)) \
+            and self.k.has_coupling
+        #: the unknown nodes are 1..n_u: the far end's u_N is one only if that end is free
+        self.n_u = N if problem == "free_end" else N - 1
         self.size = self.n_u + (1 if self.free_shift else 0)
         self.omega = np.ones(N + 1)
         self.omega[[0, -1]] = 0.5
         # one table of stencils (node values from the interior unknowns): the energy, the gradient and the
         # band assembly of the Hessian and of the Newton system all read it
-        self.node_stencils = node_stencils(N, self.h, clamped_end=problem == "clamped_end")
+        self.node_stencils = node_stencils(N, self.h, clamped_end=problem == "clamped_end",
+                                           free_end=problem == "free_end")
         # midpoint slopes d_j = (u_{j+1} - u_j)/h, j = 0..N-1
         self.midpoint_stencil = midpoint_stencil(N, self.h)
         self._memo: list = []
@@ -400,6 +414,11 @@ class Discretisation:
         self.stretch_modulus = None if stretch_modulus is None else float(stretch_modulus)
         #: its eliminated axial problem (:mod:`mtlib.methods.full.compression`), or None
         self.compression = None if stretch_modulus is None else Compression(self, stretch_modulus)
+        if self.free_shift and problem == "free_end":
+            m = [np.asarray(self.k.coupling(np.full(N + 1, v))[2], dtype=float) * np.ones(N + 1) for v in (0.3, 1.7)]
+            if not np.allclose(m[0], m[1], rtol=1e-12, atol=0.0) or np.any(m[0] <= 0):
+                raise ValueError("a free far end needs a coupling quadratic in v (eps*v**2/2): its straight state, "
+                                 "and with it the onset, are computed in closed form")
 
     @cached_property
     def stencils(self):
@@ -426,7 +445,24 @@ class Discretisation:
     def full_u(self, y) -> np.ndarray:
         """u at all N+1 nodes."""
         ui, _ = self.split(y)
-        return np.concatenate([[0.0], ui, [0.0]])
+        u = np.zeros(self.N + 1)
+        u[1: self.n_u + 1] = ui
+        return u
+
+    def unknowns(self, u, shift=0.0) -> np.ndarray:
+        """The optimisation vector of the node values ``u`` (N + 1 of them; the held ends' are dropped) and the axial
+        translation ``shift`` where it is an unknown: the inverse of :meth:`full_u`."""
+        y = np.asarray(u, dtype=float)[1: self.n_u + 1]
+        return np.concatenate([y, [shift]]) if self.free_shift else y.copy()
+
+    def straight(self) -> np.ndarray:
+        """The straight rod's state: u = 0, and at an inextensible rod's free far end the translation c at which the
+        medium takes up the whole load, Σ hω F_v'(c) = φ (the coupling quadratic: c = φ / Σ hω F_v'')."""
+        y = np.zeros(self.size)
+        if self.problem == "free_end" and self.free_shift:
+            m = np.asarray(self.k.coupling(np.zeros(self.N + 1))[2], dtype=float) * np.ones(self.N + 1)
+            y[-1] = -self.k.work / float(np.sum(self.h * self.omega * m))
+        return y
 
     def fields(self, ui):
         """[u, u_x, u_xx] at the nodes from the interior unknowns."""
@@ -468,9 +504,8 @@ class Discretisation:
         prof = amplitude * np.exp(-x / decay_length) * np.sin(wavenumber * x + phase)
         if self.problem == "symmetric":
             prof = prof + prof[::-1]
-        prof[[0, -1]] = 0.0
-        y = prof[1:-1]
-        return np.concatenate([y, [0.0]]) if self.free_shift else y.copy()
+        prof[0] = 0.0
+        return self.unknowns(prof)
 
     # ---------------------------------------------------------------- energy and gradient
     def _beyond_strain_limit(self, ui) -> bool:
@@ -498,9 +533,9 @@ class Discretisation:
         gu = np.zeros(self.n_u)
         for stencil, used, ga in zip(self.node_stencils, self.k.uses, grads):
             if used:
-                gu += apply_stencil_transposed(stencil, hw * ga, self.N)
+                gu += apply_stencil_transposed(stencil, hw * ga, self.n_u)
         af = st.force
-        gu += apply_stencil_transposed(self.midpoint_stencil, af.g1 * af.lam, self.N)
+        gu += apply_stencil_transposed(self.midpoint_stencil, af.g1 * af.lam, self.n_u)
         grad = np.concatenate([gu, [af.dEdc]]) if self.free_shift else gu
         return st.energy, grad
 
@@ -540,19 +575,19 @@ class Discretisation:
         if key not in self._plans:
             st = {0: self.node_stencils[0], 1: self.node_stencils[1], 2: self.node_stencils[2], "d": self.midpoint_stencil}
             nrows = self.N if a == "d" else self.N + 1
-            self._plans[key] = _pair_plan(st[a], st[b], nrows, self.N)
+            self._plans[key] = _pair_plan(st[a], st[b], nrows, self.n_u)
         return self._plans[key]
 
     def local_hessian(self, y, lam=None, g2=None):
         """H_B (see :meth:`local_band`) as a sparse matrix on the interior unknowns."""
         af = None if lam is None else AxialForce(None, None, None, g2, None, lam, 0.0, None)
         B = self.local_band(y, af)
-        n, N = self.n_u, self.N
+        n = self.n_u
         diagonals, offsets = [], []
         for m in range(-2, 3):  # node rows r = c + m: the diagonal H[i, i + k], k = −m
             k = -m
             if n > abs(k):
-                diagonals.append(B[2 + m, 1 + max(k, 0): N - max(-k, 0)])
+                diagonals.append(B[2 + m, 1 + max(k, 0): n + 1 - max(-k, 0)])
                 offsets.append(k)
         return sps.diags(diagonals, offsets, shape=(n, n), format="csr")
 
@@ -561,24 +596,24 @@ class Discretisation:
         part Jᵀ(h²SᵀMS)J by cumulative sums."""
         af = self.axial_force(y)
         B = self.local_band(y, af)
-        N, h, g1, m = self.N, self.h, af.g1, af.m
+        N, h, g1, m, n = self.N, self.h, af.g1, af.m, self.n_u
 
         def apply(s):
             su, sc = self.split(s)
             S = np.zeros(N + 1)
-            S[1:N] = su
+            S[1: n + 1] = su
             full = np.zeros(N + 1)
             for o in range(-2, 3):  # entry (c + o, c)
                 if o >= 0:
                     full[o:] += B[2 + o, : N + 1 - o] * S[: N + 1 - o]
                 else:
                     full[: N + 1 + o] += B[2 + o, -o:] * S[-o:]
-            out = full[1:N]
+            out = full[1: n + 1]
             if not self.k.has_coupling:
                 return out
             if self.compression is not None:  # the eliminated axial Hessian applied by one tridiagonal solve
                 back = self.compression.coupling_product(self, g1 * self.slopes(su))
-                return out + apply_stencil_transposed(self.midpoint_stencil, g1 * back, N)
+                return out + apply_stencil_transposed(self.midpoint_stencil, g1 * back, n)
             dg = np.empty(N + 1)  # δĝ: δg_j and δc/h
             dg[:-1] = g1 * self.slopes(su)
             dg[-1] = sc / h if self.free_shift else 0.0
@@ -587,7 +622,7 @@ class Discretisation:
             if not self.free_shift:
                 w[-1] = 0.0
             back = h * np.cumsum(w)  # S^T
-            out = out + apply_stencil_transposed(self.midpoint_stencil, g1 * back[:-1], N)
+            out = out + apply_stencil_transposed(self.midpoint_stencil, g1 * back[:-1], n)
             return np.concatenate([out, [back[-1] / h]]) if self.free_shift else out
 
         return apply
@@ -688,7 +723,8 @@ class _State:
             e += np.sum(hw[:n] * ax.cv[0][:n])
         if comp is not None:  # the work on v(0) = v_N + h Σ (g + e), the stretch and the tail
             return float(e + d.k.work * ax.v[0] + comp.energy(ax.v, self.force.lam))
-        return float(e + d.k.work * d.h * ax.g.sum())
+        # the work on v(0) − v(L) = h Σ g (held far end, or the symmetric rod's second load); on v(0) at a free end
+        return float(e + d.k.work * (d.h * ax.g.sum() + (self.c if d.problem == "free_end" else 0.0)))
 
     @cached_property
     def force(self) -> AxialForce:
@@ -699,7 +735,7 @@ class _State:
             if not d.free_shift:
                 q[-1] = 0.0  # v(L) = 0 is fixed
             lam = h * np.cumsum(q)[:-1] + d.k.work * h
-            dEdc = q.sum()
+            dEdc = q.sum() + (d.k.work if d.problem == "free_end" else 0.0)  # a free end: the load's work on c
             m = h * d.omega * ax.cv[2]
         else:
             lam = np.full(d.N, d.k.work * h)
@@ -713,25 +749,32 @@ def _newton_band(d: Discretisation, B, af: AxialForce, shift):
     coupling, the blocks J, Jᵀ and −(h²SᵀMS)⁻¹.
 
     With coupling the unknowns are interleaved z_0, u_1, z_1, u_2, … (node k at 2k−1, z_j at 2j; then c and
-    z_N for the free shift): half-bandwidth 4. Without it, the u block alone (node k at k−1): 2.
-    Returns (ab, kl, ku, perm, n_total)."""
-    N = d.N
+    z_N for the free shift, c at 2N − 1, or at a free far end u_N at 2N − 1, z_N at 2N and c at 2N + 1):
+    half-bandwidth 4. Without it, the u block alone (node k at k−1): 2. Returns (ab, kl, ku, perm, n_total)."""
+    N, n = d.N, d.n_u
     coupled = d.k.has_coupling
     s = 2 if coupled else 1  # node k at position s·k − 1
     kl = ku = 2 * s
-    ntot = (2 * N - 1 + (2 if d.free_shift else 0)) if coupled else d.n_u
+    # the last position: z_{N−1} (2N − 2), u_N (2N − 1) at a free end, z_N and c with the free shift
+    ntot = (max(2 * N - 2, 2 * n - 1, *((2 * N, _shift_position(d)) if d.free_shift else ())) + 1) if coupled else n
     ab = np.zeros((2 * kl + ku + 1, ntot), order="F")  # LAPACK's order: f2py would otherwise copy it (dgbtrf 2x slower)
     top = kl + ku
     for o in range(-2, 3):  # entry (c + o, c) of nodes -> ab[top + s·o, s·c − 1]
-        ab[top + s * o, s - 1: s * (N - 1): s] = B[2 + o, 1:N]
+        ab[top + s * o, s - 1: s * n: s] = B[2 + o, 1: n + 1]
     if shift:
-        ab[top, s - 1: s * (N - 1): s] += shift * d.h
+        ab[top, s - 1: s * n: s] += shift * d.h
     if coupled:
         _add_coupling_terms(ab, top, d, af, shift)
-    perm = s * np.arange(1, N) - 1
+    perm = s * np.arange(1, n + 1) - 1
     if d.free_shift:
-        perm = np.r_[perm, 2 * N - 1]
+        perm = np.r_[perm, _shift_position(d)]
     return ab, kl, ku, perm, ntot
+
+
+def _shift_position(d: Discretisation) -> int:
+    """The position of the axial translation c in the interleaved band: after z_N (2N), or before it (2N − 1, where a
+    free far end has u_N)."""
+    return 2 * d.N + 1 if d.n_u == d.N else 2 * d.N - 1
 
 
 def _add_coupling_terms(ab, top, d: Discretisation, af: AxialForce, shift):
@@ -744,12 +787,13 @@ def _add_coupling_terms(ab, top, d: Discretisation, af: AxialForce, shift):
         raise NotImplementedError("the exact banded Newton system needs F_v'' > 0 at every node "
                                   "(the coupling must be convex in v); use method='lbfgs'")
     # J: z_j <- g'(d_j)(u_{j+1} - u_j)/h (u_j at 2j - 1, z_j at 2j), and its transpose
+    n = d.n_u
     minus = -af.g1[1:N] / h  # u_j in row z_j, j = 1..N-1
-    plus = af.g1[: N - 1] / h  # u_{j+1} in row z_j, j = 0..N-2
+    plus = af.g1[:n] / h  # u_{j+1} in row z_j, j = 0..n-1
     ab[top + 1, 1: 2 * N - 2: 2] += minus  # (z_j, u_j)
     ab[top - 1, 2: 2 * N - 1: 2] += minus  # (u_j, z_j)
-    ab[top - 1, 1: 2 * N - 2: 2] += plus  # (z_j, u_{j+1})
-    ab[top + 1, 0: 2 * N - 3: 2] += plus  # (u_{j+1}, z_j)
+    ab[top - 1, 1: 2 * n: 2] += plus  # (z_j, u_{j+1})
+    ab[top + 1, 0: 2 * n - 1: 2] += plus  # (u_{j+1}, z_j)
     # -R = -(S^{-1} M^{-1} S^{-T})/h²: tridiagonal in the z_j (at 2j)
     inv = 1.0 / mm / h**2
     diag = inv.copy()
@@ -757,8 +801,9 @@ def _add_coupling_terms(ab, top, d: Discretisation, af: AxialForce, shift):
     ab[top, 0: 2 * nz - 1: 2] -= diag
     ab[top - 2, 2: 2 * nz - 1: 2] += inv[1:]
     ab[top + 2, 0: 2 * nz - 3: 2] += inv[1:]
-    if d.free_shift:  # c at 2N - 1, z_N at 2N
-        ab[top - 1, 2 * N] += 1.0 / h
-        ab[top + 1, 2 * N - 1] += 1.0 / h
+    if d.free_shift:  # z_N at 2N, c next to it
+        c = _shift_position(d)
+        ab[top + c - 2 * N, 2 * N] += 1.0 / h  # (c, z_N)
+        ab[top + 2 * N - c, c] += 1.0 / h  # (z_N, c)
         if shift:
-            ab[top, 2 * N - 1] += shift * h
+            ab[top, c] += shift * h

@@ -232,9 +232,7 @@ def _adiabatic_start(d: Discretisation, params: Params, est: dict, onset: float,
     prof = _profile(params, est, d.x, d.h, d.length, onset=onset, stretch=stretch, amplitude_cap=cap)["u"]
     if d.problem == "symmetric":
         prof = prof + prof[::-1]
-    prof[[0, -1]] = 0.0
-    y = prof[1:-1]
-    return np.concatenate([y, [0.0]]) if d.free_shift else y.copy()
+    return d.unknowns(prof, d.straight()[-1] if d.free_shift else 0.0)
 
 
 def _profile(params, est, x, spacing, length, *, onset=2.0, stretch=1.0, amplitude_cap=None) -> dict:
@@ -349,8 +347,7 @@ def _resample(x_from, u_from, d: Discretisation, warp=None, *, from_both_ends=Tr
             xs = warp(d.x)
     inside = (xs >= x_from[0]) & (xs <= x_from[-1])
     u = np.where(inside, spline(np.clip(xs, x_from[0], x_from[-1])), 0.0)
-    y = u[1:-1]
-    return np.concatenate([y, [0.0]]) if d.free_shift else y
+    return d.unknowns(u)
 
 
 def _extend(x_from, u_from, d: Discretisation, warp=None):
@@ -362,8 +359,6 @@ def _extend(x_from, u_from, d: Discretisation, warp=None):
     half = x_from <= length / 2
     parity = 1.0 if np.sum(u_from * u_from[::-1]) >= 0 else -1.0
     left = d.full_u(_resample(x_from[half], u_from[half], d, warp, from_both_ends=False))
-    u = left + parity * left[::-1]
-    y = u[1:-1]
-    return np.concatenate([y, [0.0]]) if d.free_shift else y
+    return d.unknowns(left + parity * left[::-1])
 
 

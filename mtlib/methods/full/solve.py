@@ -118,6 +118,11 @@ def _straight(params, d, method, t0, onset, est, scene, problem):
                                     f"compressible rod"))
         sol.error_estimate["energy"] = abs(e_f - e_c) / factor
         return sol
+    if d.free_shift and problem == "free_end":  # the whole rod slides by c: v = c, E = −φc/2 (exact on every grid)
+        y = d.straight()
+        return Solution.straight(params, method, d.x, onset_load=onset, info=info, started=t0, v=d.v(y),
+                                 energy=d.energy(y), message=(f"straight rod: phi={params.phi} <= onset {onset:.6f} of "
+                                                              "the discretised rod with a free far end"))
     return Solution.straight(params, method, d.x, onset_load=onset, info=info, started=t0,
                              message=(f"straight rod: phi={params.phi} <= onset {onset:.6f} of the discretised "
                                       f"problem (asymptotic phi_c = {est['phi_c']:.6f})"))
@@ -441,7 +446,7 @@ def _messages(seq: _Sequence, starts, tol, length):
         msgs.append(f"start grid (intermediate): {best['message']}")
     if not seq.r_c["converged"]:
         msgs.append(f"coarse grid (intermediate): {seq.r_c['message']}")
-    if not _quiet(seq.far, tol):
+    if not _quiet(seq.far, tol) and seq.d_f.problem != "free_end":  # a free end moves: that is no domain error
         why = "the given length is kept" if length is not None else "max_length reached"
         msgs.append(f"far end not quiet: |u| there is {seq.far:.1e} of the amplitude at L={seq.L:.4g} ({why})")
     if starts["elsewhere"]:
@@ -469,8 +474,7 @@ def _stability(run: _Run, d_s, best, d_f, r_f, msgs) -> dict:
         vec = best.get("soft_mode")
         if vec is None:
             lam_min, vec = smallest_eigenvalue(d_s, best["y"], return_vector=True)
-        vfull = np.concatenate([[0.0], vec[: d_s.n_u], [0.0]])
-        w = _resample(d_s.x, vfull, d_f, run.warp(d_s.h, d_f.h))
+        w = _resample(d_s.x, d_s.full_u(vec), d_f, run.warp(d_s.h, d_f.h))
         if d_f.free_shift:
             w[-1] = vec[-1] if d_s.free_shift else 0.0
         lam_ray = float(np.sum(w * d_f.hessp(r_f["y"], w)) / np.sum(w * w) / d_f.h)
@@ -574,18 +578,23 @@ def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs):
     # level 0 in the crests the coarse level used (qc's window), as the extrapolation of each pair does
     q0 = _quantities(d_0, r_0, qc["fit_window"])
     qlow = _richardson(qc, q0, (d_0.h / d_c.h) ** ORDER - 1.0)
-    d_2L = run.level(2 * seq.L, 2 * seq.n0, 0)  # the coarsest spacing on twice the length
-    r_2L = run.minimise(d_2L, _extend(d_0.x, d_0.full_u(r_0["y"]), d_2L))
-    q2L = _quantities(d_2L, r_2L, qc["fit_window"])
     grid = {k: refinement_error(qf[k], qlow[k], order=EXTRAPOLATED_ORDER, safety=EXTRAPOLATION_SAFETY)
             for k in ERROR_FIELDS}
-    domain = {k: abs(q2L[k] - q0[k]) for k in ERROR_FIELDS}
-    err = {k: grid[k] + domain[k] for k in ERROR_FIELDS}
     levels["coarse"] = dict(length=seq.L, intervals=d_c.N, **{k: qc[k] for k in ERROR_FIELDS})
     levels["extrapolated_below"] = dict(length=seq.L, intervals=d_c.N, **{k: qlow[k] for k in ERROR_FIELDS})
-    levels["doubled_domain"] = dict(length=2 * seq.L, intervals=d_2L.N, **{k: q2L[k] for k in ERROR_FIELDS})
+    checked = [("coarsest grid", r_0)]
+    if run.problem == "free_end":  # a free far end carries the load's reaction along the whole rod: twice as long is
+        domain = {k: 0.0 for k in ERROR_FIELDS}  # another rod, not a check of this one (its length is the rod's own)
+    else:
+        d_2L = run.level(2 * seq.L, 2 * seq.n0, 0)  # the coarsest spacing on twice the length
+        r_2L = run.minimise(d_2L, _extend(d_0.x, d_0.full_u(r_0["y"]), d_2L))
+        q2L = _quantities(d_2L, r_2L, qc["fit_window"])
+        domain = {k: abs(q2L[k] - q0[k]) for k in ERROR_FIELDS}
+        levels["doubled_domain"] = dict(length=2 * seq.L, intervals=d_2L.N, **{k: q2L[k] for k in ERROR_FIELDS})
+        checked.append(("doubled-domain grid", r_2L))
+    err = {k: grid[k] + domain[k] for k in ERROR_FIELDS}
     levels["domain_error"] = domain
-    for name, r in (("coarsest grid", r_0), ("doubled-domain grid", r_2L)):
+    for name, r in checked:
         if not r["converged"]:
             msgs.append(f"{name}: {r['message']}")
     worst = _worst_relative(err, qf)

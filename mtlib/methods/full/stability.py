@@ -59,7 +59,7 @@ def _certified_shift(d: Discretisation, y, gap=1e-3):
     if d.free_shift:  # the axial translation's own row is not in H_B
         return None
     # upper band storage ab[2 + i − j, j] = H_B[i, j] / h: the node band's rows o = −2..0 (entry (c + o, c))
-    ab = d.local_band(y)[0:3, 1: d.N] / d.h
+    ab = d.local_band(y)[0:3, 1: d.n_u + 1] / d.h
     ab[2] += gap
     try:
         cholesky_banded(ab, lower=False, check_finite=False)
@@ -154,7 +154,7 @@ def _onset_from_sine_modes(d: Discretisation):
     and K = a h g''(0)(−T) (hinged ends; T the Dirichlet second difference, eigenvalues −μ_k with
     μ_k = (4/h²) sin²(kπ/2N); the load's work is −(c₀ + aφ) v(0)): φ_k = (w0 + b μ_k² + c₀ g''(0) μ_k)/(a g''(0) μ_k).
     """
-    if d.problem == "clamped_end" or d.compression is not None:  # the sine modes need hinged ends and a uniform force
+    if d.problem in ("clamped_end", "free_end") or d.compression is not None:  # sine modes: hinged ends, uniform force
         return None
     z = np.zeros(1)
     parts = []
@@ -178,11 +178,12 @@ def _onset_by_lanczos(d: Discretisation) -> float:
     """The smallest generalised eigenvalue of A s = φ K s by shift-invert Lanczos (sparse LU)."""
     D = Discretisation
     zero = np.zeros(d.size)
-    # (a compressible rod's straight state carries the force P(x) ∝ φ, so H(φ) = A − φK still holds at u = 0)
+    # (a compressible rod's straight state carries the force P(x) ∝ φ, so H(φ) = A − φK still holds at u = 0; so does an
+    # inextensible rod's with a free far end, at its translation c ∝ φ: Discretisation.straight)
     d0, d1 = (D(replace(d.params, phi=phi), d.length, d.N, d.problem, profile=d.profile,
                 stretch_modulus=d.stretch_modulus) for phi in (0.0, 1.0))
     A = d0.local_hessian(zero)
-    K = (A - d1.local_hessian(zero)).tocsc()
+    K = (A - d1.local_hessian(d1.straight())).tocsc()
     # Every generalised eigenvalue is >= 2 sqrt(W''(0)) / g''(0) (sine modes: μ + W''(0)/μ over
     # g''(0)); shifting just below that bound makes the nearest eigenvalue the smallest one, and
     # well separated from the rest after the shift-invert transformation.
