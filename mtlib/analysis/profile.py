@@ -54,10 +54,11 @@ def _check(x, u):
     return x, u
 
 
-def _parabola_vertex(x, a, i):
-    """Vertex of the parabola through (x[i-1..i+1], a[i-1..i+1]) for interior maxima i (uniform or not)."""
-    x0, x1, x2 = x[i - 1], x[i], x[i + 1]
-    a0, a1, a2 = a[i - 1], a[i], a[i + 1]
+def _parabola_vertex(x, a):
+    """Vertex of the parabola through the three points (x[:, 0..2], a[:, 0..2]) of each row, a maximum at the middle
+    sample (uniform spacing or not)."""
+    x0, x1, x2 = x[:, 0], x[:, 1], x[:, 2]
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
     d1 = (a1 - a0) / (x1 - x0)
     d2 = (a2 - a1) / (x2 - x1)
     curv = (d2 - d1) / (x2 - x0)  # half the second derivative
@@ -76,26 +77,29 @@ def _parabola_vertex(x, a, i):
 _HALF_STENCIL = 3
 
 
-def _refine(x, a, i):
-    """Crest (position, height) of the local sextic through a[i-3..i+3], started at the parabola's vertex.
+def _refine(x, u, i, sign):
+    """Crest (position, height) of the local sextic through sign·u[i-3..i+3], started at the parabola's vertex (``sign``
+    ±1 per crest: a crest of |u| is a maximum of sign·u, which is smooth through it, unlike |u| near a node).
 
     The sextic's value at its maximum is accurate to O(h⁷), far below the O(h²) error of a second-order
     profile, so the crest heights inherit the profile's smooth expansion in h (and Richardson extrapolation
     over grids works on them); the parabola alone carries an O(h³) term. Crests too near an end keep the
     parabola.
     """
-    xs, val, ok = _parabola_vertex(x, a, i)
     m = _HALF_STENCIL
+    offsets = np.arange(-m, m + 1)
+    window = np.clip(i[:, None] + offsets, 0, x.size - 1)
+    aw = u[window] * sign[:, None]  # sign·u around each crest (clipped at the ends: those keep the parabola)
+    xs, val, ok = _parabola_vertex(x[window[:, m - 1: m + 2]], aw[:, m - 1: m + 2])
     inner = ok & (i >= m) & (i <= x.size - 1 - m)
     if not np.any(inner):
         return xs, val
     k = i[inner]
-    offsets = np.arange(-m, m + 1)
     xl = x[k[:, None] + offsets] - x[k][:, None]          # local abscissae, centred on the sample
-    al = a[k[:, None] + offsets]
+    al = aw[inner]
     scale = np.maximum(np.abs(xl).max(axis=1), 1e-300)[:, None]
     t = xl / scale
-    V = t[:, :, None] ** np.arange(2 * m + 1)             # Vandermonde per crest
+    V = _powers(t, 2 * m + 1)                             # Vandermonde per crest
     c = np.linalg.solve(V, al[:, :, None])[:, :, 0]       # polynomial coefficients in t
     powers = np.arange(2 * m + 1)
     tc = (xs[inner] - x[k]) / scale[:, 0]
@@ -103,7 +107,7 @@ def _refine(x, a, i):
     c1 = c[:, 1:] * powers[1:]  # the coefficients of p' and p'' (of t^0, t^1, ...)
     c2 = c[:, 2:] * powers[2:] * (powers[2:] - 1)
     for _ in range(8):  # Newton on p'(t) = 0 from the parabola's vertex (a few steps to round-off)
-        tp = tc[:, None] ** powers[:-1]
+        tp = _powers(tc, 2 * m)
         d1 = np.sum(c1 * tp, axis=1)
         d2 = np.sum(c2 * tp[:, :-1], axis=1)
         step = np.where(d2 < 0, d1 / np.where(d2 < 0, d2, -1.0), 0.0)
@@ -113,8 +117,17 @@ def _refine(x, a, i):
     xs = xs.copy()
     val = val.copy()
     xs[inner] = x[k] + tc * scale[:, 0]
-    val[inner] = np.sum(c * tc[:, None] ** powers, axis=1)
+    val[inner] = np.sum(c * _powers(tc, 2 * m + 1), axis=1)
     return xs, val
+
+
+def _powers(t, n):
+    """t[..., None] ** (0, 1, …, n − 1) by repeated products (a power with an integer array is 5x slower)."""
+    out = np.empty(t.shape + (n,))
+    out[..., 0] = 1.0
+    for p in range(1, n):
+        out[..., p] = out[..., p - 1] * t
+    return out
 
 
 def peaks(x, u):
@@ -138,13 +151,7 @@ def _peaks(x, u):
     i = np.where((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:]) & (a[1:-1] > 0))[0] + 1
     if i.size == 0:
         return np.empty(0), np.empty(0), i
-    sign = np.sign(u[i])
-    xs = np.empty(i.size)
-    val = np.empty(i.size)
-    for s in (1.0, -1.0):
-        sel = sign == s
-        if np.any(sel):
-            xs[sel], val[sel] = _refine(x, s * u, i[sel])
+    xs, val = _refine(x, u, i, np.sign(u[i]))
     return xs, val, i
 
 
@@ -216,7 +223,9 @@ def _envelope_fit(xp, ap, window, default_window):
     if n < MIN_PEAKS:
         return math.nan, math.nan, math.nan, window, n
     xs, la = xp[sel], np.log(ap[sel])
-    slope, intercept = np.polyfit(xs, la, 1)
+    dx = xs - xs.mean()  # the least-squares line through (xs, la), in closed form (np.polyfit's lstsq costs 5x more)
+    slope = float(np.dot(dx, la - la.mean()) / np.dot(dx, dx))
+    intercept = float(la.mean() - slope * xs.mean())
     decay = -1.0 / slope if slope < 0 else math.inf
     q = math.pi * (n - 1) / (xs[-1] - xs[0])
     return float(math.exp(intercept)), float(decay), float(q), (float(xs[0]), float(xs[-1])), n

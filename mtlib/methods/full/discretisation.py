@@ -65,6 +65,8 @@ import scipy.sparse as sps
 from scipy.linalg import lapack
 
 import sympy as sp
+from sympy.printing.numpy import NumPyPrinter
+from sympy.printing.precedence import precedence
 
 import mtlib.model as M
 from ...model import Params
@@ -83,13 +85,40 @@ def _drop_delta(expr: sp.Expr) -> sp.Expr:
     return expr.replace(sp.DiracDelta, lambda *args: sp.Integer(0))
 
 
+class _PowerPrinter(NumPyPrinter):
+    """NumPy code with small integer powers as squarings and products: u**4 -> (u**2)**2, u**3 -> u**2*u,
+    u**-3 -> 1/(u**2*u). NumPy's ``**`` with another exponent than 2 calls pow, which on arrays of either sign is
+    10-30x slower than the products (measured: 17-33 µs against 1 µs for u**4 on 333 nodes of a buckled rod); the
+    squaring has its own fast path. Other powers print as before."""
+
+    def _print_Pow(self, expr, rational=False):
+        base, exp = expr.as_base_exp()
+        if exp.is_Integer and 2 < abs(int(exp)) <= 16 or exp.is_Integer and int(exp) in (-1, -2):
+            b = self.parenthesize(base, precedence(expr), strict=False)
+            chain = _square_multiply(b, abs(int(exp)))
+            return f"(1/({chain}))" if exp < 0 else f"({chain})"
+        return super()._print_Pow(expr, rational=rational)
+
+
+def _square_multiply(b: str, n: int) -> str:
+    """b**n as squarings and products of the code ``b`` (n >= 1)."""
+    if n == 1:
+        return b
+    if n % 2:
+        return f"{_square_multiply(b, n - 1)}*{b}"
+    return f"({_square_multiply(b, n // 2)})**2" if n > 2 else f"{b}**2"
+
+
 def _lambdify(args, exprs):
     """A numpy function returning one float array per expression, all of the arguments' shape.
 
     SymPy returns plain numbers for constant expressions (e.g. ∂²(½u_xx²)/∂u_xx² = 1), so the
-    outputs are broadcast to the arguments' shape here.
+    outputs are broadcast to the arguments' shape here. Integer powers are printed as products
+    (:class:`_PowerPrinter`).
     """
-    f = sp.lambdify(args, exprs, modules="numpy", cse=True)
+    printer = _PowerPrinter({"fully_qualified_modules": False, "inline": True, "allow_unknown_functions": True,
+                             "user_functions": {}})
+    f = sp.lambdify(args, exprs, modules="numpy", cse=True, printer=printer)
 
     def call(*values):
         shape = np.shape(values[0])
@@ -329,7 +358,7 @@ def apply_stencil_transposed(stencil, w, last: int) -> np.ndarray:
 
 def _pair_plan(sa, sb, nrows: int, last: int) -> tuple:
     """The terms of Σ_i w_i (D_a)_{i, i+oa} (D_b)_{i, i+ob} in node-band storage (B[2 + r − c, c] is entry (r, c)),
-    unknown nodes 1..last only: (band row, first column, the rows' slice, ca and cb on it) per pair of offsets."""
+    unknown nodes 1..last only: (band row, its columns, the rows' slice, ca·cb on it) per pair of offsets."""
     plan = []
     for oa, ca in sa.items():
         for ob, cb in sb.items():
@@ -337,14 +366,14 @@ def _pair_plan(sa, sb, nrows: int, last: int) -> tuple:
             i1 = min(nrows - 1, last - oa, last - ob)
             if i1 >= i0:
                 sl = slice(i0, i1 + 1)
-                plan.append((2 + oa - ob, slice(i0 + ob, i1 + ob + 1), sl, ca[sl], cb[sl]))
+                plan.append((2 + oa - ob, slice(i0 + ob, i1 + ob + 1), sl, ca[sl] * cb[sl]))
     return tuple(plan)
 
 
 def _add_stencil_pair(B, plan, w):
     """B += the pair of stencils of ``plan`` (:func:`_pair_plan`) weighted by w."""
-    for row, cols, sl, ca, cb in plan:
-        B[row, cols] += w[sl] * ca * cb
+    for row, cols, sl, cab in plan:
+        B[row, cols] += w[sl] * cab
 
 
 class AxialForce(NamedTuple):

@@ -62,9 +62,16 @@ __all__ = ["solve_full", "choose_scene", "asymptotic_estimates", "onset_load", "
            "Discretisation", "MINIMISERS"]
 
 
+#: Newton's default iteration cap per minimisation. A stiffening medium near its strain limit (φ = 20, max|u| = 0.96 us)
+#: needs 149 on its start grid: the barrier at us cuts most steps short, and the first stationary point reached is a
+#: saddle, left along its unstable mode. At 100 that start ended unfinished, and whether the later grids then found the
+#: minimum or a saddle depended on round-off
+NEWTON_MAXITER = 250
+
+
 def _newton(d, y0, check_stability, options):
     return newton_minimise(d, y0, check_stability=check_stability,
-                           maxiter=options.get("maxiter", 100), time_limit=options.get("time_limit"))
+                           maxiter=options.get("maxiter", NEWTON_MAXITER), time_limit=options.get("time_limit"))
 
 
 def _scipy(name):
@@ -346,7 +353,7 @@ def _screen_starts(run: _Run, d_s, starts) -> dict:
         # and get a screening budget (a far start on a long rod crawls along the soft decay-length
         # mode for hundreds of damped steps before it gets anywhere)
         opts = run.options if k == 0 else dict(
-            run.options, maxiter=min(run.options.get("maxiter", 100), MINIMISERS[run.method][1]))
+            run.options, maxiter=min(run.options.get("maxiter", NEWTON_MAXITER), MINIMISERS[run.method][1]))
         results.append((name, run.minimise(d_s, y0, True, opts)))
     best_name, best = min(results, key=lambda nr: nr[1]["energy"])
     start_info = [dict(name=name, energy=r["energy"], converged=r["converged"], lambda_min=r["lambda_min"],
