@@ -366,7 +366,7 @@ def test_random_scenes_answer_or_refuse(length, far_end, stretch_modulus, profil
 
 
 @settings(max_examples=20, **SETTINGS)
-@given(length=st.sampled_from([None, 30.0, 60.0]), far_end=st.sampled_from([None, "clamped", "loaded"]),
+@given(length=st.sampled_from([None, 30.0, 60.0]), far_end=st.sampled_from([None, "clamped", "loaded", "free"]),
        stretch_modulus=st.sampled_from([None, 0.1, 10.0, 1435.4, 1e8]),
        profile=st.sampled_from([None, {"eta": "1 + 9*exp(-x/5)"}, {"eta": "2"}]),
        phi=st.sampled_from([1.5, 2.2, 4.0, 8.0]), eps=st.sampled_from([0.1, 0.01]))
