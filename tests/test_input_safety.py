@@ -128,6 +128,19 @@ def test_a_grid_beyond_the_time_budget_is_refused_with_the_predicted_time():
         mtlib.solve(phi=2.5, eps=1e-4, eta=1.0, time_limit=0.5)
 
 
+def test_a_million_points_are_within_the_default_budget():
+    """The cost law is the measured one (a solve on 1e6 points of L = 3371 took 8.8 s): such a scene is not refused up
+    front (the previous law predicted 937 s for it), while the law stays above every measured time."""
+    from mtlib.methods.full.scene import check_budget, choose_scene, predicted_seconds
+
+    params = mtlib.Params(phi=2.5, eps=1e-4, eta=1.0)
+    scene = dict(choose_scene(params, 1e-4), spacing=3371.6 / 1e6)
+    check_budget(params, 1e-4, scene, time_limit=60.0, capped=True)  # does not raise
+    for points, length, seconds in ((3.4e4, 3371, 0.29), (1.06e5, 10634, 1.78), (1.5e5, 15033, 4.07),
+                                    (5.04e5, 13787, 9.39), (1e6, 3371, 8.8)):
+        assert seconds < predicted_seconds(points, length) < 4 * seconds
+
+
 def test_a_load_the_full_numerics_grid_cannot_resolve_is_refused():
     with pytest.raises(ValueError, match="allowed: phi <= 50"):
         mtlib.solve(phi=1e6, eps=0.1, eta=1.0)

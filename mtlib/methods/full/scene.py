@@ -123,16 +123,19 @@ def _reach_in_decay_lengths(tol):
     return min(math.log(10 / tol), REACH_OFFSET + math.log(10 / tol) / REACH_RATE)
 
 
-#: the measured cost of the full numerics (newton, tol 1e-4, φ = 2.5, η = 1, ε = 1e-2 … 5e-6 on a shared 2-core
-#: machine), N the scene's L/h: 0.2 s at N = 4.1e3, 0.4 s at 1.3e4, 1.5 s at 4.0e4, 3.5 s at 7.3e4, 13 s at 1.3e5,
-#: 39 s at 1.8e5 (the last two halved their spacing once): t ≈ COST_SECONDS · (N / COST_POINTS)^COST_EXPONENT, the
-#: longer rods' Newton needing more steps (their soft decay-length mode); within 60 s about 2.5e5 points
-COST_POINTS, COST_SECONDS, COST_EXPONENT = 4.0e4, 1.5, 2.0
+#: the measured cost of the full numerics (newton, φ = 2.5, η = 1, idle 2-core machine, one BLAS thread; commit "Speed:
+#: the kernels print small integer powers ..."), N the scene's points and L its length: 0.29 s at N = 3.4e4 (L = 3371),
+#: 0.66 s at 8.0e4 (4369), 1.8 s at 1.1e5 (10634), 4.1 s at 1.5e5 (15033), 9.4 s at 5.0e5 (13787, one refinement),
+#: 8.8 s at 1.0e6 (3371, a given spacing). Per point it is about COST_PER_POINT · (1 + (L/COST_LENGTH)²) s: a long rod's
+#: Newton needs more steps (its soft decay-length mode). The prediction is COST_SAFETY times that (a loaded machine
+#: takes up to twice as long); the old law, 1.5 s · (N/4e4)², predicted 937 s for the 8.8 s solve of 1e6 points
+COST_PER_POINT, COST_LENGTH, COST_SAFETY = 9e-6, 1e4, 2.0
 
 
-def predicted_seconds(points: float) -> float:
-    """The measured cost law of the full numerics: the predicted wall time of a scene of ``points`` grid points."""
-    return COST_SECONDS * (points / COST_POINTS) ** COST_EXPONENT
+def predicted_seconds(points: float, length: float) -> float:
+    """The measured cost law of the full numerics: the predicted wall time (with its safety factor) of a scene of
+    ``points`` grid points on a rod of ``length``."""
+    return COST_SAFETY * COST_PER_POINT * points * (1 + (length / COST_LENGTH) ** 2)
 
 
 def check_budget(params: Params, tol: float, scene: dict, *, time_limit: float, capped: bool) -> None:
@@ -157,9 +160,9 @@ def check_budget(params: Params, tol: float, scene: dict, *, time_limit: float, 
     points = scene["length"] / h
     check_grid(points, what=f"the full numerics' grid (L = {scene['length']:.4g}, h = {h:.3g})",
                fix="raise tol (a coarser grid) or eps (a shorter domain)")
-    t = predicted_seconds(points)
+    t = predicted_seconds(points, scene["length"])
     if t > time_limit:
-        n_max = COST_POINTS * (time_limit / COST_SECONDS) ** (1 / COST_EXPONENT)
+        n_max = points * time_limit / t
         raise ValueError(f"the full numerics' grid of {points:.3g} points (L = {scene['length']:.4g}, h = {h:.3g}) "
                          f"would take ~{t:.3g} s (measured cost law) > time_limit = {time_limit:g} s (at most "
                          f"~{n_max:.3g} points): raise tol or eps, lower eta, or raise time_limit")
