@@ -28,11 +28,21 @@ import math
 import numpy as np
 from scipy.linalg import solve_banded
 
-__all__ = ["Compression", "MIN_DECAY_LENGTH"]
+__all__ = ["Compression", "MIN_DECAY_LENGTH", "coupling_curvature"]
 
 #: the shortest compression decay length sqrt(mu/eps) treated (in l0): at 1 the onset is 4.75 (eps = 0.1), at 0.14 it was
 #: 16.6 on a grid of 0.2, and at 0.1 the onset's Lanczos failed: such a rod's force is gone within a cell
 MIN_DECAY_LENGTH = 1.0
+
+
+def coupling_curvature(k, n: int):
+    """F_v'' at the n nodes if the kernels' coupling ``k.coupling`` is quadratic in v (the same at v = 0.3 and 1.7, and
+    positive: eps v²/2, or eps(x) v²/2), else None. The exact eliminations (a compressible rod's axial unknowns, a free
+    end's straight state) need it."""
+    m = [np.asarray(k.coupling(np.full(n, v))[2], dtype=float) * np.ones(n) for v in (0.3, 1.7)]
+    if not np.allclose(m[0], m[1], rtol=1e-12, atol=0.0) or np.any(m[0] <= 0):
+        return None
+    return m[0]
 
 
 class Compression:
@@ -46,15 +56,14 @@ class Compression:
         if d.problem not in ("one_end", "clamped_end", "free_end"):
             raise ValueError("stretch_modulus is treated for problem='one_end', 'clamped_end' and 'free_end', not "
                              f"{d.problem!r}")
-        probe = [np.asarray(c, dtype=float) * np.ones(d.N + 1) for c in k.coupling(np.full(d.N + 1, 0.3))]
-        probe2 = np.asarray(k.coupling(np.full(d.N + 1, 1.7))[2], dtype=float) * np.ones(d.N + 1)
-        if not np.allclose(probe[2], probe2, rtol=1e-12, atol=0.0) or np.any(probe[2] <= 0):
+        curvature = coupling_curvature(k, d.N + 1)
+        if curvature is None:
             raise ValueError("stretch_modulus needs a coupling quadratic in v (eps*v**2/2): the axial unknowns are "
                              "eliminated exactly")
         self.mu = float(stretch_modulus)
         self.h, self.N = d.h, d.N
         #: F_v'' at the nodes (eps, or eps(x) of a profile)
-        self.m_hat = probe[2]
+        self.m_hat = curvature
         ell = math.sqrt(self.mu / float(np.max(self.m_hat)))
         if ell < MIN_DECAY_LENGTH:
             raise ValueError(f"parameter stretch_modulus={self.mu:g} is out of range: the force would decay over "

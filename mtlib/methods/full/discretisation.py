@@ -70,7 +70,7 @@ from sympy.printing.precedence import precedence
 
 import mtlib.model as M
 from ...model import Params
-from .compression import Compression
+from .compression import Compression, coupling_curvature
 
 #: one_end: loaded at x = 0, hinged at both ends; symmetric: the paper's loads at both ends; clamped_end: loaded and
 #: hinged at x = 0, clamped at x = L (u(L) = u'(L) = 0); free_end: loaded and hinged at x = 0, free at x = L (no moment,
@@ -443,11 +443,9 @@ class Discretisation:
         self.stretch_modulus = None if stretch_modulus is None else float(stretch_modulus)
         #: its eliminated axial problem (:mod:`mtlib.methods.full.compression`), or None
         self.compression = None if stretch_modulus is None else Compression(self, stretch_modulus)
-        if self.free_shift and problem == "free_end":
-            m = [np.asarray(self.k.coupling(np.full(N + 1, v))[2], dtype=float) * np.ones(N + 1) for v in (0.3, 1.7)]
-            if not np.allclose(m[0], m[1], rtol=1e-12, atol=0.0) or np.any(m[0] <= 0):
-                raise ValueError("a free far end needs a coupling quadratic in v (eps*v**2/2): its straight state, "
-                                 "and with it the onset, are computed in closed form")
+        if self.free_shift and problem == "free_end" and coupling_curvature(self.k, N + 1) is None:
+            raise ValueError("a free far end needs a coupling quadratic in v (eps*v**2/2): its straight state, and with "
+                             "it the onset, are computed in closed form")
 
     @cached_property
     def stencils(self):
@@ -489,8 +487,7 @@ class Discretisation:
         medium takes up the whole load, Σ hω F_v'(c) = φ (the coupling quadratic: c = φ / Σ hω F_v'')."""
         y = np.zeros(self.size)
         if self.problem == "free_end" and self.free_shift:
-            m = np.asarray(self.k.coupling(np.zeros(self.N + 1))[2], dtype=float) * np.ones(self.N + 1)
-            y[-1] = -self.k.work / float(np.sum(self.h * self.omega * m))
+            y[-1] = -self.k.work / float(np.sum(self.h * self.omega * coupling_curvature(self.k, self.N + 1)))
         return y
 
     def fields(self, ui):
