@@ -12,7 +12,7 @@ from unittest import mock
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import mtlib
@@ -234,6 +234,9 @@ def _small_budget():
 
 @settings(max_examples=250, **SETTINGS)
 @given(phi=JUNK, eps=JUNK, eta=JUNK, tol=TOLS, method=st.sampled_from(("asymptotic", "variational")))
+# found by a fresh clone's CI: at phi = 6 the first-order decay length's factor 3/2 - phi/4 vanishes (ZeroDivisionError)
+@example(phi=6, eps=1.0, eta=3002399751580331.0, tol=0.01, method="asymptotic")
+@example(phi=6, eps=0.1, eta=1.0, tol=0.01, method="asymptotic")
 def test_random_parameters_through_the_api_answer_or_refuse(phi, eps, eta, tol, method):
     with _small_budget():
         try:

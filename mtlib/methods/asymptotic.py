@@ -76,8 +76,11 @@ def solve_asymptotic(params: Params, *, tol: float = 1e-4, points_per_wavelength
     extra = {}
     if not params.geometric:
         lam1, psi1, q1 = (float(f(params.phi, params.eps, eta)) for f in first)
-        e1 = float(k["a2"](lam1, q1, params.phi, params.eps, eta) * psi1**2
-                   + k["a4"](lam1, q1, params.phi, params.eps, eta) * psi1**4)
+        if lam1 > 0:
+            e1 = float(k["a2"](lam1, q1, params.phi, params.eps, eta) * psi1**2
+                       + k["a4"](lam1, q1, params.phi, params.eps, eta) * psi1**4)
+        else:  # the first-order Λ carries the factor 3/2 − φ/4: at φ >= 6 it is not positive, the expansion has left
+            lam1, e1 = 0.0, energy + abs(energy)  # its range, and the truncation is estimated as the whole value
         extra = {k: TRUNCATION_SAFETY * v for k, v in (
             ("decay_length", abs(lam1 - lam)), ("wavenumber", abs(q1 - q)), ("energy", abs(e1 - energy)),
             ("amplitude", abs(psi1 - psi)), ("envelope_prefactor", abs(psi1 - psi)))}
