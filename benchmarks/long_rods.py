@@ -1,6 +1,7 @@
-"""Weak coupling (long rods): the time of one solve and the Newton steps on each grid, ε = 1e-3, 1e-4, 1e-5.
+"""Weak coupling (long rods): the time of one solve and the Newton steps on each grid, ε = 1e-3, 1e-4, 1e-5; and a
+grid of a million points (ε = 1e-4 at a given spacing of L/1e6).
 
-Issue 12 asks ε = 1e-5 < 4 s. Each case is solved ``--repeat`` times in one process (the first, which fills the
+Issue 12 asks ε = 1e-5 < 4 s and 10⁶ points < 3 s. Each case is solved ``--repeat`` times in one process (the first, which fills the
 caches, is dropped); the table gives the median wall time, the grid, the steps of each minimisation in the order the
 pipeline runs them (start, level 0 on large grids, reported, doubled domain ...), and the error estimate.
 
@@ -22,10 +23,11 @@ from mtlib.methods.full import solve as full_solve  # noqa: E402
 
 from common import write_section  # noqa: E402
 
-CASES = [1e-3, 1e-4, 1e-5]
+#: (ε, spacing): the scene's own spacing, or the million-point grid of ε = 1e-4 (L = 3371.6)
+CASES = [(1e-3, None), (1e-4, None), (1e-5, None), (1e-4, 3371.6e-6)]
 
 
-def _solve_logged(eps, steps):
+def _solve_logged(eps, steps, spacing=None):
     original = full_solve._Run.minimise
 
     def logged(run, d, y0, check_stability=False, options=None):
@@ -36,7 +38,8 @@ def _solve_logged(eps, steps):
     full_solve._Run.minimise = logged
     try:
         t0 = time.perf_counter()
-        s = mtlib.solve(phi=2.5, eps=eps, eta=1.0, tol=1e-4)
+        extra = {} if spacing is None else dict(spacing=spacing, time_limit=600.0)
+        s = mtlib.solve(phi=2.5, eps=eps, eta=1.0, tol=1e-4, **extra)
         return time.perf_counter() - t0, s
     finally:
         full_solve._Run.minimise = original
@@ -50,16 +53,17 @@ def main():
     lines = ["## Weak coupling: long rods (`benchmarks/long_rods.py`)", "",
              f"φ = 2.5, η = 1, tol 1e-4, default method; median of {args.repeat - 1} solves after a first that fills "
              "the caches; one BLAS thread.", "",
-             "| ε | time (s) | points | length | Newton steps per grid (intervals: steps) | est. max\\|u\\| (rel.) |",
-             "|---|---|---|---|---|---|"]
-    for eps in CASES:
+             "| ε | spacing | time (s) | points | length | Newton steps per grid (intervals: steps) | est. max\\|u\\| (rel.) |",
+             "|---|---|---|---|---|---|---|"]
+    for eps, spacing in CASES:
         times, steps = [], []
         for k in range(args.repeat):
             steps.clear()
-            t, s = _solve_logged(eps, steps)
+            t, s = _solve_logged(eps, steps, spacing)
             if k:
                 times.append(t)
-        row = (f"| {eps:g} | {statistics.median(times):.2f} | {s.grid_points} | {s.domain_length:.0f} | "
+        row = (f"| {eps:g} | {'scene' if spacing is None else f'{spacing:.3g}'} | {statistics.median(times):.2f} | "
+               f"{s.grid_points} | {s.domain_length:.0f} | "
                f"{', '.join(f'{n}: {i}' for n, i in steps)} | {s.error_estimate['amplitude'] / s.amplitude:.1e} |")
         print(row, flush=True)
         lines.append(row)
