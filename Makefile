@@ -11,7 +11,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.mtlib-installed
 DOCS_STAMP := $(VENV)/.mtlib-docs-installed
 
-.PHONY: reproduce test test-ui docs docs-deps lab bench clean venv notebooks
+.PHONY: reproduce test fuzz test-ui docs docs-deps lab bench clean venv notebooks
 
 venv: $(STAMP)
 
@@ -31,6 +31,12 @@ notebooks: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# the property-based tests on new random inputs (tests/conftest.py's "explore" profile; `make test` draws the same
+# inputs every run)
+fuzz: $(STAMP)
+	HYPOTHESIS_PROFILE=explore $(BIN)/python -m pytest tests/test_input_safety.py tests/test_expression_safety.py \
+		tests/test_cache_safety.py
 
 # the documentation site in build/docs (open build/docs/index.html): Sphinx + myst-nb, the notebooks with their
 # stored outputs (none is executed), the API from the docstrings. Its tools are pinned in docs/requirements.txt
