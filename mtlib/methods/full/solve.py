@@ -62,6 +62,14 @@ __all__ = ["solve_full", "choose_scene", "asymptotic_estimates", "onset_load", "
            "Discretisation", "MINIMISERS"]
 
 
+#: Below this tol every minimisation of a solve stops only on a full Newton step below xtol, never on the gradient norm
+#: alone (gtol 1e-9): with a soft mode of curvature λ_min the gradient test leaves an error ~ g/λ_min in the state, up
+#: to 1e-5 relative near onset (λ_min = 4e-3 at φ = 2.01, max|u| = 0.033). Measured there, at tol 1e-7: the doubled
+#: rod's decay length differed from level 0's by 4e-7 relative at L = 656 (by 1e-13 once both were converged), an
+#: apparent domain error that lengthened the rod twice (64 065 points, 0.29 s; strict: 28 473 points, 0.12 s); strict
+#: for those two levels alone left the reported max|u| 3e-8 off, twice its estimate. Above it the test costs a
+#: Newton step per grid (+20 % at tol 0.1) for an error far below tol
+STRICT_TOL = 1e-5
 #: Newton's default iteration cap per minimisation. A stiffening medium near its strain limit (φ = 20, max|u| = 0.96 us)
 #: needs 149 on its start grid: the barrier at us cuts most steps short, and the first stationary point reached is a
 #: saddle, left along its unstable mode. At 100 that start ended unfinished, and whether the later grids then found the
@@ -70,7 +78,8 @@ NEWTON_MAXITER = 250
 
 
 def _newton(d, y0, check_stability, options):
-    return newton_minimise(d, y0, check_stability=check_stability,
+    # strict: stationary only when a full Newton step is below xtol (no stop on the gradient norm alone), see STRICT
+    return newton_minimise(d, y0, check_stability=check_stability, gtol=0.0 if options.get("strict") else 1e-9,
                            maxiter=options.get("maxiter", NEWTON_MAXITER), time_limit=options.get("time_limit"))
 
 
@@ -180,7 +189,8 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     _check_options(method, problem, tol, length, spacing, options)
     capped, max_length = max_length is None and length is None, MAX_LENGTH if max_length is None else max_length
     budget = options.get("time_limit", DEFAULT_TIME_LIMIT)
-    run = _Run(params, problem, method, dict(options, deadline=t0 + budget), asymptotic_estimates(params))
+    run = _Run(params, problem, method, dict(options, deadline=t0 + budget, strict=tol < STRICT_TOL),
+               asymptotic_estimates(params))
     scene = _scene(params, tol, length, spacing, max_length, options.get("stretch_modulus"))
     check_budget(params, tol, scene, time_limit=budget, capped=capped)
     L = scene["length"]
