@@ -70,13 +70,15 @@ def _first_root(det, L, grid, passes=3):
     """The first sign change of det on ``grid``, narrowed by a scan of 64 loads across the bracket per pass, then
     interpolated linearly (3 passes: a bracket 64³ ≈ 2.6e5 times narrower than the grid's)."""
     vals = det(grid, L)
-    for _ in range(passes + 1):
-        k = np.flatnonzero(vals[:-1] * vals[1:] <= 0)
-        if k.size == 0:
+    for k in range(passes + 1):
+        sign_change = np.flatnonzero(vals[:-1] * vals[1:] <= 0)
+        if sign_change.size == 0:
             return None
-        a, b, fa, fb = grid[k[0]], grid[k[0] + 1], vals[k[0]], vals[k[0] + 1]
-        grid = np.linspace(a, b, 64)
-        vals = det(grid, L)
+        i = sign_change[0]
+        a, b, fa, fb = grid[i], grid[i + 1], vals[i], vals[i + 1]
+        if k < passes:
+            grid = np.linspace(a, b, 64)
+            vals = det(grid, L)
     return float(a - fa * (b - a) / (fb - fa)) if fb != fa else float(a)
 
 

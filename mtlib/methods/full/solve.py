@@ -78,7 +78,7 @@ NEWTON_MAXITER = 250
 
 
 def _newton(d, y0, check_stability, options):
-    # strict: stationary only when a full Newton step is below xtol (no stop on the gradient norm alone), see STRICT
+    # strict: stationary only when a full Newton step is below xtol (no stop on the gradient norm alone): STRICT_TOL
     return newton_minimise(d, y0, check_stability=check_stability, gtol=0.0 if options.get("strict") else 1e-9,
                            maxiter=options.get("maxiter", NEWTON_MAXITER), time_limit=options.get("time_limit"))
 
