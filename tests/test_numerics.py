@@ -267,3 +267,61 @@ def test_error_estimate_bounds_the_actual_error(phi, eps):
         actual = abs(getattr(s, k) - getattr(ref, k))
         assert actual <= s.error_estimate[k] + ref.error_estimate[k], (k, actual, s.error_estimate[k])
         assert s.error_estimate[k] <= 1e-6 * abs(getattr(s, k)) or k in ("wavenumber",), (k, s.error_estimate[k])
+
+
+def test_newton_matrix_of_a_large_grid_in_the_workspace_solves_exactly_and_a_replaced_one_refuses(monkeypatch):
+    """Above WORKSPACE_MIN columns the band and its LU factors live in the thread's workspace: the step is the freshly
+    allocated matrix's to the bit, and a factorisation replaced by a later one raises instead of using the new factors."""
+    from mtlib.methods.full import banded
+
+    params = Params(phi=2.5, eps=0.01, eta=1.0)
+    d = Discretisation(params, 600.0, 120_000)
+    assert 2 * d.N >= banded.WORKSPACE_MIN
+    y = d.initial_guess(0.7, 30.0)
+    g = d.gradient(y)
+    solve = d.factor(y)
+    s = solve(g)
+    d.newton_system(y + 1e-3)  # another matrix into the workspace
+    with pytest.raises(RuntimeError, match="factor again"):
+        solve(g)
+    small = Discretisation(params, 600.0, 120_000 // 4)  # below the threshold: allocated, never replaced
+    y_small = small.initial_guess(0.7, 30.0)
+    small_solve = small.factor(y_small)
+    d.factor(y)
+    assert np.all(np.isfinite(small_solve(small.gradient(y_small))))
+    banded.release_workspace()
+    monkeypatch.setattr("mtlib.methods.full.discretisation.WORKSPACE_MIN", 10**9)
+    monkeypatch.setattr(banded, "WORKSPACE_MIN", 10**9)
+    assert np.array_equal(d.factor(y)(g), s)
+
+
+def test_natural_spline_is_scipys_on_uniform_and_other_grids():
+    from scipy.interpolate import CubicSpline
+
+    from mtlib.methods.full.scene import natural_spline
+
+    rng = np.random.default_rng(3)
+    for x in (np.linspace(0.0, 30.0, 301), np.sort(rng.uniform(0.0, 30.0, 200))):
+        u = np.sin(x) * np.exp(-x / 9)
+        xs = np.linspace(-0.5, 30.5, 977)  # beyond both ends too: the end polynomials continued
+        ref = CubicSpline(x, u, bc_type="natural")(xs)
+        assert np.max(np.abs(natural_spline(x, u)(xs) - ref)) <= 1e-12
+
+
+def test_newton_stops_on_the_contraction_bound_with_the_same_minimum():
+    """The contraction stop (θ/(1 − θ)·s_k below xtol·max|u|) saves the confirming step and leaves the state where the
+    confirming step would have taken it, within xtol."""
+    from dataclasses import replace as dc_replace
+
+    from mtlib.methods import newton
+    from mtlib.methods.full.minimise import NewtonProblem
+
+    d = Discretisation(Params(phi=2.5, eps=0.1, eta=1.0), 120.0, 1200)
+    y0 = d.initial_guess(0.7, 11.0)
+    base = newton.NewtonOptions(gtol=0.0, check_stability=False)
+    with_bound = newton.minimise(NewtonProblem(d), y0, base)
+    without = newton.minimise(NewtonProblem(d), y0, dc_replace(base, contraction_stop=False))
+    assert with_bound.converged and without.converged
+    assert with_bound.iterations == without.iterations - 1
+    scale = np.max(np.abs(without.y))
+    assert np.max(np.abs(with_bound.y - without.y)) <= 1e-10 * scale

@@ -55,6 +55,27 @@ def test_the_saddles_are_equilibria_of_the_continuum_problem(found):
         assert saddle.error_estimate["energy"] <= 1e-5 * abs(saddle.energy)
 
 
+def test_a_root_whose_refinement_left_it_is_set_aside_and_counted():
+    """At Fig 1 two small-amplitude roots of the start grid (max|u| 0.01) have no equilibrium near them: Newton on the
+    finer grids wandered to states of amplitude 0.16, and which ones depended on round-off. They are counted in
+    left_root, not listed; every listed state is its own root refined (changed by far less than half its amplitude)."""
+    from mtlib.workflows import states as W
+
+    params = W._params(PHI, EPS, ETA, "quartic", None, False, {})
+    d, roots, _ = W._search(params, 1e-3, 6)
+    refined = [W._refine(params, d, y, 1e-3) for y in roots]
+    left = [W._left_root(d, y, s) for y, s in zip(roots, refined)]
+    assert sum(left) >= 1
+    for y, s, gone in zip(roots, refined, left):
+        root_amp = float(np.max(np.abs(d.full_u(y))))
+        if gone:  # it ended far from where it started: another amplitude altogether
+            assert abs(s.amplitude - root_amp) > 0.5 * max(s.amplitude, root_amp)
+        else:
+            assert abs(s.amplitude - root_amp) < 0.1 * root_amp
+    found = states(PHI, EPS, ETA, tol=1e-3, n_max=6)
+    assert found.left_root == sum(left) and len(found) + found.left_root + found.domain_modes <= len(roots)
+
+
 def test_deflation_does_not_return_a_state_it_knows():
     d = Discretisation(Params(phi=PHI, eps=EPS, eta=ETA), length=60.0, intervals=300)
     ground = deflated_newton(d, d.initial_guess(0.7, 11.0), [])

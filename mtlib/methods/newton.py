@@ -13,7 +13,8 @@ A problem is anything with
 One iteration (:func:`minimise`): a Newton step with shift μ, an Armijo backtracking line search on the
 energy, optionally one parabolic refinement of a full step; μ is raised (Levenberg–Marquardt, towards
 steepest descent) when the step fails, if ``NewtonOptions.shift`` allows it. A stationary point — the
-gradient norm ≤ ``gtol`` or a full unshifted Newton step ≤ ``xtol``·``step_scale`` — is checked for
+gradient norm ≤ ``gtol`` or a full unshifted Newton step ≤ ``xtol``·``step_scale``, or the error such a step
+leaves, bounded from the contraction of the last two (``NewtonOptions.contraction_stop``) — is checked for
 stability; a saddle is left along its negative-curvature direction.
 
 The two users differ in a few settings, kept as options so that each reproduces its own iterates
@@ -67,12 +68,16 @@ class NewtonOptions:
     max_escapes: int = 4
     #: λ_min ≥ −stable_tol counts as stable (the discrete soft modes are O(1/L²)-close to 0)
     stable_tol: float = 1e-8
+    #: also stop when the error left after the last full step, bounded from the contraction θ = s_k/s_{k−1} of the
+    #: last two full Newton steps as θ/(1 − θ)·s_k (θ ≤ ½), is below xtol·step_scale: this saves the step that would
+    #: only confirm it (at Fig 1's grids 1 of 3–7 per minimisation)
+    contraction_stop: bool = True
 
 
 #: the envelope model's Newton: plain damped steps, halving down to 1e-8, the last trial taken regardless
 ENVELOPE_OPTIONS = NewtonOptions(gtol=1e-11, xtol=1e-13, maxiter=60, shift=False, parabolic=False, min_step=1e-8,
                                  energy_slack=1e-14, accept_failed_search=True, round_off_slope=None,
-                                 check_stability=False)
+                                 check_stability=False, contraction_stop=False)
 
 
 @dataclass
@@ -86,6 +91,8 @@ class NewtonResult:
     gradient_norm: float = np.inf
     #: the last full unshifted Newton step's max norm (inf if the last step was damped or shifted)
     newton_step: float = np.inf
+    #: the full Newton step before the last one (inf if there was none): the contraction of :func:`_small_step`
+    previous_step: float = np.inf
     lambda_min: float | None = None
     soft_mode: np.ndarray | None = None
     escapes: int = 0
@@ -102,7 +109,7 @@ def minimise(problem, y0, options: NewtonOptions = NewtonOptions()) -> NewtonRes
     mu = 0.0
     while True:
         gn = problem.gradient_norm(r.y, r.gradient)
-        small_step = r.newton_step <= options.xtol * problem.step_scale(r.y)
+        small_step = _small_step(r, options.xtol * problem.step_scale(r.y), options.contraction_stop)
         if gn <= options.gtol or small_step:
             crit = f"gradient norm {gn:.2e}" + (f", Newton step {r.newton_step:.1e}" if small_step
                                                 else f" <= {options.gtol:.1e}")
@@ -131,6 +138,18 @@ def minimise(problem, y0, options: NewtonOptions = NewtonOptions()) -> NewtonRes
     return r
 
 
+def _small_step(r: NewtonResult, limit: float, contraction: bool) -> bool:
+    """Whether the last full Newton step s_k is below ``limit``, or (``contraction``) the error it leaves is: with the
+    contraction θ = s_k/s_{k−1} ≤ ½ of the last two full steps, at most θ/(1 − θ)·s_k (a Newton iteration in its
+    quadratic range contracts faster still)."""
+    if r.newton_step <= limit:
+        return True
+    if not (contraction and np.isfinite(r.previous_step) and r.previous_step > 0):
+        return False
+    theta = r.newton_step / r.previous_step
+    return theta <= 0.5 and theta / (1 - theta) * r.newton_step <= limit
+
+
 def _stationary_is_final(problem, r: NewtonResult, crit: str, options: NewtonOptions) -> bool:
     """At a stationary point: done (converged or not), or False after stepping off a saddle."""
     if not options.check_stability:
@@ -145,7 +164,7 @@ def _stationary_is_final(problem, r: NewtonResult, crit: str, options: NewtonOpt
         return True
     r.y, r.energy, r.gradient = escape_saddle(problem, r.y, r.energy, vec)
     r.escapes += 1
-    r.newton_step = np.inf
+    r.newton_step = r.previous_step = np.inf
     return False
 
 
@@ -206,7 +225,7 @@ def _shifted_step(problem, y, g, mu):
 def _accept(problem, r: NewtonResult, y, newton_step):
     r.y = y
     r.energy, r.gradient = problem.energy_and_gradient(y)
-    r.newton_step = newton_step
+    r.previous_step, r.newton_step = r.newton_step, newton_step
 
 
 def armijo(problem, y, E, s, slope, min_step=1e-4, slack=0.0):

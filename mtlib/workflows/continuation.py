@@ -31,9 +31,9 @@ import math
 import time
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ..methods import registry
+from ..methods.full.scene import natural_spline
 from ..methods.full.solve import solve_full
 from ..methods.solution import Solution
 from ..model import Params
@@ -62,7 +62,7 @@ def _on_grid(x_from, u_from, x_to):
     """u_from sampled at x_to (zero beyond its end), for combining two solutions of one scene."""
     if x_from.shape == x_to.shape and np.array_equal(x_from, x_to):
         return u_from
-    spline = CubicSpline(x_from, u_from, bc_type="natural")
+    spline = natural_spline(x_from, u_from)
     return np.where(x_to <= x_from[-1], spline(np.minimum(x_to, x_from[-1])), 0.0)
 
 

@@ -18,7 +18,11 @@
    ``info['morse_index']``, with the lowest eigenvalues in ``info['eigenvalues']``.
 5. **Domain modes** are set aside: a state whose far end stays loud fills the finite domain (its shape is set by
    the domain length, not by the load) and is no equilibrium of the semi-infinite rod; ``States.domain_modes``
-   counts them. Two states that refine to the same one (or to mirror images) count once.
+   counts them. So is a root whose refinement **left it** (``States.left_root``): one whose profile the finer grids
+   changed by more than half its amplitude (``LEFT_ROOT``) has no equilibrium of the problem near it; Newton wandered
+   from it to some other state, and which one depended on round-off (at Fig 1 two small-amplitude roots of the start
+   grid, max|u| 0.01, ended in states of amplitude 0.16 that a change of 5e-16 in the grid transfer swapped). Two
+   states that refine to the same one (or to mirror images) count once.
 
 >>> found = states(2.5, 0.1, 1.0, tol=1e-3, n_max=3)  # the first three found: the search is seeded
 >>> [s.info["morse_index"] for s in found], [round(s.energy, 3) for s in found]
@@ -52,6 +56,10 @@ DOMAIN_MODE_FAR_END = 0.05
 #: two states are the same when their profiles (or one and the other's mirror) differ by less than this fraction
 #: of the larger amplitude
 SAME_STATE = 1e-3
+#: a refined state whose profile differs from its root's (on the start grid, up to the mirror) by more than this fraction
+#: of the larger amplitude left its root (at Fig 1: 1-8 % for the roots that refine to themselves, the start grid's
+#: phase slip; 98-100 % for the two that wandered)
+LEFT_ROOT = 0.5
 #: a root whose max|u| is below this fraction of its start's is the straight rod
 STRAIGHT = 1e-6
 #: deflation rounds over the physical starts, at most
@@ -65,11 +73,13 @@ RANDOM_STARTS, RANDOM_SEED = 40, 20261216
 class States(list):
     """The distinct equilibria found (Solutions, lowest energy first), with what the search saw.
 
-    Attributes: ``domain_modes`` (refined states set aside as modes of the finite domain), ``found_on_start_grid``
-    (roots of the deflated search, before refinement), ``rounds``, ``wall_time_s``.
+    Attributes: ``domain_modes`` (refined states set aside as modes of the finite domain), ``left_root`` (roots whose
+    refinement left them for another state, set aside), ``found_on_start_grid`` (roots of the deflated search, before
+    refinement), ``rounds``, ``wall_time_s``.
     """
 
     domain_modes: int = 0
+    left_root: int = 0
     found_on_start_grid: int = 0
     rounds: int = 0
     wall_time_s: float = 0.0
@@ -96,7 +106,9 @@ def states(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, to
     out = States()
     refined = [_refine(params, d, y, tol) for y in roots]
     out.domain_modes = sum(1 for s in refined if _domain_mode(s))
-    for s in sorted((s for s in refined if not _domain_mode(s)), key=lambda s: s.energy):
+    kept = [s for s, y in zip(refined, roots) if not _domain_mode(s) and not _left_root(d, y, s)]
+    out.left_root = len(refined) - out.domain_modes - len(kept)
+    for s in sorted(kept, key=lambda s: s.energy):
         if not any(_same(s, k) for k in out):
             out.append(s)
     out.found_on_start_grid, out.rounds, out.wall_time_s = len(roots), rounds, time.perf_counter() - t0
@@ -197,6 +209,14 @@ def _refine(params: Params, d: Discretisation, y, tol) -> Solution:
 
 def _domain_mode(s: Solution) -> bool:
     return not math.isfinite(s.amplitude) or s.amplitude == 0.0 or s.info.get("far_end_ratio", 0.0) > DOMAIN_MODE_FAR_END
+
+
+def _left_root(d: Discretisation, y, s: Solution) -> bool:
+    """Whether the refined state s is another state than its root y on the start grid d (``LEFT_ROOT``)."""
+    u_root = d.full_u(y)
+    u_ref = np.interp(d.x, s.x, s.u, right=0.0)
+    scale = max(float(np.max(np.abs(u_root))), s.amplitude)
+    return min(np.max(np.abs(u_root - u_ref)), np.max(np.abs(u_root + u_ref))) > LEFT_ROOT * scale
 
 
 def _same(a: Solution, b: Solution) -> bool:

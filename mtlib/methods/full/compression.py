@@ -28,6 +28,8 @@ import math
 import numpy as np
 from scipy.linalg import solve_banded
 
+from .banded import band_storage, lapack_order
+
 __all__ = ["Compression", "MIN_DECAY_LENGTH", "coupling_curvature"]
 
 #: the shortest compression decay length sqrt(mu/eps) treated (in l0): at 1 the onset is 4.75 (eps = 0.1), at 0.14 it was
@@ -142,7 +144,7 @@ class Compression:
         kl = ku = 4
         free = n == N  # a free far end: u_N at 2N − 1, v_N at 2N
         ntot = 2 * N + 1 if free else (2 * N if self.spring else 2 * N - 1)
-        ab = np.zeros((2 * kl + ku + 1, ntot), order="F")  # LAPACK's order (no copy by f2py)
+        ab = band_storage(2 * kl + ku + 1, ntot)
         top = kl + ku
         for o in range(-2, 3):  # H_B: entry (c + o, c) of the nodes -> ab[top + 2o, 2c − 1]
             ab[top + 2 * o, 1: 2 * n: 2] = B[2 + o, 1: n + 1]
@@ -172,4 +174,4 @@ class Compression:
         add(pv[k[1:]], pv[k[:-1]], T[0, 1:]); add(pv[k[:-1]], pv[k[1:]], T[0, 1:])
         p, q, val = (np.concatenate(a) for a in (rows, cols, vals))
         np.add.at(ab, (top + p - q, q), val)
-        return ab, kl, ku, pu[1: n + 1], ntot
+        return lapack_order(ab), kl, ku, pu[1: n + 1], ntot

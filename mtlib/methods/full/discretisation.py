@@ -70,6 +70,7 @@ from sympy.printing.precedence import precedence
 
 import mtlib.model as M
 from ...model import Params
+from .banded import WORKSPACE_MIN, band_storage, lapack_order, workspace_generation
 from .compression import Compression, coupling_curvature
 
 #: one_end: loaded at x = 0, hinged at both ends; symmetric: the paper's loads at both ends; clamped_end: loaded and
@@ -119,12 +120,24 @@ def _lambdify(args, exprs):
     printer = _PowerPrinter({"fully_qualified_modules": False, "inline": True, "allow_unknown_functions": True,
                              "user_functions": {}})
     f = sp.lambdify(args, exprs, modules="numpy", cse=True, printer=printer)
+    constants: dict = {}  # (value, shape) -> a read-only array of that value (np.broadcast_to costs 4 µs a call)
+
+    def constant(o, shape):
+        key = (float(o), shape)
+        arr = constants.get(key)
+        if arr is None:
+            if len(constants) > 64:
+                constants.clear()
+            arr = constants[key] = np.full(shape, key[0])
+            arr.flags.writeable = False
+        return arr
 
     def call(*values):
         shape = np.shape(values[0])
         out = f(*values)
         return [o if (type(o) is np.ndarray and o.shape == shape and o.dtype == np.float64)
-                else np.broadcast_to(np.asarray(o, dtype=float), shape) for o in out]
+                else (constant(o, shape) if np.ndim(o) == 0 else np.broadcast_to(np.asarray(o, dtype=float), shape))
+                for o in out]
 
     return call
 
@@ -680,14 +693,22 @@ class Discretisation:
         return _newton_band(self, self.local_band(y, af), af, shift)
 
     def factor(self, y, shift=0.0):
-        """LU factors of the banded augmented system; returns a function b -> (H + shift h I)^{-1} b."""
+        """LU factors of the banded augmented system; returns a function b -> (H + shift h I)^{-1} b.
+
+        On a large grid the factors live in the thread's workspace (:func:`lapack_order`): a later ``factor`` of a large
+        grid replaces them, and calling an earlier ``solve`` then raises instead of answering with the new factors."""
         ab, kl, ku, perm, ntot = self.newton_system(y, shift)
         lu, piv, info = lapack.dgbtrf(ab, kl, ku, overwrite_ab=1)
         if info > 0:
             raise np.linalg.LinAlgError(f"singular Newton matrix (pivot {info})")
         size = self.size
+        shared = ntot >= WORKSPACE_MIN
+        generation = workspace_generation()
 
         def solve(b):
+            if shared and generation != workspace_generation():
+                raise RuntimeError("this factorisation was replaced by a later Newton matrix of a large grid (they share "
+                                   "the thread's workspace); factor again")
             rhs = np.zeros(ntot)
             rhs[perm[:size]] = b
             sol, info2 = lapack.dgbtrs(lu, kl, ku, rhs, piv, overwrite_b=1)
@@ -783,7 +804,7 @@ def _newton_band(d: Discretisation, B, af: AxialForce, shift):
     kl = ku = 2 * s
     # the last position: z_{N−1} (2N − 2), u_N (2N − 1) at a free end, z_N and c with the free shift
     ntot = (max(2 * N - 2, 2 * n - 1, *((2 * N, _shift_position(d)) if d.free_shift else ())) + 1) if coupled else n
-    ab = np.zeros((2 * kl + ku + 1, ntot), order="F")  # LAPACK's order: f2py would otherwise copy it (dgbtrf 2x slower)
+    ab = band_storage(2 * kl + ku + 1, ntot)
     top = kl + ku
     for o in range(-2, 3):  # entry (c + o, c) of nodes -> ab[top + s·o, s·c − 1]
         ab[top + s * o, s - 1: s * n: s] = B[2 + o, 1: n + 1]
@@ -794,7 +815,7 @@ def _newton_band(d: Discretisation, B, af: AxialForce, shift):
     perm = s * np.arange(1, n + 1) - 1
     if d.free_shift:
         perm = np.r_[perm, _shift_position(d)]
-    return ab, kl, ku, perm, ntot
+    return lapack_order(ab), kl, ku, perm, ntot
 
 
 def _shift_position(d: Discretisation) -> int:

@@ -14,6 +14,7 @@ from functools import lru_cache
 
 import numpy as np
 from scipy.interpolate import CubicSpline
+from scipy.linalg import lapack
 
 from ...model import Params, check_grid, check_tol
 from ...symbolic import asymptotic_eta
@@ -217,15 +218,19 @@ def adiabatic_profile(x, phi, eps, eta, spacing=0.0, *, onset=2.0, stretch=1.0, 
     (0.866, 1.118, 34.64)
     """
     x = np.asarray(x, dtype=float)
-    excess = max(phi - 2.0, phi - onset, 1e-8)
-    r0 = excess / (4.0 + excess)
-    ell = stretch * math.sqrt(3 * eta / eps) if eps > 0 else math.inf
-    r = r0 * np.exp(-x / ell)
+    r, ell = _closed_form_r(x, phi, eps, eta, onset, stretch)
     P = 2 * (1 + r) / (1 - r)
     A = np.sqrt(16 * r / (3 * eta)) / (1 - r)
     if amplitude_cap is not None:
         A = np.minimum(A, amplitude_cap)
     return _wave(x, P, A, spacing) | {"decay_length": 2 * ell}
+
+
+def _closed_form_r(x, phi, eps, eta, onset=2.0, stretch=1.0):
+    """(r = (P − 2)/(P + 2) at x, ℓ) of :func:`adiabatic_profile`'s closed form: r = r₀ e^{−x/ℓ}."""
+    excess = max(phi - 2.0, phi - onset, 1e-8)
+    ell = stretch * math.sqrt(3 * eta / eps) if eps > 0 else math.inf
+    return excess / (4.0 + excess) * np.exp(-x / ell), ell
 
 
 def _adiabatic_start(d: Discretisation, params: Params, est: dict, onset: float, stretch=1.0):
@@ -253,13 +258,25 @@ def _profile(params, est, x, spacing, length, *, onset=2.0, stretch=1.0, amplitu
 
 def _wave(x, P, A, spacing) -> dict:
     """u = A sin θ with the local wavenumber of the compression P (the grid's own for ``spacing`` > 0)."""
-    Q = P / 2
-    if spacing > 0:
-        q = (2 / spacing) * np.arcsin(np.minimum(0.5 * spacing * np.sqrt(Q), 1.0))
-    else:
-        q = np.sqrt(Q)
+    q = _grid_wavenumber(P, spacing)
     theta = np.concatenate([[0.0], np.cumsum(0.5 * (q[1:] + q[:-1]) * np.diff(x))]) if x.size > 1 else 0 * x
     return {"u": A * np.sin(theta), "A": A, "q": q, "theta": theta, "P": P}
+
+
+def _grid_wavenumber(P, spacing):
+    """The local wavenumber of the compression P: q² = Q = P/2, or on a grid of that ``spacing`` (4/h²)sin²(qh/2) = Q."""
+    if spacing > 0:
+        return (2 / spacing) * np.arcsin(np.minimum(0.5 * spacing * np.sqrt(P / 2), 1.0))
+    return np.sqrt(P / 2)
+
+
+def _compression(params, est, x, length):
+    """The adiabatic compression P(x) alone (of :func:`_profile`, without its amplitude and phase)."""
+    if not est["adiabatic"]:
+        r, _ = _closed_form_r(x, params.phi, _eps_for_scene(params, est, length), est["eta"])
+        return 2 * (1 + r) / (1 - r)
+    scene_params = params if params.eps > 0 else replace(params, eps=_eps_for_scene(params, est, length))
+    return adiabatic_state(scene_params).compression(x)
 
 
 def _eps_for_scene(params, est, length):
@@ -281,8 +298,8 @@ def _phase_warp(params, est, h_from, h_to):
         return None
 
     def warp(x):
-        length = max(float(x[-1]), 1.0)
-        ratio = _profile(params, est, x, h_to, length)["q"] / _profile(params, est, x, h_from, length)["q"]
+        P = _compression(params, est, x, max(float(x[-1]), 1.0))
+        ratio = _grid_wavenumber(P, h_to) / _grid_wavenumber(P, h_from)
         return x[0] + np.concatenate([[0.0], np.cumsum(0.5 * (ratio[1:] + ratio[:-1]) * np.diff(x))])
 
     return warp
@@ -332,13 +349,40 @@ def discrete_onset(params: Params, length: float, spacing: float, problem="one_e
     return onset_load(Discretisation(params, length, _intervals(length, spacing), problem))
 
 
+def natural_spline(x, u):
+    """The natural cubic spline through (x, u), as a function of the points to evaluate it at: scipy's
+    ``CubicSpline(x, u, bc_type="natural")``, and on a uniform grid (every grid of the full numerics) the same
+    spline from one tridiagonal solve (LAPACK dptsv) and a vectorised evaluation, 5x faster on 333 nodes (32 against
+    150 µs; the same values to 5e-16): moving a profile between grids is a part of every solve."""
+    x, u = np.asarray(x, dtype=float), np.asarray(u, dtype=float)
+    steps = np.diff(x)
+    H = float(steps.mean()) if steps.size else 0.0
+    if u.size < 4 or not (np.ptp(steps) <= 1e-9 * H and H > 0):
+        return CubicSpline(x, u, bc_type="natural")
+    M = np.zeros(u.size)  # the second derivatives at the nodes; zero at both ends (natural)
+    rhs = (6.0 / H**2) * (u[2:] - 2.0 * u[1:-1] + u[:-2])
+    *_, M[1:-1], info = lapack.dptsv(np.full(u.size - 2, 4.0), np.ones(u.size - 3), rhs)
+    if info != 0:  # pragma: no cover - the matrix is diagonally dominant
+        return CubicSpline(x, u, bc_type="natural")
+    x0, last = float(x[0]), u.size - 2
+
+    def evaluate(xs):
+        s = (np.asarray(xs, dtype=float) - x0) / H
+        j = np.clip(np.floor(s).astype(np.intp), 0, last)
+        t = s - j
+        w = 1.0 - t
+        return w * u[j] + t * u[j + 1] + (H * H / 6.0) * ((w * w - 1.0) * w * M[j] + (t * t - 1.0) * t * M[j + 1])
+
+    return evaluate
+
+
 def _resample(x_from, u_from, d: Discretisation, warp=None, *, from_both_ends=True):
     """Interpolate a profile onto d's grid (zero beyond its end: the far field is quiet).
 
     ``warp`` (from ``_phase_warp``) maps d's nodes to the points of the source profile that carry
     the same phase; for the symmetric problem it is applied from each end towards the middle.
     """
-    spline = CubicSpline(x_from, u_from, bc_type="natural")
+    spline = natural_spline(x_from, u_from)
     xs = d.x
     if warp is not None:
         if d.problem == "symmetric" and from_both_ends:
