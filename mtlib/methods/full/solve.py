@@ -19,14 +19,15 @@ The pipeline of one solve (``solve_full`` is a short driver over one module-leve
    each minimised and checked for stability; the lowest energy wins, and starts that ended in a
    different state are reported.
 4. **Grid sequencing** (``_sequence_grids``): the chosen state is interpolated to the coarse and the
-   reported grids (Newton needs a few steps on each). The far end is checked: if (|u| in the last 10 % of
+   reported grids (Newton needs a few steps on each; on a large grid level 0 is solved first, and the reported grid
+   starts from the Richardson prediction of levels 0 and 1). The far end is checked: if (|u| in the last 10 % of
    the rod / max|u|)² exceeds tol, L is doubled (up to ``max_length``).
 5. **Stability** on the reported grid (``_stability``): the start grid's soft mode's Rayleigh quotient,
    and an O(N) positive-definiteness certificate (else that grid's own smallest eigenvalue).
 6. **Extrapolation and error estimate** (``_extrapolate``, ``_refinement``, ``_resolve``): the fields and v are
    Richardson-extrapolated over the nested grids (h, 2h) — fourth order —; for every quantity Q the estimate is
    the grid part 3·|R_h − R_2h|/15 (the same extrapolation over (2h, 4h)) plus the domain part |Q_{2L} − Q_L|
-   on the coarsest grid 4h, all analysed in the same fit window. While it exceeds tol, the larger part is
+   on the coarsest grid (4h, or the start grid where that is coarser), all analysed in the same fit window. While it exceeds tol, the larger part is
    acted on: the spacings halved, or the rod made 1.5× longer.
 7. **Report** (``_messages``, ``_info``): the message and the ``info`` dict of the Solution.
 
@@ -305,8 +306,11 @@ def _scene(params, tol, length, spacing, max_length, stretch_modulus=None) -> di
 
 
 def _start_spacing(scene):
-    h_coarse = scene["coarse_spacing"]
-    return max(h_coarse, min(START_SPACING, h_coarse * 4))
+    """The start grid's spacing: START_SPACING, or the coarse level's where that is coarser. (It was capped at four
+    times the coarse spacing; on fine grids that made the start grid, its iterations from the adiabatic start and its
+    Lanczos dear: 10⁶ points at ε = 1e-4 took 15 Newton steps on 125 000 intervals, 1.5 s, against 14 on 16 858 now,
+    0.2 s; level 0, then solved first from it, takes 8 steps instead of 3.)"""
+    return max(scene["coarse_spacing"], START_SPACING)
 
 
 def _start_grid(run: _Run, scene) -> Discretisation:
@@ -391,6 +395,8 @@ class _Sequence:
     #: level 0's minimiser, when the start grid was level 0 or a large grid solved it first (:func:`_fine_start`); else
     #: None, and :func:`_refinement` solves it
     r_0: dict | None = None
+    #: (the start grid, its minimiser) when it is a grid of this length coarser than level 0 (the domain part's grid)
+    start: tuple | None = None
 
 
 def _sequence_grids(run: _Run, d_s, best, scene, tol, length, max_length) -> _Sequence:
@@ -402,15 +408,21 @@ def _sequence_grids(run: _Run, d_s, best, scene, tol, length, max_length) -> _Se
     while True:
         n0 = _level0_intervals(L, h_coarse)
         d_c = d_s if (d_s.N == 2 * n0 and d_s.length == L) else run.level(L, n0, 1)
+        r_0 = best if (d_s.N == n0 and d_s.length == L and d_s.profile == d_c.profile) else None
+        if d_c is not d_s and r_0 is None and d_c.N >= EXTRAPOLATED_START_MIN and not d_c.free_shift:
+            # a large grid: level 0 first, from the start (the cheaper grid takes the start's error), level 1 from it
+            d_0 = run.level(L, n0, 0)
+            r_0 = run.minimise(d_0, _extend(x_prev, u_prev, d_0, run.warp(h_prev, d_0.h)))
+            x_prev, u_prev, h_prev = d_0.x, d_0.full_u(r_0["y"]), d_0.h
         r_c = best if d_c is d_s else run.minimise(d_c, _extend(x_prev, u_prev, d_c, run.warp(h_prev, d_c.h)))
         d_f = run.level(L, n0, 2)
-        r_0 = best if (d_s.N == n0 and d_s.length == L and d_s.profile == d_c.profile) else None
         r_0, y_f = _fine_start(run, d_c, r_c, d_f, r_0)
         r_f = run.minimise(d_f, y_f)
         u_f = d_f.full_u(r_f["y"])
         far = _far_end_ratio(d_f, u_f, run.problem)
         if _quiet(far, tol) or 2 * L > max_length or length is not None or run.out_of_time():
-            return _Sequence(L, n0, d_c, r_c, d_f, r_f, u_f, far, doublings, r_0)
+            start = (d_s, best) if (d_s.length == L and d_s.h > 1.5 * L / n0 and not d_s.free_shift) else None
+            return _Sequence(L, n0, d_c, r_c, d_f, r_f, u_f, far, doublings, r_0, start)
         doublings += 1
         x_prev, u_prev, h_prev = d_f.x, u_f, d_f.h
         L = 2 * L
@@ -581,9 +593,10 @@ def _worst_relative(err, q) -> float:
 def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs):
     """(error_estimate, levels, (grid part, domain part)): the grid part is the extrapolation repeated one level
     down (grids 2h and 4h) against the reported one, |R_h − R_2h|/15 times a safety factor; the domain part is the
-    change on the coarsest grid (4h) when the rod is doubled (the domain error hardly depends on h: a cheap grid
-    measures it). Each level is analysed in the fit window of the level it is compared with (NaN without
-    ``refine``)."""
+    change on the coarsest grid when the rod is doubled (the domain error hardly depends on h: a cheap grid measures
+    it): level 0 (4h), or the start grid where that is coarser still, both of its rods then minimised to a full Newton
+    step (a soft mode leaves the gradient test's state error in the difference). Each level is analysed in the fit
+    window of the level it is compared with (NaN without ``refine``)."""
     qf, qc = ext["fields"], ext["coarse"]
     nan = {k: math.nan for k in ERROR_FIELDS}
     levels = {"reported": dict(length=seq.L, intervals=seq.d_f.N, **{k: qf[k] for k in ERROR_FIELDS})}
@@ -603,10 +616,17 @@ def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs):
     if run.problem == "free_end":  # a free far end carries the load's reaction along the whole rod: twice as long is
         domain = {k: 0.0 for k in ERROR_FIELDS}  # another rod, not a check of this one (its length is the rod's own)
     else:
-        d_2L = run.level(2 * seq.L, 2 * seq.n0, 0)  # the coarsest spacing on twice the length
-        r_2L = run.minimise(d_2L, _extend(d_0.x, d_0.full_u(r_0["y"]), d_2L))
+        d_dom, r_dom, q_dom, opts = d_0, r_0, q0, None
+        if seq.start is not None:  # the start grid, coarser still: both of its rods to a full Newton step (strict)
+            opts = dict(run.options, strict=True)
+            d_dom = seq.start[0]
+            r_dom = run.minimise(d_dom, seq.start[1]["y"], options=opts)
+            q_dom = _quantities(d_dom, r_dom, qc["fit_window"])
+        d_2L = Discretisation(run.params, 2 * seq.L, 2 * d_dom.N, run.problem, profile=run.options.get("profile"),
+                              stretch_modulus=run.options.get("stretch_modulus"))  # that spacing on twice the length
+        r_2L = run.minimise(d_2L, _extend(d_dom.x, d_dom.full_u(r_dom["y"]), d_2L), options=opts)
         q2L = _quantities(d_2L, r_2L, qc["fit_window"])
-        domain = {k: abs(q2L[k] - q0[k]) for k in ERROR_FIELDS}
+        domain = {k: abs(q2L[k] - q_dom[k]) for k in ERROR_FIELDS}
         levels["doubled_domain"] = dict(length=2 * seq.L, intervals=d_2L.N, **{k: q2L[k] for k in ERROR_FIELDS})
         checked.append(("doubled-domain grid", r_2L))
     err = {k: grid[k] + domain[k] for k in ERROR_FIELDS}
