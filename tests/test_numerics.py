@@ -309,8 +309,8 @@ def test_natural_spline_is_scipys_on_uniform_and_other_grids():
 
 
 def test_newton_stops_on_the_contraction_bound_with_the_same_minimum():
-    """The contraction stop (θ/(1 − θ)·s_k below xtol·max|u|) saves the confirming step and leaves the state where the
-    confirming step would have taken it, within xtol."""
+    """The contraction stop (θ/(1 − θ)·s_k below xtol·max|u|) saves the step that would only confirm convergence, and
+    leaves the state where that step would have taken it, within xtol."""
     from dataclasses import replace as dc_replace
 
     from mtlib.methods import newton
