@@ -70,10 +70,10 @@ class NewtonOptions:
     stable_tol: float = 1e-8
     #: also stop when the error left after the last full step, bounded from the contraction θ = s_k/s_{k−1} of the
     #: last two full Newton steps as θ/(1 − θ)·s_k (θ ≤ ½), is below xtol·step_scale: this saves the step that would
-    #: only confirm it (Fig 1 at tol 1e-7: 15 Newton steps instead of 17; 10⁶ points: 32 instead of 35). (A simplified Newton step with the last
-    #: factorisation in place of that step was tried and dropped: it contracts only linearly, so the error it leaves is
-    #: as large as the bound, 1e-10 of max|u|, where a full step leaves ~1e-13; the free end's fourth order in u(L)
-    #: fell to 3.4)
+    #: only confirm it (Fig 1 at tol 1e-7: 15 Newton steps instead of 17; 10⁶ points: 32 instead of 35). (A simplified
+    #: Newton step with the last factorisation in place of that step was tried and dropped: it contracts only
+    #: linearly, so the error it leaves is as large as the bound, 1e-10 of max|u|, where a full step leaves ~1e-13;
+    #: the free end's fourth order in u(L) fell to 3.4)
     contraction_stop: bool = True
 
 
