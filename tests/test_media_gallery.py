@@ -57,8 +57,10 @@ def test_newton_converges_and_agrees_with_an_independent_euler_lagrange_solve(ca
     assert abs(newton.energy - energy) <= newton.error_estimate["energy"] + 1e-7 * abs(energy), (name, newton.energy,
                                                                                               energy)
     # |u|³ has a third derivative that jumps at u = 0: the extrapolation's h⁴ needs a smooth density, so three
-    # halvings reach 6e-6 there (measured), 1e-7 for the smooth media
-    assert newton.error_estimate["amplitude"] < (1e-5 if name == "|u|^3" else 1e-6) * newton.amplitude
+    # halvings reach 6e-6 there (measured), 1e-7 for the smooth media. That is the grid part of the estimate; the rest
+    # is how the answer depends on the given length (|u|³'s algebraic tail is 1.9 % of the amplitude at L = 150)
+    grid_part = newton.error_estimate["amplitude"] - newton.info["levels"]["domain_error"]["amplitude"]
+    assert grid_part < (1e-5 if name == "|u|^3" else 1e-6) * newton.amplitude
 
 
 def test_reduced_methods_land_within_their_error_or_refuse_with_the_reason(case):

@@ -26,8 +26,9 @@ The pipeline of one solve (``solve_full`` is a short driver over one module-leve
    and an O(N) positive-definiteness certificate (else that grid's own smallest eigenvalue).
 6. **Extrapolation and error estimate** (``_extrapolate``, ``_refinement``, ``_resolve``): the fields and v are
    Richardson-extrapolated over the nested grids (h, 2h) — fourth order —; for every quantity Q the estimate is
-   the grid part 3·|R_h − R_2h|/15 (the same extrapolation over (2h, 4h)) plus the domain part |Q_{2L} − Q_L|
-   on the coarsest grid (4h, or the start grid where that is coarser), all analysed in the same fit window. While it exceeds tol, the larger part is
+   the grid part 3·|R_h − R_2h|/15 (the same extrapolation over (2h, 4h)) plus the domain part, twice the
+   amplitude of Q_2L − Q_L over two lengths λ/8 apart (``_domain_part``), on the coarsest grid (4h, or the start
+   grid where that is coarser), all analysed in the same fit window. While it exceeds tol, the larger part is
    acted on: the spacings halved, or the rod made 1.5× longer.
 7. **Report** (``_messages``, ``_info``): the message and the ``info`` dict of the Solution.
 
@@ -179,7 +180,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     bound of its λ_min), stable_certified (True: the Hessian on the reported grid is proven positive
     definite by a banded Cholesky factorisation; False: lambda_min is then that grid's own), starts (name, energy, converged, lambda_min, same_state), ended_elsewhere
     (names of starts that ended in another state), far_end_ratio, domain_doublings, fit_window,
-    levels (quantities on the coarse / reported / doubled-domain grids), observed_order (from the
+    levels (quantities on the coarse / reported / doubled-domain / eighth-wavelength-longer grids), observed_order (from the
     energies of the three grids h, h/2, h/4 when ``observed_order=True``).
 
     >>> from mtlib.model import Params
@@ -593,10 +594,8 @@ def _worst_relative(err, q) -> float:
 def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs):
     """(error_estimate, levels, (grid part, domain part)): the grid part is the extrapolation repeated one level
     down (grids 2h and 4h) against the reported one, |R_h − R_2h|/15 times a safety factor; the domain part is the
-    change on the coarsest grid when the rod is doubled (the domain error hardly depends on h: a cheap grid measures
-    it): level 0 (4h), or the start grid where that is coarser still, both of its rods then minimised to a full Newton
-    step (a soft mode leaves the gradient test's state error in the difference). Each level is analysed in the fit
-    window of the level it is compared with (NaN without ``refine``)."""
+    change when the rod is made long, on the coarsest grid, at two lengths (:func:`_domain_part`). Each level is
+    analysed in the fit window of the level it is compared with (NaN without ``refine``)."""
     qf, qc = ext["fields"], ext["coarse"]
     nan = {k: math.nan for k in ERROR_FIELDS}
     levels = {"reported": dict(length=seq.L, intervals=seq.d_f.N, **{k: qf[k] for k in ERROR_FIELDS})}
@@ -616,19 +615,10 @@ def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs):
     if run.problem == "free_end":  # a free far end carries the load's reaction along the whole rod: twice as long is
         domain = {k: 0.0 for k in ERROR_FIELDS}  # another rod, not a check of this one (its length is the rod's own)
     else:
-        d_dom, r_dom, q_dom, opts = d_0, r_0, q0, None
-        if seq.start is not None:  # the start grid, coarser still: both of its rods to a full Newton step (strict)
-            opts = dict(run.options, strict=True)
-            d_dom = seq.start[0]
-            r_dom = run.minimise(d_dom, seq.start[1]["y"], options=opts)
-            q_dom = _quantities(d_dom, r_dom, qc["fit_window"])
-        d_2L = Discretisation(run.params, 2 * seq.L, 2 * d_dom.N, run.problem, profile=run.options.get("profile"),
-                              stretch_modulus=run.options.get("stretch_modulus"))  # that spacing on twice the length
-        r_2L = run.minimise(d_2L, _extend(d_dom.x, d_dom.full_u(r_dom["y"]), d_2L), options=opts)
-        q2L = _quantities(d_2L, r_2L, qc["fit_window"])
-        domain = {k: abs(q2L[k] - q_dom[k]) for k in ERROR_FIELDS}
-        levels["doubled_domain"] = dict(length=2 * seq.L, intervals=d_2L.N, **{k: q2L[k] for k in ERROR_FIELDS})
-        checked.append(("doubled-domain grid", r_2L))
+        domain, rods = _domain_part(run, seq, d_0, r_0, q0, qc["fit_window"], qf["wavenumber"])
+        for name, length, d, r, q in rods:
+            levels[name] = dict(length=length, intervals=d.N, **{k: q[k] for k in ERROR_FIELDS})
+            checked.append((name.replace("_", "-") + " grid", r))
     err = {k: grid[k] + domain[k] for k in ERROR_FIELDS}
     levels["domain_error"] = domain
     for name, r in checked:
@@ -638,6 +628,44 @@ def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs):
     if worst > tol:
         msgs.append(f"estimated relative error {worst:.1e} exceeds tol={tol:g}")
     return err, levels, (grid, domain)
+
+
+def _domain_part(run: _Run, seq: _Sequence, d_0, r_0, q0, window, wavenumber):
+    """(the domain part of the error estimate, the rods it solved): the amplitude of each field's change when the rod
+    is made long, at two lengths an eighth of a wavelength apart, sqrt(d(L)² + d(L + λ/8)²), d(L) = Q_2L − Q_L.
+
+    The far end reflects a little of the wave, and the crests of the fit window feel it with the phase 2qL: the decay
+    length's domain error oscillates with L with a period of half a wavelength (measured at φ = 3.7, ε = 0.02, η = 50,
+    L = 1193: from −1.1e-4 to +1.4e-4 relative over λ/4). One length measures that amplitude at one phase, and the
+    phase differs between grids: the coarsest grid's d(L) was 2.4x below the reported grid's actual error there, 5x
+    at φ = 3, ε = 0.003, η = 3. With the second length 90° further on, the root of the sum of squares is the amplitude.
+    Measured on the coarsest grid (level 0, or the start grid where that is coarser, then both rods minimised to a
+    full Newton step: a soft mode leaves the gradient test's state error in the difference)."""
+    d_dom, r_dom, q_dom, opts = d_0, r_0, q0, None
+    if seq.start is not None:
+        opts = dict(run.options, strict=True)
+        d_dom = seq.start[0]
+        r_dom = run.minimise(d_dom, seq.start[1]["y"], options=opts)
+        q_dom = _quantities(d_dom, r_dom, window)
+    u_dom, h = d_dom.full_u(r_dom["y"]), d_dom.h
+    q = wavenumber if (math.isfinite(wavenumber) and wavenumber > 0) else 1.0
+    shift = max(1, round(math.pi / (4 * q) / h))  # λ/8 in whole intervals of this spacing
+    rods = []
+    for name, intervals in (("doubled_domain", 2 * d_dom.N), ("eighth_wavelength_longer", d_dom.N + shift)):
+        d = Discretisation(run.params, intervals * h, intervals, run.problem, profile=run.options.get("profile"),
+                           stretch_modulus=run.options.get("stretch_modulus"))  # the same spacing, another length
+        r = run.minimise(d, _extend(d_dom.x, u_dom, d), options=opts)
+        rods.append((name, d.length, d, r, _quantities(d, r, window)))
+    q2L, qL8 = rods[0][4], rods[1][4]
+    domain = {k: DOMAIN_SAFETY * math.hypot(q2L[k] - q_dom[k], q2L[k] - qL8[k]) for k in ERROR_FIELDS}
+    return domain, rods
+
+
+#: the domain part is this times the amplitude measured on the coarsest grid: against the change of the reported
+#: grid's own fields when its rod was made three times longer, that amplitude was up to 1.65x low (10 cases, φ = 2.05 …
+#: 4, ε/η = 4e-4 … 0.1, tol 1e-4 … 1e-2; the reflected wave's amplitude depends a little on the grid), and the
+#: single-length change it replaces up to 10x
+DOMAIN_SAFETY = 2.0
 
 
 def _observed_order(run: _Run, seq: _Sequence):
