@@ -325,3 +325,31 @@ def test_newton_stops_on_the_contraction_bound_with_the_same_minimum():
     assert with_bound.iterations == without.iterations - 1
     scale = np.max(np.abs(without.y))
     assert np.max(np.abs(with_bound.y - without.y)) <= 1e-10 * scale
+
+
+def test_a_coarser_grids_quadratic_constant_ends_a_first_step_that_leaves_an_error_below_xtol():
+    """NewtonOptions.omega: the quadratic-convergence constant ω observed on a coarser grid lets a first full step s
+    stop the iteration when 10·ω·s² is below xtol·max|u|; the state is where the confirming step would have taken it."""
+    from dataclasses import replace as dc_replace
+
+    from mtlib.methods import newton
+    from mtlib.methods.full.minimise import NewtonProblem
+    from mtlib.methods.full.scene import _resample
+
+    params = Params(phi=2.5, eps=0.1, eta=1.0)
+    coarse, fine = Discretisation(params, 120.0, 1200), Discretisation(params, 120.0, 2400)
+    base = newton.NewtonOptions(gtol=0.0, check_stability=False)
+    rc = newton.minimise(NewtonProblem(coarse), coarse.initial_guess(0.7, 11.0), base)
+    assert np.isfinite(rc.omega) and 0 < rc.omega < 1e4
+    plain = newton.minimise(NewtonProblem(fine), _resample(coarse.x, coarse.full_u(rc.y), fine), base)
+    # a start within ~1e-7 of the minimum, smooth as a Richardson prediction's error: one step leaves ~ω·1e-14
+    xi = fine.x[1:-1]
+    y0 = plain.y + 1e-7 * np.sin(xi / 3) * np.exp(-xi / 30)
+    without = newton.minimise(NewtonProblem(fine), y0, base)
+    with_omega = newton.minimise(NewtonProblem(fine), y0, dc_replace(base, omega=rc.omega))
+    assert with_omega.converged and with_omega.iterations == 1 < without.iterations
+    assert np.max(np.abs(with_omega.y - without.y)) <= 1e-10 * np.max(np.abs(without.y))
+    # and a start too far for one step to be enough is not stopped early
+    far = newton.minimise(NewtonProblem(fine), plain.y + 1e-3 * np.sin(xi / 3) * np.exp(-xi / 30),
+                          dc_replace(base, omega=rc.omega))
+    assert far.iterations >= 2

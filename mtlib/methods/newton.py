@@ -75,6 +75,13 @@ class NewtonOptions:
     #: linearly, so the error it leaves is as large as the bound, 1e-10 of max|u|, where a full step leaves ~1e-13;
     #: the free end's fourth order in u(L) fell to 3.4)
     contraction_stop: bool = True
+    #: the quadratic-convergence constant ω of the same problem observed on a coarser grid (``NewtonResult.omega``),
+    #: or None: with it, a first full step s on this grid may stop the iteration when OMEGA_SAFETY·ω·s², the error the
+    #: step leaves by Newton's quadratic convergence, is below xtol·step_scale. ω is a property of the continuum
+    #: problem, the same on every fine enough grid (the mesh independence of Newton's method: Allgower, Böhmer, Potra
+    #: & Rheinboldt 1986); the reported grid of a large solve starts from a Richardson prediction good to ~1e-8, and
+    #: this saves its confirming step
+    omega: float | None = None
 
 
 #: the envelope model's Newton: plain damped steps, halving down to 1e-8, the last trial taken regardless
@@ -96,6 +103,9 @@ class NewtonResult:
     newton_step: float = np.inf
     #: the full Newton step before the last one (inf if there was none): the contraction of :func:`_small_step`
     previous_step: float = np.inf
+    #: the largest s_k/s_{k−1}² of two successive full steps in the quadratic range (θ ≤ OMEGA_RANGE, s_k above the
+    #: round-off floor of OMEGA_FLOOR·xtol·step_scale): the quadratic-convergence constant observed (nan: none)
+    omega: float = np.nan
     lambda_min: float | None = None
     soft_mode: np.ndarray | None = None
     escapes: int = 0
@@ -112,7 +122,8 @@ def minimise(problem, y0, options: NewtonOptions = NewtonOptions()) -> NewtonRes
     mu = 0.0
     while True:
         gn = problem.gradient_norm(r.y, r.gradient)
-        small_step = _small_step(r, options.xtol * problem.step_scale(r.y), options.contraction_stop)
+        limit = options.xtol * problem.step_scale(r.y)
+        small_step = _small_step(r, limit, options.contraction_stop, options.omega)
         if gn <= options.gtol or small_step:
             crit = f"gradient norm {gn:.2e}" + (f", Newton step {r.newton_step:.1e}" if small_step
                                                 else f" <= {options.gtol:.1e}")
@@ -141,15 +152,27 @@ def minimise(problem, y0, options: NewtonOptions = NewtonOptions()) -> NewtonRes
     return r
 
 
-def _small_step(r: NewtonResult, limit: float, contraction: bool) -> bool:
+#: a first step stops on a coarser grid's ω when this times ω·s² is below the limit (NewtonOptions.omega)
+OMEGA_SAFETY = 10.0
+#: ω is observed only on pairs of full steps contracting at least this much, the later one above OMEGA_FLOOR times the
+#: limit: a step at the round-off floor (the Newton step of a gradient that is round-off) says nothing of ω
+OMEGA_RANGE, OMEGA_FLOOR = 0.1, 100.0
+
+
+def _small_step(r: NewtonResult, limit: float, contraction: bool, omega=None) -> bool:
     """Whether the last full Newton step s_k is below ``limit``, or (``contraction``) the error it leaves is: with the
     contraction θ = s_k/s_{k−1} ≤ ½ of the last two full steps, at most θ/(1 − θ)·s_k (a Newton iteration in its
-    quadratic range contracts faster still)."""
+    quadratic range contracts faster still); after the first full step, with ``omega`` (a coarser grid's quadratic
+    constant), at most OMEGA_SAFETY·ω·s². Records the ω it observes in ``r.omega``."""
     if r.newton_step <= limit:
         return True
-    if not (contraction and np.isfinite(r.previous_step) and r.previous_step > 0):
+    if not (contraction and np.isfinite(r.newton_step)):
         return False
+    if not (np.isfinite(r.previous_step) and r.previous_step > 0):
+        return omega is not None and np.isfinite(omega) and OMEGA_SAFETY * omega * r.newton_step**2 <= limit
     theta = r.newton_step / r.previous_step
+    if theta <= OMEGA_RANGE and r.newton_step > OMEGA_FLOOR * limit:
+        r.omega = float(np.fmax(r.omega, r.newton_step / r.previous_step**2))
     return theta <= 0.5 and theta / (1 - theta) * r.newton_step <= limit
 
 

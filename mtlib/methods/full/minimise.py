@@ -60,11 +60,12 @@ class NewtonProblem:
 
 
 def newton_minimise(d: Discretisation, y0, *, gtol=1e-9, xtol=1e-10, maxiter=100, check_stability=True,
-                    max_escapes=4, time_limit=None):
+                    max_escapes=4, time_limit=None, omega=None):
     """Minimise the discrete energy from ``y0`` with globalised exact Newton steps (:mod:`mtlib.methods.newton`).
 
     Returns a dict: y, energy, converged, message, iterations, gradient_norm, newton_step,
-    lambda_min, soft_mode, escapes (saddles left along negative curvature), history (energies), wall_time_s.
+    lambda_min, soft_mode, escapes (saddles left along negative curvature), history (energies), wall_time_s, omega
+    (the quadratic-convergence constant observed; ``omega=`` passes a coarser grid's, :class:`NewtonOptions`).
 
     Stationarity is declared when the continuum gradient norm is <= ``gtol`` or when a full
     Newton step (no shift, unit step length) moved u by <= ``xtol``·max|u|: on fine grids the
@@ -81,12 +82,12 @@ def newton_minimise(d: Discretisation, y0, *, gtol=1e-9, xtol=1e-10, maxiter=100
     if not np.all(np.isfinite(y)):
         raise ValueError("the initial guess contains NaN or infinity")
     opts = NewtonOptions(gtol=gtol, xtol=xtol, maxiter=maxiter, time_limit=time_limit,
-                         check_stability=check_stability, max_escapes=max_escapes)
+                         check_stability=check_stability, max_escapes=max_escapes, omega=omega)
     r = newton.minimise(NewtonProblem(d), y, opts)
     return dict(y=r.y, energy=float(r.energy), converged=bool(r.converged), message=r.message,
                 iterations=r.iterations, gradient_norm=r.gradient_norm, newton_step=r.newton_step,
                 lambda_min=None if r.lambda_min is None else float(r.lambda_min), soft_mode=r.soft_mode,
-                escapes=r.escapes, history=r.history, wall_time_s=r.wall_time_s)
+                escapes=r.escapes, history=r.history, wall_time_s=r.wall_time_s, omega=r.omega)
 
 
 #: the scipy algorithms of the baselines

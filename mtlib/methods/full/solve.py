@@ -82,7 +82,8 @@ NEWTON_MAXITER = 250
 def _newton(d, y0, check_stability, options):
     # strict: stationary only when a full Newton step is below xtol (no stop on the gradient norm alone): STRICT_TOL
     return newton_minimise(d, y0, check_stability=check_stability, gtol=0.0 if options.get("strict") else 1e-9,
-                           maxiter=options.get("maxiter", NEWTON_MAXITER), time_limit=options.get("time_limit"))
+                           maxiter=options.get("maxiter", NEWTON_MAXITER), time_limit=options.get("time_limit"),
+                           omega=options.get("omega"))
 
 
 def _scipy(name):
@@ -418,7 +419,7 @@ def _sequence_grids(run: _Run, d_s, best, scene, tol, length, max_length) -> _Se
         r_c = best if d_c is d_s else run.minimise(d_c, _extend(x_prev, u_prev, d_c, run.warp(h_prev, d_c.h)))
         d_f = run.level(L, n0, 2)
         r_0, y_f = _fine_start(run, d_c, r_c, d_f, r_0)
-        r_f = run.minimise(d_f, y_f)
+        r_f = run.minimise(d_f, y_f, options=_with_omega(run, r_c, r_0, d_c))
         u_f = d_f.full_u(r_f["y"])
         far = _far_end_ratio(d_f, u_f, run.problem)
         if _quiet(far, tol) or 2 * L > max_length or length is not None or run.out_of_time():
@@ -450,6 +451,17 @@ def _fine_start(run: _Run, d_c, r_c, d_f, r_0):
         r_0 = run.minimise(d_0, _resample(d_c.x, u_c, d_0, run.warp(d_c.h, d_0.h)))
     from_0 = _resample(d_0.x, d_0.full_u(r_0["y"]), d_f, run.warp(d_0.h, d_f.h))
     return r_0, carried + (carried - from_0) / 4
+
+
+def _with_omega(run: _Run, r_c, r_0, d_c):
+    """The reported grid's options: on a large grid, whose start is the Richardson prediction of levels 0 and 1, the
+    quadratic-convergence constant they observed (the larger), so that a first step small enough to leave an error
+    below xtol ends the iteration (:class:`mtlib.methods.newton.NewtonOptions`). None elsewhere (the run's own)."""
+    if d_c.N < EXTRAPOLATED_START_MIN or d_c.free_shift or r_0 is None:
+        return None
+    omegas = [r.get("omega", math.nan) for r in (r_c, r_0)]
+    omegas = [w for w in omegas if w is not None and math.isfinite(w)]
+    return dict(run.options, omega=max(omegas)) if omegas else None
 
 
 def _quiet(far, tol) -> bool:
