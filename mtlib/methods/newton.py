@@ -14,7 +14,8 @@ One iteration (:func:`minimise`): a Newton step with shift μ, an Armijo backtra
 energy, optionally one parabolic refinement of a full step; μ is raised (Levenberg–Marquardt, towards
 steepest descent) when the step fails, if ``NewtonOptions.shift`` allows it. A stationary point — the
 gradient norm ≤ ``gtol`` or a full unshifted Newton step ≤ ``xtol``·``step_scale``, or the error such a step
-leaves, bounded from the contraction of the last two (``NewtonOptions.contraction_stop``) — is checked for
+leaves, bounded from the contraction of the last two (``NewtonOptions.contraction_stop``) or from a coarser grid's
+quadratic-convergence constant (``NewtonOptions.omega``) — is checked for
 stability; a saddle is left along its negative-curvature direction.
 
 The two users differ in a few settings, kept as options so that each reproduces its own iterates
