@@ -25,6 +25,14 @@ def write_section(text: str, path: Path = RESULTS) -> None:
     path.write_text(new.rstrip("\n") + "\n")
 
 
+def report(lines, write: bool) -> None:
+    """Print a section's lines; with ``write``, also put them into RESULTS.md (:func:`write_section`)."""
+    text = "\n".join(lines)
+    print(text)
+    if write:
+        write_section(text)
+
+
 def timed(method, tol, repeat, **kw):
     """(Solution, median wall time of ``repeat`` calls of mtlib.solve)."""
     import mtlib

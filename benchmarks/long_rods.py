@@ -21,7 +21,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import mtlib  # noqa: E402
 from mtlib.methods.full import solve as full_solve  # noqa: E402
 
-from common import write_section  # noqa: E402
+from common import report  # noqa: E402
 
 #: (ε, spacing): the scene's own spacing, or the million-point grid of ε = 1e-4 (L = 3371.6)
 CASES = [(1e-3, None), (1e-4, None), (1e-5, None), (1e-4, 3371.6e-6)]
@@ -67,10 +67,7 @@ def main():
                f"{', '.join(f'{n}: {i}' for n, i in steps)} | {s.error_estimate['amplitude'] / s.amplitude:.1e} |")
         print(row, flush=True)
         lines.append(row)
-    text = "\n".join(lines)
-    print(text)
-    if args.write:
-        write_section(text)
+    report(lines, args.write)
 
 
 if __name__ == "__main__":

@@ -35,7 +35,7 @@ from mtlib.methods.full.scene import adiabatic_profile  # noqa: E402
 from mtlib.model import Params  # noqa: E402
 from mtlib.workflows import states as W  # noqa: E402
 
-from common import write_section  # noqa: E402
+from common import report  # noqa: E402
 
 EPS, ETA, L, H = 0.1, 1.0, 126.0, 0.1
 
@@ -129,10 +129,7 @@ def main():
              f"{len(m['deflation'])}: {m['deflation']} |",
              f"| random multistart, Newton on ∇E = 0 ({m['converged']} of {m['starts']} converged) | {m['starts']} | "
              f"{len(m['multistart'])}: {m['multistart']} |", ""]
-    text = "\n".join(lines)
-    print(text)
-    if args.write:
-        write_section(text)
+    report(lines, args.write)
 
 
 if __name__ == "__main__":

@@ -17,9 +17,12 @@ __all__ = ["WORKSPACE_MIN", "band_storage", "lapack_order", "workspace_generatio
 
 
 #: from this many columns on, the Newton matrix's band storage is a workspace of the thread (:func:`band_storage`,
-#: :func:`lapack_order`), reused by every step of every grid: each fresh 200 MB band (10⁶ points) cost the kernel
-#: 0.3-0.7 s of page faults, more than its LU factorisation (0.12 s), and one workspace per grid doubled the peak memory.
-#: It is kept until :func:`release_workspace` (416 MB after a solve on 10⁶ points)
+#: :func:`lapack_order`), reused by every step of every grid. On 10⁶ points (a 200 MB band) the 12 Newton matrices of a
+#: warm solve took 0.67 s to assemble in it against 1.96 s in fresh arrays, and the solve 2.9 s against 4.6 s (medians
+#: of 3, benchmarks/band_workspace.py): between two matrices the solve frees and allocates many other large arrays,
+#: and fresh pages then cost the kernel page faults. A first solve pays for touching the workspace (4.2 s against
+#: 3.9). One workspace per grid doubled the peak memory. It is kept until :func:`release_workspace` (416 MB after a
+#: solve on 10⁶ points)
 WORKSPACE_MIN = 200_000
 _WORKSPACE = threading.local()
 
@@ -37,7 +40,8 @@ def _workspace_array(name: str, shape, order: str) -> np.ndarray:
 
 def band_storage(rows: int, ntot: int) -> np.ndarray:
     """A zeroed (rows × ntot) C-order array to assemble a band matrix in, row by row: contiguous writes (in LAPACK's
-    column order each row's write touches a new cache line per entry: 0.18 s at 10⁶ points against 0.05). On a large
+    column order each row's write touches a new cache line per entry: at 10⁶ points 0.18 s against 0.05 for one
+    matrix alone; inside a solve with fresh arrays both ways took the same, benchmarks/band_workspace.py). On a large
     grid it is the thread's workspace (``WORKSPACE_MIN``)."""
     if ntot < WORKSPACE_MIN:
         return np.zeros((rows, ntot))

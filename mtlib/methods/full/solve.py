@@ -181,7 +181,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     bound of its λ_min), stable_certified (True: the Hessian on the reported grid is proven positive
     definite by a banded Cholesky factorisation; False: lambda_min is then that grid's own), starts (name, energy, converged, lambda_min, same_state), ended_elsewhere
     (names of starts that ended in another state), far_end_ratio, domain_doublings, fit_window,
-    levels (quantities on the coarse / reported / doubled-domain / eighth-wavelength-longer grids), observed_order (from the
+    levels (quantities on the coarse / reported grids, and the domain part's three rods), observed_order (from the
     energies of the three grids h, h/2, h/4 when ``observed_order=True``).
 
     >>> from mtlib.model import Params
@@ -628,9 +628,10 @@ def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs):
         domain = {k: 0.0 for k in ERROR_FIELDS}  # another rod, not a check of this one (its length is the rod's own)
     else:
         domain, rods = _domain_part(run, seq, d_0, r_0, q0, qc["fit_window"], qf["wavenumber"])
-        for name, length, d, r, q in rods:
+        for name, length, d, r, q in rods:  # the coarsest grid's rod of this length, and its longer two
             levels[name] = dict(length=length, intervals=d.N, **{k: q[k] for k in ERROR_FIELDS})
-            checked.append((name.replace("_", "-") + " grid", r))
+            if name != "domain_base":
+                checked.append((name.replace("_", "-") + " grid", r))
     err = {k: grid[k] + domain[k] for k in ERROR_FIELDS}
     levels["domain_error"] = domain
     for name, r in checked:
@@ -650,7 +651,8 @@ def _domain_part(run: _Run, seq: _Sequence, d_0, r_0, q0, window, wavenumber):
     length's domain error oscillates with L with a period of half a wavelength (measured at φ = 3.7, ε = 0.02, η = 50,
     L = 1193: from −1.1e-4 to +1.4e-4 relative over λ/4). One length measures that amplitude at one phase, and the
     phase differs between grids: the coarsest grid's d(L) was 2.4x below the reported grid's actual error there, 5x
-    at φ = 3, ε = 0.003, η = 3. With the second length 90° further on, the root of the sum of squares is the amplitude.
+    at φ = 3, ε = 0.003, η = 3 (benchmarks/domain_estimate.py). With the second length 90° further on, the root of
+    the sum of squares is the amplitude.
     Measured on the coarsest grid (level 0, or the start grid where that is coarser, then both rods minimised to a
     full Newton step: a soft mode leaves the gradient test's state error in the difference)."""
     d_dom, r_dom, q_dom, opts = d_0, r_0, q0, None
@@ -670,13 +672,13 @@ def _domain_part(run: _Run, seq: _Sequence, d_0, r_0, q0, window, wavenumber):
         rods.append((name, d.length, d, r, _quantities(d, r, window)))
     q2L, qL8 = rods[0][4], rods[1][4]
     domain = {k: DOMAIN_SAFETY * math.hypot(q2L[k] - q_dom[k], q2L[k] - qL8[k]) for k in ERROR_FIELDS}
-    return domain, rods
+    return domain, [("domain_base", d_dom.length, d_dom, r_dom, q_dom)] + rods
 
 
 #: the domain part is this times the amplitude measured on the coarsest grid: against the change of the reported
-#: grid's own fields when its rod was made three times longer, that amplitude was up to 1.65x low (10 cases, φ = 2.05 …
-#: 4, ε/η = 4e-4 … 0.1, tol 1e-4 … 1e-2; the reflected wave's amplitude depends a little on the grid), and the
-#: single-length change it replaces up to 10x
+#: grid's own fields when its rod was made three times longer, that amplitude was up to 1.65x low (11 cases, φ = 2.05 …
+#: 4, ε/η = 4e-4 … 0.1, tol 1e-4 … 1e-2, where the change exceeds 1e-8; the reflected wave's amplitude depends a little
+#: on the grid), and the single-length change it replaces up to 85x (benchmarks/domain_estimate.py, RESULTS.md)
 DOMAIN_SAFETY = 2.0
 
 
