@@ -51,6 +51,17 @@ def test_just_above_onset_converges_and_the_domain_follows(near_onset):
         assert all(domain[k] <= 1e-4 * abs(getattr(s, k)) for k in ("energy", "amplitude", "decay_length"))
 
 
+@pytest.mark.parametrize("phi, eps", [(2.01, 0.1), (2.003, 0.01)])
+def test_near_onset_at_loose_tol_the_scene_reaches_far_enough_past_the_fit_window(phi, eps):
+    """Near the onset the envelope is flat at the load and the fit window ends later in decay lengths (4.5Λ at
+    φ = 2.01, ε = 0.1): the scene's rod at tol 0.1 ended 0.5Λ beyond it, the decay length's domain part exceeded tol
+    and the solve lengthened the rod by half. The scene now weighs the longer reach law by the onset's share of Λ."""
+    s = solve_full(Params(phi=phi, eps=eps, eta=1.0), tol=0.1)
+    assert s.converged and s.info["levels"]["refinements"] == 0, s.message
+    assert s.error_estimate["decay_length"] <= 0.1 * s.decay_length
+    assert s.domain_length - s.info["fit_window"][1] >= 0.8 * s.info["scene"]["expected_decay_length"]
+
+
 def test_near_onset_the_amplitude_vanishes_faster_than_the_square_root_law(near_onset):
     # (φ − φc)^½ is the asymptotics for φ − 2 ≫ 4/Λ²; between the true onset (≈ 2) and φc = 2 + 4/Λ²
     # the amplitude vanishes faster (measured exponent ≈ 0.8–0.9) while Λ grows
