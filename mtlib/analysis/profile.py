@@ -30,6 +30,7 @@ prefactor is that of the crests, 0.5·30/√901 here.)
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
@@ -99,8 +100,10 @@ def _refine(x, u, i, sign):
     al = aw[inner]
     scale = np.maximum(np.abs(xl).max(axis=1), 1e-300)[:, None]
     t = xl / scale
-    V = _powers(t, 2 * m + 1)                             # Vandermonde per crest
-    c = np.linalg.solve(V, al[:, :, None])[:, :, 0]       # polynomial coefficients in t
+    if np.max(np.abs(t - offsets / m)) <= 1e-12:  # equally spaced samples: one Vandermonde matrix for every crest
+        c = al @ _uniform_inverse(m).T
+    else:
+        c = np.linalg.solve(_powers(t, 2 * m + 1), al[:, :, None])[:, :, 0]  # polynomial coefficients in t
     powers = np.arange(2 * m + 1)
     tc = (xs[inner] - x[k]) / scale[:, 0]
     lo, hi = (x[k - 1] - x[k]) / scale[:, 0], (x[k + 1] - x[k]) / scale[:, 0]
@@ -112,13 +115,19 @@ def _refine(x, u, i, sign):
         d2 = np.sum(c2 * tp[:, :-1], axis=1)
         step = np.where(d2 < 0, d1 / np.where(d2 < 0, d2, -1.0), 0.0)
         tc = np.minimum(np.maximum(tc - step, lo), hi)
-        if np.max(np.abs(step)) <= 1e-15:  # at round-off (t is O(1)): the height moves by ~1e-30
-            break
+        if np.max(np.abs(step)) <= 1e-8:  # quadratic convergence (t is O(1)): t is left within ~1e-16 of the
+            break  # maximum, the height within ~1e-32
     xs = xs.copy()
     val = val.copy()
     xs[inner] = x[k] + tc * scale[:, 0]
     val[inner] = np.sum(c * _powers(tc, 2 * m + 1), axis=1)
     return xs, val
+
+
+@lru_cache(maxsize=4)
+def _uniform_inverse(m):
+    """The inverse of the Vandermonde matrix of the polynomial through 2m + 1 samples at t = −1, −(m−1)/m, …, 1."""
+    return np.linalg.inv(_powers(np.arange(-m, m + 1) / m, 2 * m + 1))
 
 
 def _powers(t, n):
