@@ -353,3 +353,54 @@ def test_a_coarser_grids_quadratic_constant_ends_a_first_step_that_leaves_an_err
     far = newton.minimise(NewtonProblem(fine), plain.y + 1e-3 * np.sin(xi / 3) * np.exp(-xi / 30),
                           dc_replace(base, omega=rc.omega))
     assert far.iterations >= 2
+
+
+def test_two_grids_predict_a_finer_grids_minimum_better_than_the_finer_one_carried_over():
+    """solve._predicted: the Richardson prediction U_b + (U_b − U_a)(h_b² − h²)/(h_a² − h_b²) of two solved grids (each
+    carried with its phase warp) is far nearer the minimum on a grid 4x finer than the finer state carried alone."""
+    from mtlib.methods.full import solve as S
+    from mtlib.methods.full.minimise import newton_minimise
+
+    params = Params(phi=2.5, eps=0.1, eta=1.0)
+    run = S._Run(params, "one_end", "newton", {}, S.asymptotic_estimates(params))
+    prev = []
+    for n in (300, 600):  # h = 0.4, 0.2
+        d = Discretisation(params, 120.0, n)
+        r = newton_minimise(d, d.initial_guess(0.7, 11.0) if not prev else S._predicted(run, prev, d),
+                            check_stability=False)
+        prev.append((d.x, d.full_u(r["y"]), d.h, r))
+    target = Discretisation(params, 120.0, 2400)
+    exact = newton_minimise(target, S._predicted(run, prev, target), check_stability=False)["y"]
+    carried, predicted = S._predicted(run, prev[-1:], target), S._predicted(run, prev, target)
+    err_c, err_p = (float(np.max(np.abs(y - exact))) for y in (carried, predicted))
+    assert err_p <= 0.1 * err_c, (err_p, err_c)
+
+
+def test_a_fine_given_spacing_bridges_the_start_grid_to_level_0(monkeypatch):
+    """solve._bridge: at a spacing far below the start grid's (Fig 1 at h = 0.002: level 0 at 0.008, the start at 0.2)
+    a grid of four times level 0's spacing is solved in between, and level 0 then takes few Newton steps from the
+    prediction of the two."""
+    from mtlib.methods.full import solve as S
+
+    steps = []
+    original = S._Run.minimise
+
+    def logged(run, d, y0, check_stability=False, options=None):
+        r = original(run, d, y0, check_stability, options)
+        steps.append((d.N, r["iterations"]))
+        return r
+
+    S._Run.minimise = logged
+    try:
+        s = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, spacing=0.002)
+        bridged, steps[:] = list(steps), []
+        monkeypatch.setattr(S, "BRIDGE_RATIO", math.inf)
+        mtlib.solve(phi=2.5, eps=0.1, eta=1.0, spacing=0.002)
+    finally:
+        S._Run.minimise = original
+    n0 = s.info["levels"]["coarse"]["intervals"] // 2
+    grids = [n for n, _ in bridged]
+    assert grids[:3] == [grids[0], round(n0 / 4), n0], grids  # the start, the bridge, level 0
+    assert [n for n, _ in steps][:2] == [grids[0], n0]  # unbridged: level 0 right after the start
+    assert bridged[2][1] < steps[1][1], (bridged, steps)  # level 0 from the prediction of the start and the bridge
+    assert s.converged and max(s.error_estimate[k] / abs(getattr(s, k)) for k in ("energy", "amplitude")) <= 1e-4

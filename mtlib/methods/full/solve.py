@@ -406,7 +406,7 @@ def _sequence_grids(run: _Run, d_s, best, scene, tol, length, max_length) -> _Se
     (an explicit ``length`` is kept)."""
     L, h_coarse = scene["length"], scene["coarse_spacing"]
     doublings = 0
-    x_prev, u_prev, h_prev = d_s.x, d_s.full_u(best["y"]), d_s.h
+    prev = [(d_s.x, d_s.full_u(best["y"]), d_s.h, best)]  # the states solved so far (x, u, h, minimiser), newest last
     while True:
         n0 = _level0_intervals(L, h_coarse)
         d_c = d_s if (d_s.N == 2 * n0 and d_s.length == L) else run.level(L, n0, 1)
@@ -414,20 +414,58 @@ def _sequence_grids(run: _Run, d_s, best, scene, tol, length, max_length) -> _Se
         if d_c is not d_s and r_0 is None and d_c.N >= EXTRAPOLATED_START_MIN and not d_c.free_shift:
             # a large grid: level 0 first, from the start (the cheaper grid takes the start's error), level 1 from it
             d_0 = run.level(L, n0, 0)
-            r_0 = run.minimise(d_0, _extend(x_prev, u_prev, d_0, run.warp(h_prev, d_0.h)))
-            x_prev, u_prev, h_prev = d_0.x, d_0.full_u(r_0["y"]), d_0.h
-        r_c = best if d_c is d_s else run.minimise(d_c, _extend(x_prev, u_prev, d_c, run.warp(h_prev, d_c.h)))
+            prev = _bridge(run, L, n0, prev)
+            r_0 = run.minimise(d_0, _predicted(run, prev, d_0))
+            prev.append((d_0.x, d_0.full_u(r_0["y"]), d_0.h, r_0))
+        r_c = best if d_c is d_s else run.minimise(d_c, _predicted(run, prev, d_c))
         d_f = run.level(L, n0, 2)
         r_0, y_f = _fine_start(run, d_c, r_c, d_f, r_0)
-        r_f = run.minimise(d_f, y_f, options=_with_omega(run, r_c, r_0, d_c))
+        r_f = run.minimise(d_f, y_f, options=_with_omega(run, [r_c, r_0] + [p[3] for p in prev], d_c))
         u_f = d_f.full_u(r_f["y"])
         far = _far_end_ratio(d_f, u_f, run.problem)
         if _quiet(far, tol) or 2 * L > max_length or length is not None or run.out_of_time():
             start = (d_s, best) if (d_s.length == L and d_s.h > 1.5 * L / n0 and not d_s.free_shift) else None
             return _Sequence(L, n0, d_c, r_c, d_f, r_f, u_f, far, doublings, r_0, start)
         doublings += 1
-        x_prev, u_prev, h_prev = d_f.x, u_f, d_f.h
+        prev = [(d_f.x, u_f, d_f.h, r_f)]
         L = 2 * L
+
+
+#: level 0 is bridged from the start grid (:func:`_bridge`) when it is more than this many times finer
+BRIDGE_RATIO = 6.0
+
+
+def _bridge(run: _Run, L, n0, prev):
+    """``prev`` with the states of the grids that bridge the newest one to level 0 (n0 intervals): where level 0 is
+    more than BRIDGE_RATIO times finer, the grids of 4^j times its spacing (j = 1, 2, …) that are at least twice as fine
+    as the newest, coarsest first, each started from the ones before it (:func:`_predicted`).
+
+    10⁶ points (ε = 1e-4, L = 3372 at a given spacing): level 0 (249 988 intervals, h = 0.013) took 8 Newton steps
+    (0.9 s) from the start grid at h = 0.2. Bridged by 62 497 intervals (7 steps, 0.15 s), it takes 3 (0.33 s) from
+    their prediction, and level 1 takes 2 steps instead of 3 from that of the bridge and level 0."""
+    h_prev, h0 = prev[-1][2], L / n0
+    if h_prev / h0 <= BRIDGE_RATIO:
+        return prev
+    spacings = [h0 * 4**j for j in range(1, 8) if h0 * 4**j <= h_prev / 2]
+    for h in reversed(spacings):
+        d = run.level(L, max(4, round(L / h)), 0)
+        r = run.minimise(d, _predicted(run, prev, d))
+        prev = prev + [(d.x, d.full_u(r["y"]), d.h, r)]
+    return prev
+
+
+def _predicted(run: _Run, prev, d):
+    """The start on grid ``d`` from the states before it (x, u, h, minimiser; the newest last), each carried to d with
+    its phase warp: the newest, or where the two newest are of d's length, their Richardson prediction
+    U_b + (U_b − U_a)(h_b² − h²)/(h_a² − h_b²) of the second-order expansion in h (U_c + (U_c − U_0)/4 from the
+    nested levels 0 and 1 to level 2)."""
+    xb, ub, hb = prev[-1][:3]
+    yb = _extend(xb, ub, d, run.warp(hb, d.h))
+    if len(prev) < 2 or prev[-2][0][-1] != d.length or xb[-1] != d.length:
+        return yb
+    xa, ua, ha = prev[-2][:3]
+    ya = _extend(xa, ua, d, run.warp(ha, d.h))
+    return yb + (yb - ya) * ((hb**2 - d.h**2) / (ha**2 - hb**2))
 
 
 #: from this many intervals of the coarse level on, the reported grid starts from the extrapolation of levels 0 and 1
@@ -443,23 +481,22 @@ def _fine_start(run: _Run, d_c, r_c, d_f, r_0):
     and Newton took 14 steps on the largest grid to unwind it. Level 0 is needed anyway (the error estimate); solved
     first, it makes the prediction."""
     u_c = d_c.full_u(r_c["y"])
-    carried = _resample(d_c.x, u_c, d_f, run.warp(d_c.h, d_f.h))
     if d_c.N < EXTRAPOLATED_START_MIN or d_f.free_shift:
-        return r_0, carried
+        return r_0, _resample(d_c.x, u_c, d_f, run.warp(d_c.h, d_f.h))
     d_0 = run.level(d_c.length, d_c.N // 2, 0)
     if r_0 is None:
         r_0 = run.minimise(d_0, _resample(d_c.x, u_c, d_0, run.warp(d_c.h, d_0.h)))
-    from_0 = _resample(d_0.x, d_0.full_u(r_0["y"]), d_f, run.warp(d_0.h, d_f.h))
-    return r_0, carried + (carried - from_0) / 4
+    return r_0, _predicted(run, [(d_0.x, d_0.full_u(r_0["y"]), d_0.h, r_0), (d_c.x, u_c, d_c.h, r_c)], d_f)
 
 
-def _with_omega(run: _Run, r_c, r_0, d_c):
+def _with_omega(run: _Run, solved, d_c):
     """The reported grid's options: on a large grid, whose start is the Richardson prediction of levels 0 and 1, the
-    quadratic-convergence constant they observed (the larger), so that a first step small enough to leave an error
-    below xtol ends the iteration (:class:`mtlib.methods.newton.NewtonOptions`). None elsewhere (the run's own)."""
-    if d_c.N < EXTRAPOLATED_START_MIN or d_c.free_shift or r_0 is None:
+    largest quadratic-convergence constant the coarser grids of this solve (``solved``: their minimisers) observed, so
+    that a first step small enough to leave an error below xtol ends the iteration (mesh independence of Newton's
+    method; :class:`mtlib.methods.newton.NewtonOptions`). None elsewhere (the run's own)."""
+    if d_c.N < EXTRAPOLATED_START_MIN or d_c.free_shift or solved[1] is None:
         return None
-    omegas = [r.get("omega", math.nan) for r in (r_c, r_0)]
+    omegas = [r.get("omega", math.nan) for r in solved if r is not None]
     omegas = [w for w in omegas if w is not None and math.isfinite(w)]
     return dict(run.options, omega=max(omegas)) if omegas else None
 
