@@ -525,6 +525,10 @@ class Discretisation:
         self._memo = [(key, st)] + self._memo[:1]
         return st
 
+    def forget_states(self):
+        """Drop the memoised states (:meth:`state`): a grid kept after its minimisation need not hold on to them."""
+        self._memo = []
+
     def axial(self, y):
         """(d, g, v): midpoint slopes, shortening densities, and v at the nodes."""
         ax = self.state(y).axial

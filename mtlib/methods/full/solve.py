@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -241,10 +241,18 @@ class _Run:
     def grid(self, length, spacing) -> Discretisation:
         return self.level(length, _intervals(length, spacing), 0)
 
+    grids: dict = field(default_factory=dict)
+
     def level(self, length, n0: int, k: int) -> Discretisation:
-        """Level k of a nested sequence: n0·2^k intervals, so every node of level k is a node of level k+1."""
-        return Discretisation(self.params, length, n0 * 2**k, self.problem, profile=self.options.get("profile"),
-                              stretch_modulus=self.options.get("stretch_modulus"))
+        """Level k of a nested sequence: n0·2^k intervals, so every node of level k is a node of level k+1. One object
+        per grid in a solve: its band-assembly plans are built once (a 10⁶-point grid's took 0.16 s a solve when
+        level 0 was built three times)."""
+        key = (float(length), n0 * 2**k)
+        if key not in self.grids:
+            self.grids[key] = Discretisation(self.params, length, n0 * 2**k, self.problem,
+                                             profile=self.options.get("profile"),
+                                             stretch_modulus=self.options.get("stretch_modulus"))
+        return self.grids[key]
 
     def minimise(self, d, y0, check_stability=False, options=None):
         options = self.options if options is None else options
@@ -252,7 +260,9 @@ class _Run:
             return equilibrium_newton(d, y0, maxiter=options.get("maxiter", 40))
         # the budget is the whole solve's: each minimisation gets what is left of it
         left = max(options["deadline"] - time.perf_counter(), 0.0)
-        return _minimise(d, y0, self.method, check_stability, dict(options, time_limit=left))
+        r = _minimise(d, y0, self.method, check_stability, dict(options, time_limit=left))
+        d.forget_states()  # the grid is kept for the solve (level), its states need not be
+        return r
 
     def out_of_time(self) -> bool:
         return time.perf_counter() >= self.options["deadline"]
@@ -703,8 +713,7 @@ def _domain_part(run: _Run, seq: _Sequence, d_0, r_0, q0, window, wavenumber):
     shift = max(1, round(math.pi / (4 * q) / h))  # λ/8 in whole intervals of this spacing
     rods = []
     for name, intervals in (("doubled_domain", 2 * d_dom.N), ("eighth_wavelength_longer", d_dom.N + shift)):
-        d = Discretisation(run.params, intervals * h, intervals, run.problem, profile=run.options.get("profile"),
-                           stretch_modulus=run.options.get("stretch_modulus"))  # the same spacing, another length
+        d = run.level(intervals * h, intervals, 0)  # the same spacing, another length
         r = run.minimise(d, _extend(d_dom.x, u_dom, d), options=opts)
         rods.append((name, d.length, d, r, _quantities(d, r, window)))
     q2L, qL8 = rods[0][4], rods[1][4]
