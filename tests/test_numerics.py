@@ -269,32 +269,6 @@ def test_error_estimate_bounds_the_actual_error(phi, eps):
         assert s.error_estimate[k] <= 1e-6 * abs(getattr(s, k)) or k in ("wavenumber",), (k, s.error_estimate[k])
 
 
-def test_newton_matrix_of_a_large_grid_in_the_workspace_solves_exactly_and_a_replaced_one_refuses(monkeypatch):
-    """Above WORKSPACE_MIN columns the band and its LU factors live in the thread's workspace: the step is the freshly
-    allocated matrix's to the bit, and a factorisation replaced by a later one raises instead of using the new factors."""
-    from mtlib.methods.full import banded
-
-    params = Params(phi=2.5, eps=0.01, eta=1.0)
-    d = Discretisation(params, 600.0, 120_000)
-    assert 2 * d.N >= banded.WORKSPACE_MIN
-    y = d.initial_guess(0.7, 30.0)
-    g = d.gradient(y)
-    solve = d.factor(y)
-    s = solve(g)
-    d.newton_system(y + 1e-3)  # another matrix into the workspace
-    with pytest.raises(RuntimeError, match="factor again"):
-        solve(g)
-    small = Discretisation(params, 600.0, 120_000 // 4)  # below the threshold: allocated, never replaced
-    y_small = small.initial_guess(0.7, 30.0)
-    small_solve = small.factor(y_small)
-    d.factor(y)
-    assert np.all(np.isfinite(small_solve(small.gradient(y_small))))
-    banded.release_workspace()
-    monkeypatch.setattr("mtlib.methods.full.discretisation.WORKSPACE_MIN", 10**9)
-    monkeypatch.setattr(banded, "WORKSPACE_MIN", 10**9)
-    assert np.array_equal(d.factor(y)(g), s)
-
-
 def test_natural_spline_is_scipys_on_uniform_and_other_grids():
     from scipy.interpolate import CubicSpline
 

@@ -28,7 +28,7 @@ import math
 import numpy as np
 from scipy.linalg import solve_banded
 
-from .banded import band_storage, lapack_order
+from .banded import band_storage
 
 __all__ = ["Compression", "MIN_DECAY_LENGTH", "coupling_curvature"]
 
@@ -174,4 +174,4 @@ class Compression:
         add(pv[k[1:]], pv[k[:-1]], T[0, 1:]); add(pv[k[:-1]], pv[k[1:]], T[0, 1:])
         p, q, val = (np.concatenate(a) for a in (rows, cols, vals))
         np.add.at(ab, (top + p - q, q), val)
-        return lapack_order(ab), kl, ku, pu[1: n + 1], ntot
+        return ab, kl, ku, pu[1: n + 1], ntot

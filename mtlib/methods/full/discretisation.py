@@ -70,7 +70,7 @@ from sympy.printing.precedence import precedence
 
 import mtlib.model as M
 from ...model import Params
-from .banded import WORKSPACE_MIN, band_storage, lapack_order, workspace_generation
+from .banded import band_storage
 from .compression import Compression, coupling_curvature
 
 #: one_end: loaded at x = 0, hinged at both ends; symmetric: the paper's loads at both ends; clamped_end: loaded and
@@ -697,22 +697,14 @@ class Discretisation:
         return _newton_band(self, self.local_band(y, af), af, shift)
 
     def factor(self, y, shift=0.0):
-        """LU factors of the banded augmented system; returns a function b -> (H + shift h I)^{-1} b.
-
-        On a large grid the factors live in the thread's workspace (:func:`lapack_order`): a later ``factor`` of a large
-        grid replaces them, and calling an earlier ``solve`` then raises instead of answering with the new factors."""
+        """LU factors of the banded augmented system; returns a function b -> (H + shift h I)^{-1} b."""
         ab, kl, ku, perm, ntot = self.newton_system(y, shift)
         lu, piv, info = lapack.dgbtrf(ab, kl, ku, overwrite_ab=1)
         if info > 0:
             raise np.linalg.LinAlgError(f"singular Newton matrix (pivot {info})")
         size = self.size
-        shared = ntot >= WORKSPACE_MIN
-        generation = workspace_generation()
 
         def solve(b):
-            if shared and generation != workspace_generation():
-                raise RuntimeError("this factorisation was replaced by a later Newton matrix of a large grid (they share "
-                                   "the thread's workspace); factor again")
             rhs = np.zeros(ntot)
             rhs[perm[:size]] = b
             sol, info2 = lapack.dgbtrs(lu, kl, ku, rhs, piv, overwrite_b=1)
@@ -819,7 +811,7 @@ def _newton_band(d: Discretisation, B, af: AxialForce, shift):
     perm = s * np.arange(1, n + 1) - 1
     if d.free_shift:
         perm = np.r_[perm, _shift_position(d)]
-    return lapack_order(ab), kl, ku, perm, ntot
+    return ab, kl, ku, perm, ntot
 
 
 def _shift_position(d: Discretisation) -> int:
