@@ -371,7 +371,8 @@ def apply_stencil_transposed(stencil, w, last: int) -> np.ndarray:
 
 def _pair_plan(sa, sb, nrows: int, last: int) -> tuple:
     """The terms of Σ_i w_i (D_a)_{i, i+oa} (D_b)_{i, i+ob} in node-band storage (B[2 + r − c, c] is entry (r, c)),
-    unknown nodes 1..last only: (band row, its columns, the rows' slice, ca·cb on it) per pair of offsets."""
+    unknown nodes 1..last only: (band row, its columns, the rows' slice, ca and cb on it: views) per pair of offsets.
+    (The products ca·cb were stored once: on a grid of 10⁶ points, assembled once, that took 0.14 s of fresh memory.)"""
     plan = []
     for oa, ca in sa.items():
         for ob, cb in sb.items():
@@ -379,14 +380,14 @@ def _pair_plan(sa, sb, nrows: int, last: int) -> tuple:
             i1 = min(nrows - 1, last - oa, last - ob)
             if i1 >= i0:
                 sl = slice(i0, i1 + 1)
-                plan.append((2 + oa - ob, slice(i0 + ob, i1 + ob + 1), sl, ca[sl] * cb[sl]))
+                plan.append((2 + oa - ob, slice(i0 + ob, i1 + ob + 1), sl, ca[sl], cb[sl]))
     return tuple(plan)
 
 
 def _add_stencil_pair(B, plan, w):
     """B += the pair of stencils of ``plan`` (:func:`_pair_plan`) weighted by w."""
-    for row, cols, sl, cab in plan:
-        B[row, cols] += w[sl] * cab
+    for row, cols, sl, ca, cb in plan:
+        B[row, cols] += w[sl] * ca * cb
 
 
 class AxialForce(NamedTuple):
