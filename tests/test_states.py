@@ -76,6 +76,27 @@ def test_a_root_whose_refinement_left_it_is_set_aside_and_counted():
     assert found.left_root == sum(left) and len(found) + found.left_root + found.domain_modes <= len(roots)
 
 
+def test_the_random_starts_roots_are_ranked_so_that_round_off_does_not_change_which_are_kept(monkeypatch):
+    """states._ranked_roots: roots reached from more random starts first, then by energy. With the roots taken in the
+    order of the starts, a change of 1e-16 in the band assembly (w·(ca·cb) for (w·ca)·cb) swapped the last state kept at
+    Fig 1 (E = −0.0393, Morse index 4, for −0.0276, index 6). Both roundings keep the same roots now."""
+    from mtlib.methods.full import discretisation as D
+    from mtlib.workflows import states as S
+
+    params = Params(phi=PHI, eps=EPS, eta=ETA)
+    energies = []
+    for regroup in (False, True):
+        if regroup:
+            def regrouped(B, plan, w):
+                for row, cols, sl, ca, cb in plan:
+                    B[row, cols] += w[sl] * (ca * cb)
+            monkeypatch.setattr(D, "_add_stencil_pair", regrouped)
+        d, roots, _ = S._search(params, 1e-6, 6)
+        energies.append([d.energy(y) for y in roots])
+    assert len(energies[0]) == len(energies[1]) == 6
+    assert np.allclose(energies[0], energies[1], rtol=1e-9, atol=1e-12), energies
+
+
 def test_deflation_does_not_return_a_state_it_knows():
     d = Discretisation(Params(phi=PHI, eps=EPS, eta=ETA), length=60.0, intervals=300)
     ground = deflated_newton(d, d.initial_guess(0.7, 11.0), [])

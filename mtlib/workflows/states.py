@@ -6,8 +6,9 @@
    start grid (h = 0.2), where a Newton step is cheap.
 2. **Starts**, physically chosen: the adiabatic profile (the expected ground state), the same at half its
    amplitude, with twice its decay length, and with a node at the load (its first half-wave removed); then seeded
-   random waves around them (``RANDOM_STARTS``, plain Newton on ∇E = 0, new roots kept), which reach the saddles
-   with more crests slid off the load.
+   random waves around them (``RANDOM_STARTS``, plain Newton on ∇E = 0), which reach the saddles with more crests
+   slid off the load: their new roots are kept up to ``n_max``, those reached from more starts first (a root that
+   one start alone reaches comes and goes with round-off).
 3. **Deflation** (:func:`mtlib.methods.full.deflation.deflated_newton`): every start is run against all states
    found so far (each with its mirror −u), round after round, until a round finds nothing new or ``n_max``
    states are known. The straight rod u ≡ 0 is an equilibrium at every load and is deflated from the outset.
@@ -24,9 +25,9 @@
    grid, max|u| 0.01, ended in states of amplitude 0.16 that a change of 5e-16 in the grid transfer swapped). Two
    states that refine to the same one (or to mirror images) count once.
 
->>> found = states(2.5, 0.1, 1.0, tol=1e-3, n_max=3)  # the first three found: the search is seeded
->>> [s.info["morse_index"] for s in found], [round(s.energy, 3) for s in found]
-([0, 1, 4], [-0.22, -0.101, -0.039])
+>>> found = states(2.5, 0.1, 1.0, tol=1e-3, n_max=4)  # four roots: the search is seeded, one root left it
+>>> [s.info["morse_index"] for s in found], [round(s.energy, 3) for s in found], found.left_root
+([0, 1, 2], [-0.22, -0.101, -0.067], 1)
 """
 from __future__ import annotations
 
@@ -143,13 +144,28 @@ def _search(params: Params, tol, n_max, random_starts=RANDOM_STARTS):
         rounds += 1
         if _deflate_from(d, starts, known, n_max) == 0:
             break
-    for y0 in _random_starts(d, params, random_starts):
-        if len(known) - 1 >= n_max:
-            break
-        r = equilibrium_newton(d, y0, maxiter=40)
-        if r["converged"] and not _straight(d, r["y"], y0) and not _is_known(d, r["y"], known):
-            known.append(r["y"])
+    if len(known) - 1 < n_max:
+        known += _ranked_roots(d, _random_starts(d, params, random_starts), known)[: n_max - (len(known) - 1)]
     return d, known[1:], rounds
+
+
+def _ranked_roots(d, starts, known) -> list:
+    """The new roots that plain Newton on ∇E = 0 reaches from ``starts``, those reached from more starts first, then
+    the lower energy first. Taking the first roots in the order of the starts made the list depend on round-off:
+    at Fig 1 a root reached from one start of forty came or went with a change of 1e-16 in the band assembly (the
+    energies −0.0393 and −0.0276), and with n_max = 6 it was the last one kept."""
+    found: list = []  # [root, starts that reached it]
+    for y0 in starts:
+        r = equilibrium_newton(d, y0, maxiter=40)
+        if not r["converged"] or _straight(d, r["y"], y0) or _is_known(d, r["y"], known):
+            continue
+        same = next((f for f in found if _is_known(d, r["y"], [f[0]])), None)
+        if same is None:
+            found.append([r["y"], 1])
+        else:
+            same[1] += 1
+    found.sort(key=lambda f: (-f[1], d.energy(f[0])))
+    return [y for y, _ in found]
 
 
 def _straight(d, y, y0) -> bool:
