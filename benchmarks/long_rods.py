@@ -19,7 +19,6 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import mtlib  # noqa: E402
-from mtlib.methods.full import solve as full_solve  # noqa: E402
 
 from common import report  # noqa: E402
 
@@ -27,22 +26,11 @@ from common import report  # noqa: E402
 CASES = [(1e-3, None), (1e-4, None), (1e-5, None), (1e-4, 3371.6e-6)]
 
 
-def _solve_logged(eps, steps, spacing=None):
-    original = full_solve._Run.minimise
-
-    def logged(run, d, y0, check_stability=False, options=None):
-        r = original(run, d, y0, check_stability, options)
-        steps.append((d.N, r["iterations"]))
-        return r
-
-    full_solve._Run.minimise = logged
-    try:
-        t0 = time.perf_counter()
-        extra = {} if spacing is None else dict(spacing=spacing, time_limit=600.0)
-        s = mtlib.solve(phi=2.5, eps=eps, eta=1.0, tol=1e-4, **extra)
-        return time.perf_counter() - t0, s
-    finally:
-        full_solve._Run.minimise = original
+def _solve(eps, spacing=None):
+    t0 = time.perf_counter()
+    extra = {} if spacing is None else dict(spacing=spacing, time_limit=600.0)
+    s = mtlib.solve(phi=2.5, eps=eps, eta=1.0, tol=1e-4, **extra)
+    return time.perf_counter() - t0, s
 
 
 def main():
@@ -56,12 +44,12 @@ def main():
              "| ε | spacing | time (s) | points | length | Newton steps per grid (intervals: steps) | est. max\\|u\\| (rel.) |",
              "|---|---|---|---|---|---|---|"]
     for eps, spacing in CASES:
-        times, steps = [], []
+        times = []
         for k in range(args.repeat):
-            steps.clear()
-            t, s = _solve_logged(eps, steps, spacing)
+            t, s = _solve(eps, spacing)
             if k:
                 times.append(t)
+        steps = [(n, i) for n, _, i in s.info["minimisations"]]
         row = (f"| {eps:g} | {'scene' if spacing is None else f'{spacing:.3g}'} | {statistics.median(times):.2f} | "
                f"{s.grid_points} | {s.domain_length:.0f} | "
                f"{', '.join(f'{n}: {i}' for n, i in steps)} | {s.error_estimate['amplitude'] / s.amplitude:.1e} |")

@@ -356,22 +356,10 @@ def test_a_fine_given_spacing_bridges_the_start_grid_to_level_0(monkeypatch):
     prediction of the two."""
     from mtlib.methods.full import solve as S
 
-    steps = []
-    original = S._Run.minimise
-
-    def logged(run, d, y0, check_stability=False, options=None):
-        r = original(run, d, y0, check_stability, options)
-        steps.append((d.N, r["iterations"]))
-        return r
-
-    S._Run.minimise = logged
-    try:
-        s = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, spacing=0.002)
-        bridged, steps[:] = list(steps), []
-        monkeypatch.setattr(S, "BRIDGE_RATIO", math.inf)
-        mtlib.solve(phi=2.5, eps=0.1, eta=1.0, spacing=0.002)
-    finally:
-        S._Run.minimise = original
+    s = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, spacing=0.002)
+    monkeypatch.setattr(S, "BRIDGE_RATIO", math.inf)
+    unbridged = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, spacing=0.002)
+    bridged, steps = ([(n, k) for n, _, k in r.info["minimisations"]] for r in (s, unbridged))
     n0 = s.info["levels"]["coarse"]["intervals"] // 2
     grids = [n for n, _ in bridged]
     assert grids[:3] == [grids[0], round(n0 / 4), n0], grids  # the start, the bridge, level 0

@@ -181,7 +181,8 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     bound of its λ_min), stable_certified (True: the Hessian on the reported grid is proven positive
     definite by a banded Cholesky factorisation; False: lambda_min is then that grid's own), starts (name, energy, converged, lambda_min, same_state), ended_elsewhere
     (names of starts that ended in another state), far_end_ratio, domain_doublings, fit_window,
-    levels (quantities on the coarse / reported grids, and the domain part's three rods), observed_order (from the
+    levels (quantities on the coarse / reported grids, and the domain part's three rods), minimisations (every
+    minimisation in the order it ran: intervals, length, Newton steps), observed_order (from the
     energies of the three grids h, h/2, h/4 when ``observed_order=True``).
 
     >>> from mtlib.model import Params
@@ -242,6 +243,8 @@ class _Run:
         return self.level(length, _intervals(length, spacing), 0)
 
     grids: dict = field(default_factory=dict)
+    #: every minimisation of the solve in the order it ran: (intervals, length, Newton steps); ``info["minimisations"]``
+    log: list = field(default_factory=list)
 
     def level(self, length, n0: int, k: int) -> Discretisation:
         """Level k of a nested sequence: n0·2^k intervals, so every node of level k is a node of level k+1. One object
@@ -262,6 +265,7 @@ class _Run:
         left = max(options["deadline"] - time.perf_counter(), 0.0)
         r = _minimise(d, y0, self.method, check_stability, dict(options, time_limit=left))
         d.forget_states()  # the grid is kept for the solve (level), its states need not be
+        self.log.append((d.N, d.length, int(r["iterations"])))
         return r
 
     def out_of_time(self) -> bool:
@@ -742,7 +746,7 @@ def _info(run: _Run, onset, scene, starts, seq: _Sequence, stab, qf, levels, obs
     return dict(state="buckled", onset_load=onset, phi_c_asymptotic=run.est["phi_c"],
                 onset_minus_phi_c=onset - run.est["phi_c"], problem=run.problem, scene=scene,
                 iterations={"start": best["iterations"], "coarse": seq.r_c["iterations"],
-                            "reported": seq.r_f["iterations"]},
+                            "reported": seq.r_f["iterations"]}, minimisations=list(run.log),
                 gradient_norm=seq.r_f["gradient_norm"], newton_step=seq.r_f.get("newton_step"), **stab,
                 starts=starts["info"], ended_elsewhere=starts["elsewhere"], unfinished_starts=starts["unfinished"],
                 best_start=starts["best_name"], far_end_ratio=seq.far, domain_doublings=seq.doublings,
