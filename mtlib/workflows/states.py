@@ -7,8 +7,9 @@
 2. **Starts**, physically chosen: the adiabatic profile (the expected ground state), the same at half its
    amplitude, with twice its decay length, and with a node at the load (its first half-wave removed); then seeded
    random waves around them (``RANDOM_STARTS``, plain Newton on ∇E = 0), which reach the saddles with more crests
-   slid off the load: their new roots are kept up to ``n_max``, those reached from more starts first (a root that
-   one start alone reaches comes and goes with round-off).
+   slid off the load: their new roots are kept up to ``n_max``, those reached from more starts first, then the lower
+   energy (in the order of the starts, round-off decided which were kept: a root that one start alone reaches comes
+   and goes with it).
 3. **Deflation** (:func:`mtlib.methods.full.deflation.deflated_newton`): every start is run against all states
    found so far (each with its mirror −u), round after round, until a round finds nothing new or ``n_max``
    states are known. The straight rod u ≡ 0 is an equilibrium at every load and is deflated from the outset.
