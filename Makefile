@@ -71,6 +71,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/scenes.py --write
 	$(BIN)/python benchmarks/long_rods.py --write
 	$(BIN)/python benchmarks/domain_estimate.py --write
+	$(BIN)/python benchmarks/solve_stages.py --write
 
 clean:
 	rm -rf figures results .mtlib-cache build *.egg-info
