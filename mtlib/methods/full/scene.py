@@ -115,8 +115,9 @@ def _quartic_reach(params, tol, est):
     # onset sits close enough to φ to change the answer; 8/(φ−2) keeps a factor √2 in hand.
     onset_share = 0.0
     if params.phi > 2 and math.isfinite(lam):
-        onset_share = 8.0 / (params.phi - 2.0) / (lam**2 + 8.0 / (params.phi - 2.0))
-        lam = math.sqrt(lam**2 + 8.0 / (params.phi - 2.0))
+        onset_length2 = 8.0 / (params.phi - 2.0)
+        onset_share = onset_length2 / (lam**2 + onset_length2)
+        lam = math.sqrt(lam**2 + onset_length2)
     return lam, (lam * _reach_in_decay_lengths(tol, onset_share) if math.isfinite(lam) else math.inf)
 
 
@@ -124,9 +125,10 @@ def _reach_in_decay_lengths(tol, onset_share=0.0):
     """L/Λ of an exponential tail for ``tol`` (see REACH_OFFSET); at loose tol the profile's own fall to tol/10,
     ln(10/tol), is the shorter, except near the onset (``onset_share``: the share 8/(φ−2) of Λ², from 0 to 1, weighs
     the two). There the envelope is flat at the load and takes the shape of a sech further out, so the fit window ends
-    later in units of Λ: at 4.5Λ at φ = 2.01 (ε = 0.1 and 0.003 at ε = 0.01), 3.9Λ at φ = 2.5, ε = 0.1; at tol 0.1
-    the rod of ln(10/tol)·Λ ended 0.5Λ beyond it, the decay length's domain part exceeded tol and the solve
-    lengthened the rod (2285 points and 25 ms instead of 1733 and 15 at φ = 2.01, ε = 0.1)."""
+    later in units of Λ: at 4.5Λ at φ = 2.01, ε = 0.1 and at φ = 2.003, ε = 0.01, against 3.9Λ at φ = 2.5, ε = 0.1.
+    At tol 0.1 the rod of ln(10/tol)·Λ ended 0.5Λ beyond it, the decay length's domain part exceeded tol and the
+    solve lengthened the rod (φ = 2.01, ε = 0.1: 2285 points and 25 ms; with the weighing 1729 and 14 ms; tested in
+    tests/test_hard_cases.py)."""
     law = REACH_OFFSET + math.log(10 / tol) / REACH_RATE
     return onset_share * law + (1.0 - onset_share) * min(math.log(10 / tol), law)
 
