@@ -3,7 +3,8 @@
 Two cases: Fig 1 (ε = 0.1, η = 1, φ = 2.5) at tol 0.1, the cheapest solve of the solve_bvp comparison's a = 1e-4 row,
 and the long_rods case of 10⁶ points (ε = 1e-4 at a given spacing of L/10⁶). The functions of each stage are wrapped
 with timers for the run (nested stages are counted in their own line and in the enclosing one: Lanczos inside the
-minimisations, the Newton matrix inside the factorisation). Fig 1: ``--repeat`` solves with the per-scene caches
+minimisations, the Newton matrix and LAPACK's banded LU inside the factorisation; LAPACK's banded solves, wherever they
+are called, in a line of their own). Fig 1: ``--repeat`` solves with the per-scene caches
 cleared before each, as in bvp_comparison.py; 10⁶ points: the second of two solves. Totals are per solve; the step
 parts are per call.
 
@@ -20,6 +21,8 @@ import time
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+from scipy.linalg import lapack  # noqa: E402
+
 import mtlib  # noqa: E402
 from mtlib.methods import newton  # noqa: E402
 from mtlib.methods.full import discretisation, minimise, scene, solve  # noqa: E402
@@ -30,11 +33,14 @@ from common import report  # noqa: E402
 STAGES = [
     ("minimisations (Newton, with the start's Lanczos)", solve, "_minimise"),
     ("  Newton steps", newton, "_iteration"),
+    ("    Newton step (factorisation + banded solve)", minimise.NewtonProblem, "newton_step"),
     ("    factorisation (Newton matrix + LU)", discretisation.Discretisation, "factor"),
     ("      Newton matrix", discretisation.Discretisation, "newton_system"),
+    ("      banded LU (LAPACK dgbtrf)", lapack, "dgbtrf"),
     ("    energy (trial point)", discretisation.Discretisation, "energy"),
     ("    energy and gradient", discretisation.Discretisation, "energy_and_gradient"),
     ("  Lanczos (start grid)", minimise, "smallest_eigenvalue"),
+    ("banded solves (LAPACK dgbtrs: Newton's, Lanczos's, the stability check's)", lapack, "dgbtrs"),
     ("profile analyses", solve, "_quantities"),
     ("moving profiles between grids", solve, "_resample"),
     ("extending profiles to other grids", solve, "_extend"),
@@ -100,7 +106,16 @@ def _table(title, unit, scale, result):
         if label in per_solve:
             lines.append(f"| {label} | {per_solve[label] * scale:.3g} | {calls[label]:.3g} | "
                          f"{totals[label] / counts[label] * per_call:.3g} |")
+    kernels = sum(per_solve.get(label, 0.0) for label in KERNELS)
+    lines += ["", f"Without the kernels of the Newton steps (the Newton matrix, the energies, the gradients: "
+                  f"{kernels * scale:.3g} {unit}), a solve would still take {(wall - kernels) * scale:.3g} {unit}, "
+                  f"{(wall - kernels) / wall:.2f} of its time: what a compiled energy, gradient and matrix alone "
+                  "could not remove."]
     return lines + [""]
+
+
+#: the stages that compiled kernels of the energy, its gradient and the Newton matrix would replace
+KERNELS = ("      Newton matrix", "    energy (trial point)", "    energy and gradient")
 
 
 def main():
