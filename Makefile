@@ -72,6 +72,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/long_rods.py --write
 	$(BIN)/python benchmarks/domain_estimate.py --write
 	$(BIN)/python benchmarks/solve_stages.py --write
+	$(BIN)/python benchmarks/media_bounds.py --write
 
 clean:
 	rm -rf figures results .mtlib-cache build *.egg-info

@@ -6,11 +6,19 @@ import math
 import numpy as np
 from scipy.integrate import solve_bvp
 from scipy.interpolate import make_interp_spline
+from scipy.optimize import brentq
+
+#: Gauss–Legendre nodes and weights of the energy's quadrature on each interval of solve_bvp's mesh
+_GAUSS = np.polynomial.legendre.leggauss(7)
 
 
-def euler_lagrange(s, phi, eps, dW, W, stretch_modulus=None, far_end="hinged"):
-    """(max|u|, E) of solve_bvp (tol 1e-9) from the Solution ``s``; ``dW(x, u)``, ``W(x, u)`` the medium's force and
-    energy density (x for a medium that varies along the rod). The energy by the trapezoid rule on 4e5 points.
+def euler_lagrange(s, phi, eps, dW, W, stretch_modulus=None, far_end="hinged", extend=0.0, tol=1e-9):
+    """(max|u|, E) of solve_bvp (``tol``) from the Solution ``s``; ``dW(x, u)``, ``W(x, u)`` the medium's force and
+    energy density (x for a medium that varies along the rod). max|u| is the highest crest of the dense output, located
+    as the root of its u' (on samples alone it was off by (qΔx)²/8: 2e-7 of the amplitude with 4e5 samples of a rod of
+    1000); the energy is Gauss–Legendre quadrature (7 points) on each interval of the mesh (it was the trapezoid rule on
+    4e5 points, good to ~1e-9). ``extend`` > 0 continues a hinged rod by ``extend``·L beyond its end (u = v = 0 there
+    at the start): the answer then includes the domain error of ``s``'s own length.
 
     A compressible rod (``stretch_modulus`` mu): v' = −(½u'² + P/mu), the stretch energy P²/(2mu), and at x = L the
     straight tail's spring P(L) = √(mu eps) v(L) with its energy ½√(mu eps) v(L)².
@@ -32,14 +40,27 @@ def euler_lagrange(s, phi, eps, dW, W, stretch_modulus=None, far_end="hinged"):
         far = yb[5] if k is None else P_L - k * yb[5]
         return np.array([ya[0], ya[2], ya[4], yb[0], yb[2], far])
 
-    spline = make_interp_spline(s.x, s.u, k=5)
-    w = np.concatenate([[0.0], np.cumsum(0.5 * (s.v[1:] + s.v[:-1]) * np.diff(s.x))])
-    sol = solve_bvp(fun, bc, s.x, np.vstack([spline(s.x, k) for k in range(4)] + [w, s.v]), tol=1e-9,
-                    max_nodes=500000)
+    x, uu, vv = s.x, s.u, s.v
+    if extend > 0:
+        if far_end != "hinged" or stretch_modulus is not None:
+            raise ValueError("extend continues a hinged, inextensible rod only")
+        h = x[1] - x[0]
+        more = int(round(extend * x[-1] / h))
+        x = np.concatenate([x, x[-1] + h * np.arange(1, more + 1)])
+        uu, vv = (np.concatenate([a, np.zeros(more)]) for a in (uu, vv))
+    spline = make_interp_spline(x, uu, k=5)
+    w = np.concatenate([[0.0], np.cumsum(0.5 * (vv[1:] + vv[:-1]) * np.diff(x))])
+    sol = solve_bvp(fun, bc, x, np.vstack([spline(x, k) for k in range(4)] + [w, vv]), tol=tol, max_nodes=10**6)
     assert sol.status == 0, sol.message
-    xf = np.linspace(0.0, s.x[-1], 400001)
-    yf = sol.sol(xf)
-    P = phi - eps * yf[4]
-    dens = 0.5 * yf[2] ** 2 + W(xf, yf[0]) + 0.5 * eps * yf[5] ** 2 + P**2 / (2 * mu)
-    tail = 0.0 if k is None else 0.5 * k * yf[5][-1] ** 2
-    return float(np.max(np.abs(yf[0]))), -phi * yf[5][0] + float(np.trapezoid(dens, xf)) + tail
+    xf = np.linspace(0.0, x[-1], 400001)
+    j = int(np.argmax(np.abs(sol.sol(xf)[0])))
+    lo, hi = xf[max(j - 1, 0)], xf[min(j + 1, xf.size - 1)]
+    crest = brentq(lambda t: sol.sol(t)[1], lo, hi, xtol=1e-14) if sol.sol(lo)[1] * sol.sol(hi)[1] < 0 else xf[j]
+    a, b = sol.x[:-1, None], sol.x[1:, None]
+    xq = (0.5 * (a + b) + 0.5 * (b - a) * _GAUSS[0]).ravel()
+    yq = sol.sol(xq)
+    P = phi - eps * yq[4]
+    dens = 0.5 * yq[2] ** 2 + W(xq, yq[0]) + 0.5 * eps * yq[5] ** 2 + P**2 / (2 * mu)
+    energy = float(np.sum((0.5 * (b - a) * _GAUSS[1]).ravel() * dens))
+    tail = 0.0 if k is None else 0.5 * k * sol.sol(x[-1])[5] ** 2
+    return float(abs(sol.sol(crest)[0])), -phi * sol.sol(0.0)[5] + energy + tail

@@ -30,6 +30,29 @@ def test_amplitude_is_sub_grid_accurate():
     assert analysis.amplitude(x, u) == pytest.approx(2.0, rel=1e-5)
 
 
+def test_the_amplitude_spread_measures_the_crests_interpolation_error():
+    """On coarse samples of an analytic profile, the crest next to the load (1.3 from it, as on a loaded rod) is off by
+    about its ``amplitude_spread`` (the full numerics add it to max|u|'s estimate), and the spread falls like the
+    interpolant's error, ~h⁷."""
+    from scipy.optimize import minimize_scalar
+
+    ratios, spreads = [], {}
+    for h in (0.1, 0.2, 0.3, 0.4):
+        for shift in np.linspace(0.0, 1.0, 7)[:-1]:
+            def f(t):
+                t = t + shift * h  # the crest at every place between two samples
+                return np.exp(-t / 10) * np.sin(1.23 * t) * (1 + 0.3 * np.sin(0.5 * t))
+
+            x = np.arange(0.0, 60.0, h)
+            r = analysis.analyse(x, f(x))
+            top = -minimize_scalar(lambda t: -f(t), bounds=(0.0, 2.0), method="bounded",
+                                   options=dict(xatol=1e-14)).fun
+            ratios.append(abs(r["amplitude"] - top) / r["amplitude_spread"])
+            spreads[h] = max(spreads.get(h, 0.0), r["amplitude_spread"])
+    assert 0.3 < min(ratios) and max(ratios) < 1.2  # measured 0.42 … 1.08
+    assert spreads[0.1] < 1e-9 < 1e-6 < spreads[0.4]  # measured 3.7e-10 and 1.0e-5
+
+
 def test_window_leaves_out_the_boundary_layer_at_the_load():
     x = np.linspace(0, 400, 40001)
     lam = 30.0
@@ -56,7 +79,7 @@ def test_same_window_on_a_refined_grid_uses_the_same_crests():
 def test_straight_rod_and_bad_input():
     x = np.linspace(0, 10, 101)
     r = analysis.analyse(x, np.zeros_like(x))
-    assert r["amplitude"] == 0.0 and r["envelope_prefactor"] == 0.0
+    assert r["amplitude"] == 0.0 and r["envelope_prefactor"] == 0.0 and r["amplitude_spread"] == 0.0
     assert math.isnan(r["decay_length"]) and math.isnan(r["wavenumber"])
     with pytest.raises(ValueError, match="same length"):
         analysis.analyse(x, np.zeros(5))

@@ -52,15 +52,28 @@ def test_newton_converges_and_agrees_with_an_independent_euler_lagrange_solve(ca
     name, medium, kw, newton = case
     assert newton.converged, newton.message
     amp, energy = _euler_lagrange(medium, kw, newton)
-    # the collocation's own error is ~1e-9; the trapezoid energy on 4e5 points ~1e-9
-    assert abs(newton.amplitude - amp) <= newton.error_estimate["amplitude"] + 1e-8, (name, newton.amplitude, amp)
-    assert abs(newton.energy - energy) <= newton.error_estimate["energy"] + 1e-7 * abs(energy), (name, newton.energy,
-                                                                                              energy)
+    # the collocation's own error is ~1e-9 (its tol); its crest and quadrature are exact to round-off
+    assert abs(newton.amplitude - amp) <= newton.error_estimate["amplitude"] + 1e-9, (name, newton.amplitude, amp)
+    assert abs(newton.energy - energy) <= newton.error_estimate["energy"] + 1e-9, (name, newton.energy, energy)
     # |u|³ has a third derivative that jumps at u = 0: the extrapolation's h⁴ needs a smooth density, so three
     # halvings reach 6e-6 there (measured), 1e-7 for the smooth media. That is the grid part of the estimate; the rest
     # is how the answer depends on the given length (|u|³'s algebraic tail is 1.9 % of the amplitude at L = 150)
     grid_part = newton.error_estimate["amplitude"] - newton.info["levels"]["domain_error"]["amplitude"]
     assert grid_part < (1e-5 if name == "|u|^3" else 1e-6) * newton.amplitude
+
+
+def test_the_max_u_estimate_bounds_where_the_crest_at_the_load_is_coarsely_sampled():
+    """At loose tol the estimate's coarsest level has h = 0.4, where the crest next to the load is 3.5 samples from
+    it and its height between them is known to ~5e-6: the estimate carries that spread (solve._crest_part). Without
+    it, this case's max|u| estimate was 12.6x below the actual error (benchmarks/media_bounds.py). The reference's rod
+    is the scene's continued by 0.6 of its length, so the scene's domain error is checked too."""
+    medium, kw = GALLERY["Fung"]
+    s = mtlib.solve(phi=PHI, eps=EPS, medium=medium, tol=1e-5, **kw)
+    dW, W = _force_law(medium, kw)
+    amp, energy = euler_lagrange(s, PHI, EPS, lambda x, uu: dW(uu) + 0 * x, lambda x, uu: W(uu) + 0 * x, extend=0.6,
+                                 tol=1e-10)
+    assert abs(s.amplitude - amp) <= s.error_estimate["amplitude"], (s.amplitude, amp, s.error_estimate["amplitude"])
+    assert abs(s.energy - energy) <= s.error_estimate["energy"]
 
 
 def test_reduced_methods_land_within_their_error_or_refuse_with_the_reason(case):

@@ -34,8 +34,8 @@ def test_a_cortex_agrees_with_an_independent_euler_lagrange_solve(cortex):
 
     amp, energy = euler_lagrange(s, PHI, EPS, lambda x, u: u + _eta(x) * u**3,
                                  lambda x, u: 0.5 * u**2 + 0.25 * _eta(x) * u**4)
-    assert abs(amp - s.amplitude) <= s.error_estimate["amplitude"] + 1e-8
-    assert abs(energy - s.energy) <= s.error_estimate["energy"] + 1e-7 * abs(energy)
+    assert abs(amp - s.amplitude) <= s.error_estimate["amplitude"] + 1e-9
+    assert abs(energy - s.energy) <= s.error_estimate["energy"] + 1e-9
     assert s.error_estimate["amplitude"] < 1e-6 * s.amplitude
 
 

@@ -50,8 +50,8 @@ def test_states_at_fig1_are_the_ground_state_and_a_ladder_of_saddles(found):
 def test_the_saddles_are_equilibria_of_the_continuum_problem(found):
     for saddle in found[1:3]:
         amp, energy = _euler_lagrange(saddle)
-        assert abs(saddle.amplitude - amp) <= saddle.error_estimate["amplitude"] + 1e-8
-        assert abs(saddle.energy - energy) <= saddle.error_estimate["energy"] + 1e-7 * abs(energy)
+        assert abs(saddle.amplitude - amp) <= saddle.error_estimate["amplitude"] + 1e-9
+        assert abs(saddle.energy - energy) <= saddle.error_estimate["energy"] + 1e-9
         assert saddle.error_estimate["energy"] <= 1e-5 * abs(saddle.energy)
 
 

@@ -3,8 +3,9 @@
 One analysis for every method (full numerics, the variational ansatz sampled on a grid, ...),
 so that their numbers are comparable.
 
-- ``amplitude``: max |u|, the maximum located to sub-grid accuracy by a parabola through the
-  largest sample and its neighbours (so that it converges like the profile, not like h).
+- ``amplitude``: max |u|, the highest crest located to sub-grid accuracy on the local sextic through its 7 samples
+  (so that it converges like the profile, not like h); ``amplitude_spread`` says how far interpolants of degree 6, 8
+  and 10 put that crest apart (how well the samples fix it between nodes).
 - ``peaks``: the local maxima of |u| (the crests of the oscillation), refined the same way.
 - The envelope fit |u|_peak ≈ A0 exp(−x/Λ) is a least-squares line through log |u| at the peaks
   in the **fit window** ``DEFAULT_WINDOW``: the peaks beyond the global maximum whose height lies
@@ -76,37 +77,41 @@ def _parabola_vertex(x, a):
 #: quartic, O(h⁵)) the crest error at the coarse grids of the full numerics (h = 0.2) was 1e-7 relative and
 #: depended on where the crest falls between nodes, so it escaped both the extrapolation and its error estimate
 _HALF_STENCIL = 3
+#: the half-stencils whose crest heights :func:`analyse` compares for ``amplitude_spread`` (degrees 6, 8 and 10)
+SPREAD_STENCILS = (3, 4, 5)
 
 
-def _refine(x, u, i, sign):
-    """Crest (position, height) of the local sextic through sign·u[i-3..i+3], started at the parabola's vertex (``sign``
-    ±1 per crest: a crest of |u| is a maximum of sign·u, which is smooth through it, unlike |u| near a node).
+def _refine(x, u, i, sign, m=_HALF_STENCIL):
+    """Crest (position, height) of the local polynomial of degree 2m through the 2m + 1 samples of sign·u nearest
+    u[i], started at the parabola's vertex (``sign`` ±1 per crest: a crest of |u| is a maximum of sign·u, which is
+    smooth through it, unlike |u| near a node).
 
-    The sextic's value at its maximum is accurate to O(h⁷), far below the O(h²) error of a second-order
+    The polynomial's value at its maximum is accurate to O(h^{2m+1}), far below the O(h²) error of a second-order
     profile, so the crest heights inherit the profile's smooth expansion in h (and Richardson extrapolation
-    over grids works on them); the parabola alone carries an O(h³) term. Crests too near an end keep the
-    parabola.
+    over grids works on them); the parabola alone carries an O(h³) term. A crest fewer than m samples from an end
+    takes the 2m + 1 samples at that end (the window is shifted, not cut; the first crest of a loaded rod is about
+    1.5 from the load, 3.5 samples at h = 0.4). On fewer than 2m + 1 samples the parabola stays.
     """
-    m = _HALF_STENCIL
     offsets = np.arange(-m, m + 1)
-    window = np.clip(i[:, None] + offsets, 0, x.size - 1)
-    aw = u[window] * sign[:, None]  # sign·u around each crest (clipped at the ends: those keep the parabola)
-    xs, val, ok = _parabola_vertex(x[window[:, m - 1: m + 2]], aw[:, m - 1: m + 2])
-    inner = ok & (i >= m) & (i <= x.size - 1 - m)
-    if not np.any(inner):
+    near = np.clip(i[:, None] + np.arange(-1, 2), 0, x.size - 1)
+    xs, val, ok = _parabola_vertex(x[near], u[near] * sign[:, None])
+    if x.size < 2 * m + 1 or not np.any(ok):
         return xs, val
-    k = i[inner]
-    xl = x[k[:, None] + offsets] - x[k][:, None]          # local abscissae, centred on the sample
-    al = aw[inner]
+    k = i[ok]
+    start = np.clip(k - m, 0, x.size - 1 - 2 * m)
+    window = start[:, None] + offsets + m
+    xl = x[window] - x[k][:, None]          # local abscissae, centred on the crest's sample
+    al = u[window] * sign[ok][:, None]
     scale = np.maximum(np.abs(xl).max(axis=1), 1e-300)[:, None]
     t = xl / scale
-    if np.max(np.abs(t - offsets / m)) <= 1e-12:  # equally spaced samples: one Vandermonde matrix for every crest
+    if np.max(np.abs(t - offsets / m)) <= 1e-12:  # equally spaced and centred: one Vandermonde matrix for every crest
         c = al @ _uniform_inverse(m).T
     else:
         c = np.linalg.solve(_powers(t, 2 * m + 1), al[:, :, None])[:, :, 0]  # polynomial coefficients in t
     powers = np.arange(2 * m + 1)
-    tc = (xs[inner] - x[k]) / scale[:, 0]
-    lo, hi = (x[k - 1] - x[k]) / scale[:, 0], (x[k + 1] - x[k]) / scale[:, 0]
+    tc = (xs[ok] - x[k]) / scale[:, 0]
+    lo = (x[np.maximum(k - 1, 0)] - x[k]) / scale[:, 0]
+    hi = (x[np.minimum(k + 1, x.size - 1)] - x[k]) / scale[:, 0]
     c1 = c[:, 1:] * powers[1:]  # the coefficients of p' and p'' (of t^0, t^1, ...)
     c2 = c[:, 2:] * powers[2:] * (powers[2:] - 1)
     for _ in range(8):  # Newton on p'(t) = 0 from the parabola's vertex (a few steps to round-off)
@@ -119,8 +124,8 @@ def _refine(x, u, i, sign):
             break  # maximum, the height within ~1e-32
     xs = xs.copy()
     val = val.copy()
-    xs[inner] = x[k] + tc * scale[:, 0]
-    val[inner] = np.sum(c * _powers(tc, 2 * m + 1), axis=1)
+    xs[ok] = x[k] + tc * scale[:, 0]
+    val[ok] = np.sum(c * _powers(tc, 2 * m + 1), axis=1)
     return xs, val
 
 
@@ -257,7 +262,8 @@ def wavenumber(x, u, window=None) -> float:
 
 def analyse(x, u, window=None) -> dict:
     """All the profile's numbers at once: amplitude, envelope_prefactor, decay_length, wavenumber,
-    fit_window (x_first, x_last) and n_peaks (crests in the fit).
+    fit_window (x_first, x_last), n_peaks (crests in the fit) and amplitude_spread (how far interpolants of other
+    degrees put the highest crest: :func:`_amplitude_spread`).
 
     The straight rod (u ≡ 0) has amplitude 0 and envelope_prefactor 0; its decay_length and
     wavenumber are undefined (NaN).
@@ -267,10 +273,23 @@ def analyse(x, u, window=None) -> dict:
     amp = _amplitude(x, u, (ap, i))
     if amp == 0.0:
         return dict(amplitude=0.0, envelope_prefactor=0.0, decay_length=math.nan, wavenumber=math.nan,
-                    fit_window=(math.nan, math.nan), n_peaks=0)
+                    fit_window=(math.nan, math.nan), n_peaks=0, amplitude_spread=0.0)
     # the crests once, for the window and the fit (the public functions each find them again)
     a0, lam, q, win, n = _envelope_fit(xp, ap, window, lambda xp, ap: _fit_window(xp, ap, amp))
-    return dict(amplitude=amp, envelope_prefactor=a0, decay_length=lam, wavenumber=q, fit_window=win, n_peaks=n)
+    return dict(amplitude=amp, envelope_prefactor=a0, decay_length=lam, wavenumber=q, fit_window=win, n_peaks=n,
+                amplitude_spread=_amplitude_spread(x, u, ap, i, amp))
+
+
+def _amplitude_spread(x, u, ap, i, amp) -> float:
+    """How well the samples fix max|u| between nodes: the spread of the highest crest's height over the interpolants of
+    SPREAD_STENCILS (0 where max|u| is a sample, at an end). On a fine grid it is round-off; on the coarsest level of
+    the full numerics' error estimate (h = 0.4) it reached 6.0e-6 relative for the crest next to the load (the Fung
+    medium at φ = 2.5, ε = 0.1), where the crests further out agree to 1e-9 and better."""
+    if ap.size == 0 or float(np.max(ap)) < amp:
+        return 0.0
+    k = i[int(np.argmax(ap))]
+    heights = [float(_refine(x, u, np.array([k]), np.sign(u[[k]]), m)[1][0]) for m in SPREAD_STENCILS]
+    return max(heights) - min(heights)
 
 
 def local_decay_length(x, u):

@@ -672,6 +672,7 @@ def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs):
     qlow = _richardson(qc, q0, (d_0.h / d_c.h) ** ORDER - 1.0)
     grid = {k: refinement_error(qf[k], qlow[k], order=EXTRAPOLATED_ORDER, safety=EXTRAPOLATION_SAFETY)
             for k in ERROR_FIELDS}
+    grid["amplitude"] += _crest_part(qf, qc, q0)
     levels["coarse"] = dict(length=seq.L, intervals=d_c.N, **{k: qc[k] for k in ERROR_FIELDS})
     levels["extrapolated_below"] = dict(length=seq.L, intervals=d_c.N, **{k: qlow[k] for k in ERROR_FIELDS})
     checked = [("coarsest grid", r_0)]
@@ -692,6 +693,22 @@ def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs):
     if worst > tol:
         msgs.append(f"estimated relative error {worst:.1e} exceeds tol={tol:g}")
     return err, levels, (grid, domain)
+
+
+def _crest_part(q2, q1, q0) -> float:
+    """What max|u|'s estimate adds for the crest's place between nodes: each level's ``amplitude_spread`` δ (the spread
+    of the highest crest over interpolants of three degrees, :func:`mtlib.analysis.profile._amplitude_spread`) carried
+    through the extrapolations, R_h = (4Q_h − Q_2h)/3 and R_2h = (4Q_2h − Q_4h)/3: the reported value is off by up to
+    δR_h, and the grid part's difference R_h − R_2h by up to δR_h + δR_2h.
+
+    The crest next to the load sits 3.5 samples from it on the coarsest level (h = 0.4), where the spread reached
+    6.0e-6 relative against 2.2e-8 at h = 0.2. Without this part max|u|'s estimate was up to 12.6x below its actual
+    error (the Fung medium at φ = 2.5, ε = 0.1, tol 1e-5, against solve_bvp; benchmarks/media_bounds.py)."""
+    d2, d1, d0 = (q.get("amplitude_spread", 0.0) for q in (q2, q1, q0))
+    own, below = (4 * d2 + d1) / 3, (4 * d1 + d0) / 3
+    # δ is itself a near-exact point estimate (0.42-1.08 of the sextic's actual crest error on an analytic profile at
+    # h = 0.1-0.4, tests/test_analysis.py): the same safety factor as the grid part's
+    return EXTRAPOLATION_SAFETY * ((own + below) / (2**EXTRAPOLATED_ORDER - 1) + own)
 
 
 def _domain_part(run: _Run, seq: _Sequence, d_0, r_0, q0, window, wavenumber):
