@@ -260,10 +260,10 @@ def wavenumber(x, u, window=None) -> float:
     return envelope_fit(x, u, window)[2]
 
 
-def analyse(x, u, window=None) -> dict:
+def analyse(x, u, window=None, spread=True) -> dict:
     """All the profile's numbers at once: amplitude, envelope_prefactor, decay_length, wavenumber,
     fit_window (x_first, x_last), n_peaks (crests in the fit) and amplitude_spread (how far interpolants of other
-    degrees put the highest crest: :func:`_amplitude_spread`).
+    degrees put the highest crest: :func:`_amplitude_spread`; left out with ``spread=False``).
 
     The straight rod (u ≡ 0) has amplitude 0 and envelope_prefactor 0; its decay_length and
     wavenumber are undefined (NaN).
@@ -276,20 +276,58 @@ def analyse(x, u, window=None) -> dict:
                     fit_window=(math.nan, math.nan), n_peaks=0, amplitude_spread=0.0)
     # the crests once, for the window and the fit (the public functions each find them again)
     a0, lam, q, win, n = _envelope_fit(xp, ap, window, lambda xp, ap: _fit_window(xp, ap, amp))
-    return dict(amplitude=amp, envelope_prefactor=a0, decay_length=lam, wavenumber=q, fit_window=win, n_peaks=n,
-                amplitude_spread=_amplitude_spread(x, u, ap, i, amp))
+    out = dict(amplitude=amp, envelope_prefactor=a0, decay_length=lam, wavenumber=q, fit_window=win, n_peaks=n)
+    if spread:
+        out["amplitude_spread"] = _amplitude_spread(x, u, xp, ap, i, amp)
+    return out
 
 
-def _amplitude_spread(x, u, ap, i, amp) -> float:
+def _amplitude_spread(x, u, xp, ap, i, amp) -> float:
     """How well the samples fix max|u| between nodes: the spread of the highest crest's height over the interpolants of
     SPREAD_STENCILS (0 where max|u| is a sample, at an end). On a fine grid it is round-off; on the coarsest level of
     the full numerics' error estimate (h = 0.4) it reached 6.0e-6 relative for the crest next to the load (the Fung
     medium at φ = 2.5, ε = 0.1), where the crests further out agree to 1e-9 and better."""
     if ap.size == 0 or float(np.max(ap)) < amp:
         return 0.0
-    k = i[int(np.argmax(ap))]
-    heights = [float(_refine(x, u, np.array([k]), np.sign(u[[k]]), m)[1][0]) for m in SPREAD_STENCILS]
+    j = int(np.argmax(ap))
+    heights = [float(ap[j]) if m == _HALF_STENCIL else _crest_height(x, u, int(i[j]), float(xp[j]), m)
+               for m in SPREAD_STENCILS]
     return max(heights) - min(heights)
+
+
+def _crest_height(x, u, k, x0, m) -> float:
+    """The height of one crest (sample k, started at x0) on the polynomial of degree 2m through its 2m + 1 nearest
+    samples, as :func:`_refine` finds it, on Python floats (one crest: a tenth of _refine's array calls)."""
+    if x.size < 2 * m + 1:
+        return float(abs(u[k]))
+    lo_i = min(max(k - m, 0), x.size - 1 - 2 * m)
+    xl = x[lo_i: lo_i + 2 * m + 1] - x[k]
+    scale = float(max(abs(xl[0]), abs(xl[-1])))
+    sign = 1.0 if u[k] > 0 else -1.0
+    t, samples = xl / scale, sign * u[lo_i: lo_i + 2 * m + 1]
+    if np.max(np.abs(t - np.arange(-m, m + 1) / m)) <= 1e-12:  # equally spaced and centred (as in _refine)
+        c = (_uniform_inverse(m) @ samples).tolist()
+    else:
+        c = np.linalg.solve(_powers(t, 2 * m + 1), samples).tolist()
+    d1 = [j * c[j] for j in range(1, len(c))]
+    d2 = [j * (j - 1) * c[j] for j in range(2, len(c))]
+    lo, hi = float(x[max(k - 1, 0)] - x[k]) / scale, float(x[min(k + 1, x.size - 1)] - x[k]) / scale
+    t = float(x0 - x[k]) / scale
+    for _ in range(8):  # Newton on p'(t) = 0 from the sextic's crest
+        a1, a2 = _horner(d1, t), _horner(d2, t)
+        step = a1 / a2 if a2 < 0 else 0.0
+        t = min(max(t - step, lo), hi)
+        if abs(step) <= 1e-8:
+            break
+    return float(_horner(c, t))
+
+
+def _horner(c, t) -> float:
+    """Σ c[j] t^j."""
+    out = 0.0
+    for cj in reversed(c):
+        out = out * t + cj
+    return out
 
 
 def local_decay_length(x, u):

@@ -107,9 +107,11 @@ def _minimise(d, y0, method, check_stability, options):
     return MINIMISERS[method][0](d, y0, check_stability, options)
 
 
-def _quantities(d, r, window):
+def _quantities(d, r, window, spread=True):
+    """The fields of a minimiser; ``spread``: with max|u|'s amplitude_spread (the nested levels' error estimate needs
+    it, the domain part's rods do not)."""
     u = d.full_u(r["y"])
-    a = analysis.analyse(d.x, u, window=window)
+    a = analysis.analyse(d.x, u, window=window, spread=spread)
     a["energy"] = r["energy"]
     return a
 
@@ -728,7 +730,7 @@ def _domain_part(run: _Run, seq: _Sequence, d_0, r_0, q0, window, wavenumber):
         opts = dict(run.options, strict=True)
         d_dom = seq.start[0]
         r_dom = run.minimise(d_dom, seq.start[1]["y"], options=opts)
-        q_dom = _quantities(d_dom, r_dom, window)
+        q_dom = _quantities(d_dom, r_dom, window, spread=False)
     u_dom, h = d_dom.full_u(r_dom["y"]), d_dom.h
     q = wavenumber if (math.isfinite(wavenumber) and wavenumber > 0) else 1.0
     shift = max(1, round(math.pi / (4 * q) / h))  # λ/8 in whole intervals of this spacing
@@ -736,7 +738,7 @@ def _domain_part(run: _Run, seq: _Sequence, d_0, r_0, q0, window, wavenumber):
     for name, intervals in (("doubled_domain", 2 * d_dom.N), ("eighth_wavelength_longer", d_dom.N + shift)):
         d = run.level(intervals * h, intervals, 0)  # the same spacing, another length
         r = run.minimise(d, _extend(d_dom.x, u_dom, d), options=opts)
-        rods.append((name, d.length, d, r, _quantities(d, r, window)))
+        rods.append((name, d.length, d, r, _quantities(d, r, window, spread=False)))
     q2L, qL8 = rods[0][4], rods[1][4]
     domain = {k: DOMAIN_SAFETY * math.hypot(q2L[k] - q_dom[k], q2L[k] - qL8[k]) for k in ERROR_FIELDS}
     return domain, [("domain_base", d_dom.length, d_dom, r_dom, q_dom)] + rods
