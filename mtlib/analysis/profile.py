@@ -92,26 +92,14 @@ def _refine(x, u, i, sign, m=_HALF_STENCIL):
     takes the 2m + 1 samples at that end (the window is shifted, not cut; the first crest of a loaded rod is about
     1.5 from the load, 3.5 samples at h = 0.4). On fewer than 2m + 1 samples the parabola stays.
     """
-    offsets = np.arange(-m, m + 1)
     near = np.clip(i[:, None] + np.arange(-1, 2), 0, x.size - 1)
     xs, val, ok = _parabola_vertex(x[near], u[near] * sign[:, None])
     if x.size < 2 * m + 1 or not np.any(ok):
         return xs, val
     k = i[ok]
-    start = np.clip(k - m, 0, x.size - 1 - 2 * m)
-    window = start[:, None] + offsets + m
-    xl = x[window] - x[k][:, None]          # local abscissae, centred on the crest's sample
-    al = u[window] * sign[ok][:, None]
-    scale = np.maximum(np.abs(xl).max(axis=1), 1e-300)[:, None]
-    t = xl / scale
-    if np.max(np.abs(t - offsets / m)) <= 1e-12:  # equally spaced and centred: one Vandermonde matrix for every crest
-        c = al @ _uniform_inverse(m).T
-    else:
-        c = np.linalg.solve(_powers(t, 2 * m + 1), al[:, :, None])[:, :, 0]  # polynomial coefficients in t
+    c, scale, lo, hi = _local_polynomial(x, u, k, sign[ok], m)
     powers = np.arange(2 * m + 1)
-    tc = (xs[ok] - x[k]) / scale[:, 0]
-    lo = (x[np.maximum(k - 1, 0)] - x[k]) / scale[:, 0]
-    hi = (x[np.minimum(k + 1, x.size - 1)] - x[k]) / scale[:, 0]
+    tc = (xs[ok] - x[k]) / scale
     c1 = c[:, 1:] * powers[1:]  # the coefficients of p' and p'' (of t^0, t^1, ...)
     c2 = c[:, 2:] * powers[2:] * (powers[2:] - 1)
     for _ in range(8):  # Newton on p'(t) = 0 from the parabola's vertex (a few steps to round-off)
@@ -124,9 +112,29 @@ def _refine(x, u, i, sign, m=_HALF_STENCIL):
             break  # maximum, the height within ~1e-32
     xs = xs.copy()
     val = val.copy()
-    xs[ok] = x[k] + tc * scale[:, 0]
+    xs[ok] = x[k] + tc * scale
     val[ok] = np.sum(c * _powers(tc, 2 * m + 1), axis=1)
     return xs, val
+
+
+def _local_polynomial(x, u, k, sign, m):
+    """(coefficients c[:, j] of t^j, scale, lo, hi) of the polynomial of degree 2m through the 2m + 1 samples of
+    sign·u nearest each crest sample k, in t = (x − x_k)/scale; [lo, hi] is t over the neighbouring samples. The
+    window is shifted at an end, not cut."""
+    offsets = np.arange(-m, m + 1)
+    start = np.clip(k - m, 0, x.size - 1 - 2 * m)
+    window = start[:, None] + offsets + m
+    xl = x[window] - x[k][:, None]          # local abscissae, centred on the crest's sample
+    al = u[window] * sign[:, None]
+    scale = np.maximum(np.abs(xl).max(axis=1), 1e-300)
+    t = xl / scale[:, None]
+    if np.max(np.abs(t - offsets / m)) <= 1e-12:  # equally spaced and centred: one Vandermonde matrix for every crest
+        c = al @ _uniform_inverse(m).T
+    else:
+        c = np.linalg.solve(_powers(t, 2 * m + 1), al[:, :, None])[:, :, 0]
+    lo = (x[np.maximum(k - 1, 0)] - x[k]) / scale
+    hi = (x[np.minimum(k + 1, x.size - 1)] - x[k]) / scale
+    return c, scale, lo, hi
 
 
 @lru_cache(maxsize=4)
@@ -272,8 +280,9 @@ def analyse(x, u, window=None, spread=True) -> dict:
     xp, ap, i = _peaks(x, u)
     amp = _amplitude(x, u, (ap, i))
     if amp == 0.0:
-        return dict(amplitude=0.0, envelope_prefactor=0.0, decay_length=math.nan, wavenumber=math.nan,
-                    fit_window=(math.nan, math.nan), n_peaks=0, amplitude_spread=0.0)
+        out = dict(amplitude=0.0, envelope_prefactor=0.0, decay_length=math.nan, wavenumber=math.nan,
+                   fit_window=(math.nan, math.nan), n_peaks=0)
+        return dict(out, amplitude_spread=0.0) if spread else out
     # the crests once, for the window and the fit (the public functions each find them again)
     a0, lam, q, win, n = _envelope_fit(xp, ap, window, lambda xp, ap: _fit_window(xp, ap, amp))
     out = dict(amplitude=amp, envelope_prefactor=a0, decay_length=lam, wavenumber=q, fit_window=win, n_peaks=n)
@@ -296,23 +305,15 @@ def _amplitude_spread(x, u, xp, ap, i, amp) -> float:
 
 
 def _crest_height(x, u, k, x0, m) -> float:
-    """The height of one crest (sample k, started at x0) on the polynomial of degree 2m through its 2m + 1 nearest
-    samples, as :func:`_refine` finds it, on Python floats (one crest: a tenth of _refine's array calls)."""
+    """The height of one crest (sample k, started at x0) on :func:`_local_polynomial` of degree 2m, as :func:`_refine`
+    finds it, its Newton iteration on Python floats (for one crest a tenth of _refine's array calls)."""
     if x.size < 2 * m + 1:
         return float(abs(u[k]))
-    lo_i = min(max(k - m, 0), x.size - 1 - 2 * m)
-    xl = x[lo_i: lo_i + 2 * m + 1] - x[k]
-    scale = float(max(abs(xl[0]), abs(xl[-1])))
-    sign = 1.0 if u[k] > 0 else -1.0
-    t, samples = xl / scale, sign * u[lo_i: lo_i + 2 * m + 1]
-    if np.max(np.abs(t - np.arange(-m, m + 1) / m)) <= 1e-12:  # equally spaced and centred (as in _refine)
-        c = (_uniform_inverse(m) @ samples).tolist()
-    else:
-        c = np.linalg.solve(_powers(t, 2 * m + 1), samples).tolist()
+    c, scale, lo, hi = (a[0] for a in _local_polynomial(x, u, np.array([k]), np.sign(u[[k]]), m))
+    c, lo, hi = c.tolist(), float(lo), float(hi)
     d1 = [j * c[j] for j in range(1, len(c))]
     d2 = [j * (j - 1) * c[j] for j in range(2, len(c))]
-    lo, hi = float(x[max(k - 1, 0)] - x[k]) / scale, float(x[min(k + 1, x.size - 1)] - x[k]) / scale
-    t = float(x0 - x[k]) / scale
+    t = float(x0 - x[k]) / float(scale)
     for _ in range(8):  # Newton on p'(t) = 0 from the sextic's crest
         a1, a2 = _horner(d1, t), _horner(d2, t)
         step = a1 / a2 if a2 < 0 else 0.0
