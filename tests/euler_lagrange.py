@@ -24,7 +24,12 @@ def euler_lagrange(s, phi, eps, dW, W, stretch_modulus=None, far_end="hinged", e
     straight tail's spring P(L) = √(mu eps) v(L) with its energy ½√(mu eps) v(L)².
 
     ``far_end="free"``: no moment, no shear and no axial force at x = L: u''(L) = 0, u'''(L) + P u'(L) = 0, P(L) = 0,
-    and u(L), v(L) free."""
+    and u(L), v(L) free.
+
+    ``far_end="clamped"``: u(L) = 0, u'(L) = 0 and v(L) = 0 (the full numerics' ``problem="clamped_end"``: the even
+    ghost U_{N+1} = U_{N−1}, held axially)."""
+    if far_end == "clamped" and stretch_modulus is not None:
+        raise ValueError("far_end='clamped' is checked for an inextensible rod only")
     mu = math.inf if stretch_modulus is None else stretch_modulus
     k = math.sqrt(mu * eps) if stretch_modulus is not None and far_end == "hinged" else None
 
@@ -37,6 +42,8 @@ def euler_lagrange(s, phi, eps, dW, W, stretch_modulus=None, far_end="hinged", e
         P_L = phi - eps * yb[4]
         if far_end == "free":
             return np.array([ya[0], ya[2], ya[4], yb[2], yb[3] + P_L * yb[1], P_L])
+        if far_end == "clamped":
+            return np.array([ya[0], ya[2], ya[4], yb[0], yb[1], yb[5]])
         far = yb[5] if k is None else P_L - k * yb[5]
         return np.array([ya[0], ya[2], ya[4], yb[0], yb[2], far])
 

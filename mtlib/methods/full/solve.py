@@ -28,8 +28,10 @@ The pipeline of one solve (``solve_full`` is a short driver over one module-leve
    Richardson-extrapolated over the nested grids (h, 2h) — fourth order —; for every quantity Q the estimate is
    the grid part 3·|R_h − R_2h|/15 (the same extrapolation over (2h, 4h)) plus the domain part, twice the
    amplitude of Q_2L − Q_L over two lengths λ/8 apart (``_domain_part``), on the coarsest grid (4h, or the start
-   grid where that is coarser), all analysed in the same fit window. While it exceeds tol, the larger part is
-   acted on: the spacings halved, or the rod made 1.5× longer.
+   grid where that is coarser), all analysed in the same fit window. The domain part is zero where the length is the
+   rod's own (a ``length`` given by the caller, or a free far end): the answer is then that finite rod's, and its
+   estimate the grid part alone. While it exceeds tol, the larger part is acted on: the spacings halved, or the rod
+   made 1.5× longer.
 7. **Report** (``_messages``, ``_info``): the message and the ``info`` dict of the Solution.
 
 >>> from mtlib.model import Params
@@ -162,7 +164,8 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
 
     Options: ``method`` "newton" | "cg" | "lbfgs"; ``problem`` "one_end" (load at x = 0, v(L) = 0)
     or "symmetric" (the paper's loads at both ends) or "clamped_end" (a finite rod clamped at x = L: give its
-    ``length``); ``length`` / ``spacing`` override the scene;
+    ``length``); ``length`` / ``spacing`` override the scene (a given ``length`` is the rod's own: the fields and
+    ``error_estimate`` are that finite rod's, with no domain part, however loud its far end);
     ``initial`` = (x, u) adds a warm start; ``refine=False`` skips the refinement solves (then
     ``error_estimate`` holds NaN); ``maxiter`` (per minimisation) and ``time_limit`` (s, the whole solve; default
     ``DEFAULT_TIME_LIMIT`` = 60) cap the minimisers — reaching a cap gives ``converged=False`` with the best state
@@ -542,8 +545,12 @@ def _messages(seq: _Sequence, starts, tol, length):
     if not seq.r_c["converged"]:
         msgs.append(f"coarse grid (intermediate): {seq.r_c['message']}")
     if not _quiet(seq.far, tol) and seq.d_f.problem != "free_end":  # a free end moves: that is no domain error
-        why = "the given length is kept" if length is not None else "max_length reached"
-        msgs.append(f"far end not quiet: |u| there is {seq.far:.1e} of the amplitude at L={seq.L:.4g} ({why})")
+        if length is not None:  # the rod's own length: the far end is part of the problem, no error of the answer
+            msgs.append(f"the far end is felt: |u| there is {seq.far:.1e} of the amplitude at the given length "
+                        f"L={seq.L:.4g} (the fields are this finite rod's, not the semi-infinite rod's)")
+        else:
+            msgs.append(f"far end not quiet: |u| there is {seq.far:.1e} of the amplitude at L={seq.L:.4g} "
+                        "(max_length reached)")
     if starts["elsewhere"]:
         msgs.append(f"start(s) {starts['elsewhere']} ended in another state; kept '{best_name}' (lowest energy)")
     if starts["unfinished"]:
@@ -626,15 +633,15 @@ MAX_REFINEMENTS = 3
 def _resolve(run: _Run, d_s, best, scene, tol, length, spacing, max_length, refine):
     """Grid sequencing, extrapolation and its error estimate; while the estimate exceeds ``tol``, act on its larger
     part: the grid's (halve the spacings, if they are the scene's own) or the domain's (lengthen the rod by half,
-    if the length is the scene's own; a given length is the rod's, and no finer grid changes how the answer depends
-    on it: then stop), and go on from the finest solution so far."""
+    if the length is the scene's own; a given length is the rod's, whose domain part is zero, :func:`_refinement`),
+    and go on from the finest solution so far."""
     grid, state = d_s, best
     for refinements in range(MAX_REFINEMENTS + 1):
         seq = _sequence_grids(run, grid, state, scene, tol, length, max_length)
         # fit_window=(x_first, x_last): measure in another solution's window (a reference for it)
         ext = _extrapolate(seq.d_f, seq.r_f, seq.d_c, seq.r_c, run.options.get("fit_window"))
         msgs: list = []
-        err, levels, parts = _refinement(run, seq, ext, tol, refine, msgs)
+        err, levels, parts = _refinement(run, seq, ext, tol, refine, msgs, own_length=length is not None)
         levels["refinements"] = refinements
         grid_part, domain_part = (_worst_relative(p, ext["fields"]) for p in parts)
         if not (refine and _worst_relative(err, ext["fields"]) > tol) or run.out_of_time():
@@ -656,11 +663,17 @@ def _worst_relative(err, q) -> float:
     return max(rel) if rel else math.nan
 
 
-def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs):
+def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs, own_length=False):
     """(error_estimate, levels, (grid part, domain part)): the grid part is the extrapolation repeated one level
     down (grids 2h and 4h) against the reported one, |R_h − R_2h|/15 times a safety factor; the domain part is the
     change when the rod is made long, on the coarsest grid, at two lengths (:func:`_domain_part`). Each level is
-    analysed in the fit window of the level it is compared with (NaN without ``refine``)."""
+    analysed in the fit window of the level it is compared with (NaN without ``refine``).
+
+    The domain part estimates the error of cutting the semi-infinite rod at the scene's length. It is zero where the
+    length is the rod's own: a free far end (twice as long is another rod), and a ``length`` given by the caller
+    (``own_length``: the answer is that finite rod's, and how it would change on a longer one is no error of it;
+    at φ = 2.5, ε = 0.1, η = 1, L = 40 that change was 10³–10⁵ times the actual error). The estimate is then the grid
+    part alone, and ``levels`` holds no domain rods."""
     qf, qc = ext["fields"], ext["coarse"]
     nan = {k: math.nan for k in ERROR_FIELDS}
     levels = {"reported": dict(length=seq.L, intervals=seq.d_f.N, **{k: qf[k] for k in ERROR_FIELDS})}
@@ -678,8 +691,10 @@ def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs):
     levels["coarse"] = dict(length=seq.L, intervals=d_c.N, **{k: qc[k] for k in ERROR_FIELDS})
     levels["extrapolated_below"] = dict(length=seq.L, intervals=d_c.N, **{k: qlow[k] for k in ERROR_FIELDS})
     checked = [("coarsest grid", r_0)]
-    if run.problem == "free_end":  # a free far end carries the load's reaction along the whole rod: twice as long is
-        domain = {k: 0.0 for k in ERROR_FIELDS}  # another rod, not a check of this one (its length is the rod's own)
+    if run.problem == "free_end" or own_length:  # the length is the rod's own: a longer rod is another rod, not a
+        # check of this one (a free far end carries the load's reaction along the whole rod; a given length is the
+        # problem's)
+        domain = {k: 0.0 for k in ERROR_FIELDS}
     else:
         domain, rods = _domain_part(run, seq, d_0, r_0, q0, qc["fit_window"], qf["wavenumber"])
         for name, length, d, r, q in rods:  # the coarsest grid's rod of this length, and its longer two
