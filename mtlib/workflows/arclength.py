@@ -5,12 +5,15 @@ state from ``parameter = start`` towards ``stop`` on a fixed grid (:func:`mtlib.
 secant predictor, Keller's arclength corrector, step control), so it passes folds where the parameter turns back.
 Every point carries its Morse index (0: stable). The events:
 
-- **folds**, each located by the parabola through the points around it, on three grids h, 2h, 4h; the reported
-  value is the Richardson extrapolation over (h, 2h) and its error 3|R_h − R_2h|/15 plus the parabola's, as for
-  the fields of the full numerics (the continuation is second order in h);
-- **stability changes** (where the Morse index changes between points);
-- the **branch point** where the buckled branch meets the straight rod: the discrete onset load of the grid, when
-  the branch reaches it (``parameter="phi"``).
+- **folds**, each located exactly on each of three grids h, 2h, 4h (:func:`mtlib.methods.full.arclength.refine_fold`:
+  the extremum of λ with a state coordinate held fixed, to ~1e-13); the reported value is the Richardson
+  extrapolation R_h over (h, 2h) and its error 3|R_h − R_2h|/15, as for the fields of the full numerics (the
+  continuation is second order in h, its next term h⁴: measured against solve_bvp's fold, the error is 3x the
+  actual one);
+- **stability changes** (where the Morse index changes between points): at a fold, the fold's value and error;
+  elsewhere between the two points ± half their distance;
+- the **branch point** where the buckled branch meets the straight rod, when it reaches it (``parameter="phi"``):
+  the straight rod's onset load on the three grids, extrapolated the same way, with its error.
 
 A subcritical medium — softening first, stiffening at larger strain, e.g. ``u**2/2 - a*u**4/4 + u**6/6`` — has its
 buckled branch below φ = 2: it starts on the stable large-amplitude state, turns at a fold φ_f < 2 and comes back
@@ -51,9 +54,10 @@ MODEL_PARAMETERS = ("phi", "eps", "eta", "us")
 
 @dataclass
 class ArcBranch:
-    """A branch: ``points`` (value, energy, amplitude, morse_index), ``folds`` (value, error, amplitude, grids),
-    ``stability_changes`` (value between the two points ± half their distance, from → to), ``branch_point`` (the straight rod's onset on
-    the grid if the branch reached it, else None), ``stop`` (why it ended), the grid, and ``wall_time_s``."""
+    """A branch: ``points`` (value, energy, amplitude, morse_index), ``folds`` (value, error, amplitude, on_grids),
+    ``stability_changes`` (value, error, morse_from, morse_to, at_fold: the index of the fold it is, or None),
+    ``branch_point`` (the straight rod's onset, extrapolated over the grids, if the branch reached it, else None) with
+    ``branch_point_error`` and ``branch_point_on_grids``, ``stop`` (why it ended), the grid, and ``wall_time_s``."""
 
     parameter: str
     points: list
@@ -65,6 +69,8 @@ class ArcBranch:
     spacing: float
     wall_time_s: float = 0.0
     messages: list = field(default_factory=list)
+    branch_point_error: float | None = None
+    branch_point_on_grids: list | None = None
 
     def table(self) -> list[dict]:
         return [dict(value=p["lam"], energy=p["energy"], amplitude=p["amplitude"], morse_index=p["morse_index"])
@@ -101,16 +107,15 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
             for h in (spacing, 2 * spacing, 4 * spacing)]
     fine = runs[0]
     folds = _folds_refined(runs)
-    # a stability change lies between two points: its value is their midpoint, its error half their distance
-    changes = [dict(value=0.5 * (p["lam"] + q["lam"]), error=0.5 * abs(q["lam"] - p["lam"]),
-                    morse_from=p["morse_index"], morse_to=q["morse_index"])
-               for p, q in zip(fine["points"], fine["points"][1:]) if p["morse_index"] != q["morse_index"]]
-    bp = fine.get("onset")
-    if name == "phi" and fine["stop"] == "reached the straight rod":
-        bp = onset_load(_disc(params, name, L, spacing)(0.0))
+    changes = _stability_changes(fine, folds)
+    bp = bp_err = bp_grids = None
+    if "onset" in fine or (name == "phi" and fine["stop"] == "reached the straight rod"):
+        bp_grids = [onset_load(_disc(params, name, L, h)(0.0)) for h in (spacing, 2 * spacing, 4 * spacing)]
+        bp, bp_err = _richardson3(bp_grids)
     return ArcBranch(parameter=name, points=[{k: v for k, v in p.items() if k != "y"} for p in fine["points"]],
                      folds=folds, stability_changes=changes, branch_point=bp, stop=fine["stop"], length=L,
-                     spacing=spacing, wall_time_s=time.perf_counter() - t0)
+                     spacing=spacing, wall_time_s=time.perf_counter() - t0, branch_point_error=bp_err,
+                     branch_point_on_grids=bp_grids)
 
 
 def _problem(parameter, start, stop, phi, eps, eta, medium, us, medium_params):
@@ -218,16 +223,36 @@ def _start_state(d: Discretisation, initial):
 
 
 def _folds_refined(runs):
-    """The folds of the finest run, Richardson-extrapolated over the three grids (matched in order)."""
+    """The folds of the finest run, Richardson-extrapolated over the three grids (matched in order): R_h and its error
+    3|R_h − R_2h|/15 (:func:`_richardson3`) plus what the grids' own fold values carry into R_h = (4λ_h − λ_2h)/3."""
     per = [r["folds"] for r in runs]
     out = []
     for k, f in enumerate(per[0]):
         row = dict(value=f["lam"], error=math.nan, amplitude=f["amplitude"], on_grids=[f["lam"]])
         if all(len(p) > k for p in per[1:]):
-            l1, l2, l4 = f["lam"], per[1][k]["lam"], per[2][k]["lam"]
-            r1, r2 = l1 + (l1 - l2) / 3, l2 + (l2 - l4) / 3
-            row.update(value=r1, error=3 * abs(r1 - r2) / 15 + f["error"], on_grids=[l1, l2, l4])
+            grids = [f["lam"], per[1][k]["lam"], per[2][k]["lam"]]
+            value, error = _richardson3(grids)
+            row.update(value=value, error=error + (4 * f["error"] + per[1][k]["error"]) / 3, on_grids=grids)
         out.append(row)
+    return out
+
+
+def _stability_changes(run, folds):
+    """Where the Morse index changes between consecutive points of ``run``: if a fold of the run lies between them and
+    the index changes by one, that fold (its extrapolated value and error, ``at_fold`` its index in ``folds``), else
+    the two points' midpoint ± half their distance."""
+    at = {f["segment"]: i for i, f in enumerate(run["folds"]) if f.get("segment") is not None}
+    out = []
+    for j, (p, q) in enumerate(zip(run["points"], run["points"][1:])):
+        if p["morse_index"] == q["morse_index"]:
+            continue
+        i = at.get(j) if abs(q["morse_index"] - p["morse_index"]) == 1 else None
+        if i is not None and math.isfinite(folds[i]["error"]):
+            out.append(dict(value=folds[i]["value"], error=folds[i]["error"], morse_from=p["morse_index"],
+                            morse_to=q["morse_index"], at_fold=i))
+        else:
+            out.append(dict(value=0.5 * (p["lam"] + q["lam"]), error=0.5 * abs(q["lam"] - p["lam"]),
+                            morse_from=p["morse_index"], morse_to=q["morse_index"], at_fold=None))
     return out
 
 

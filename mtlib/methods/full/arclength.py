@@ -13,18 +13,24 @@ failed ones. Each point carries its energy, max|u| and Morse index (:func:`.stab
 
 ``locate_folds(points, h)``: the folds (where λ turns), each at the vertex of the parabola λ(s) through the three
 points around it, with the distance to the cubic's extremum through four as its error; the steps shrink to an
-eighth of the first one around a fold, so that the points there are close.
+eighth of the first one around a fold, so that the points there are close. That fit is good to only ~1e-6 (the
+points around a fold are unevenly spaced), so ``refine_fold`` then locates each fold exactly on the grid: it fixes
+the coordinate c(y) = h ℓ·y along the secant ℓ through the points on either side and solves ∇E(y; λ) = 0, c(y) = c₀
+for (y, λ) with the same corrector (the arclength condition with τ = (ℓ, 0)). c is regular through the fold (ℓ is
+nearly its null vector), λ(c₀) has its extremum there and the extremum's value is quadratically insensitive to c₀:
+a bounded Brent search over c₀ between the neighbours gives the grid's fold to ~1e-13.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from .deflation import equilibrium_newton
 from .stability import morse_index
 
-__all__ = ["continue_branch", "locate_folds"]
+__all__ = ["continue_branch", "locate_folds", "refine_fold"]
 
 
 def _dlam_gradient(disc, y, lam, delta):
@@ -81,8 +87,8 @@ def continue_branch(disc, y0, lam0, lam_range, *, ds=0.05, ds_min=1e-4, ds_max=0
     reaches the straight rod: a pitchfork, not a fold), ``max_points`` are made, or ds
     falls below ``ds_min``. ``direction`` = ±1 is the sign of the first step in λ.
 
-    Returns a dict: ``points`` (lam, y, energy, amplitude, morse_index), ``folds`` (:func:`locate_folds`),
-    ``stop`` (why it ended).
+    Returns a dict: ``points`` (lam, y, energy, amplitude, morse_index), ``folds`` (:func:`locate_folds`, each
+    located exactly on the grid by :func:`refine_fold`), ``stop`` (why it ended).
     """
     d0 = disc(lam0)
     first = equilibrium_newton(d0, y0)
@@ -120,7 +126,7 @@ def continue_branch(disc, y0, lam0, lam_range, *, ds=0.05, ds_min=1e-4, ds_max=0
         if pts[-1]["amplitude"] < min_amplitude:
             stop = "reached the straight rod"
             break
-    return dict(points=pts, folds=locate_folds(pts, d0.h), stop=stop)
+    return dict(points=pts, folds=[refine_fold(disc, pts, f) for f in locate_folds(pts, d0.h)], stop=stop)
 
 
 def locate_folds(points, h) -> list[dict]:
@@ -155,3 +161,53 @@ def _extremum(s, lam, degree, near) -> float:
 def _step(p, q, h):
     dy = q["y"] - p["y"]
     return math.sqrt(h * float(np.dot(dy, dy))), q["lam"] - p["lam"]
+
+
+#: the bounded search's tolerance in c₀, relative to the bracket; the corrector's tolerance there
+FOLD_XTOL, FOLD_TOL = 1e-8, 1e-10
+
+
+def refine_fold(disc, points, fold) -> dict:
+    """The fold ``fold`` of :func:`locate_folds` located exactly on the grid (see the module docstring): λ at the
+    extremum of λ(c₀) over c₀ between the points on either side of the fold's point (once more between the next ones if
+    the extremum lies at that bracket's end), each λ(c₀) by the corrector from the nearest state already solved.
+    Returns ``fold`` with ``lam`` the grid's fold, ``error`` the largest change of λ when c₀ moves by the search's
+    tolerance (round-off and the location together), ``amplitude`` max|u| of the fold's state, ``y`` that state,
+    ``segment`` j (the fold lies between points j and j + 1), ``parabola`` the fit's value, and ``exact`` True; if the
+    corrector fails or no interior extremum is found, ``fold`` as it was with ``exact`` False."""
+    k = fold["index"]
+    h = disc(points[k]["lam"]).h
+    ell = points[k + 1]["y"] - points[k - 1]["y"]
+    ell = ell / math.sqrt(h * float(np.dot(ell, ell)))
+    solved = [(h * float(np.dot(ell, p["y"])), p["y"], p["lam"]) for p in points]
+    sign = 1.0 if points[k]["lam"] < points[k - 1]["lam"] else -1.0  # a minimum of λ, or a maximum
+
+    def lam_at(c0):
+        c, y, lam = min(solved, key=lambda t: abs(t[0] - c0))
+        got = _corrector(disc, y + (c0 - c) * ell, lam, ell, 0.0, tol=FOLD_TOL)
+        if got is None:
+            raise ArithmeticError(f"the corrector failed at c = {c0}")
+        solved.append((c0, got[0], got[1]))
+        return got[1]
+
+    for width in (1, 2):
+        if k - width < 0 or k + width >= len(points):
+            break
+        lo, hi = sorted((solved[k - width][0], solved[k + width][0]))
+        xatol = FOLD_XTOL * (hi - lo)
+        try:
+            r = minimize_scalar(lambda c0: sign * lam_at(c0), bounds=(lo, hi), method="bounded",
+                                options=dict(xatol=xatol))
+            if not (r.success and lo + 3 * xatol < r.x < hi - 3 * xatol):
+                continue  # at the bracket's end: the extremum lies beyond it
+            lam = lam_at(r.x)
+            y = solved[-1][1]
+            spread = max(abs(lam_at(r.x + s * xatol) - lam) for s in (-1.0, 1.0))
+        except ArithmeticError:
+            break
+        u = disc(lam).full_u(y)
+        cs = [t[0] for t in solved[:len(points)]]
+        segment = k - 1 if (r.x - cs[k]) * (cs[k + 1] - cs[k]) < 0 else k
+        return dict(fold, lam=float(lam), error=float(spread) + 1e-14, amplitude=float(np.max(np.abs(u))), y=y,
+                    segment=segment, parabola=fold["lam"], exact=True)
+    return dict(fold, segment=None, parabola=fold["lam"], exact=False)
