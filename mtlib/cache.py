@@ -10,7 +10,11 @@ derivation file changes every key, so a stale derivation is never trusted.
 ``{"key", "fingerprint", "sha256", "value"}``: SymPy objects are stored as ``srepr`` strings and read back
 by :func:`from_srepr`, which walks the syntax tree and builds only the SymPy classes of
 :data:`SREPR_CLASSES` from literal arguments (nothing is evaluated as Python); dicts, tuples and lists
-are tagged, numbers and strings are JSON's own. An entry whose key, fingerprint or content hash does not
+are tagged, numbers and strings are JSON's own. Names are data that ``sp.lambdify`` later prints as
+code, so a Symbol's name must be a plain ASCII identifier (:func:`is_safe_name`: no keyword, no leading
+``_``, at most 64 characters) and a Function's one of the derivations' own (:data:`SREPR_FUNCTIONS`);
+numbers are finite and at most 1e300, text, syntax tree and nesting are bounded; and
+:func:`check_lambdify_names` checks the same again right before a kernel is lambdified. An entry whose key, fingerprint or content hash does not
 match, or that cannot be read or decoded, is ignored and recomputed (and rewritten). Pickles of older
 versions (``*.pkl``) are never read. A cache directory that cannot be made, read or written means
 "compute without caching", with one warning per process. The content hash detects corruption and foreign
@@ -34,6 +38,7 @@ from __future__ import annotations
 import ast
 import hashlib
 import json
+import keyword
 import math
 import os
 import re
@@ -55,8 +60,18 @@ SREPR_CLASSES = ("Symbol", "Integer", "Rational", "Float", "Add", "Mul", "Pow", 
                  "cosh", "sinh", "tanh", "cos", "sin", "besseli", "besselk", "Min", "Max", "Piecewise",
                  "ExprCondPair", "Equality", "Unequality", "StrictLessThan", "LessThan", "StrictGreaterThan",
                  "GreaterThan", "And", "Or", "Not", "Tuple", "Dict", "Derivative", "Function")
-#: the SymPy constants an entry may contain, by their srepr name
-SREPR_CONSTANTS = ("pi", "E", "I", "oo", "zoo", "nan", "true", "false")
+#: the SymPy constants an entry may contain, by their srepr name (no undefined ``nan`` or ``zoo``)
+SREPR_CONSTANTS = ("pi", "E", "I", "oo", "true", "false")
+#: the undefined functions (``Function('A')``) the derivations' values contain: a Function of any other name is
+#: refused (SymPy's own functions are stored by class, as the names of SREPR_CLASSES)
+SREPR_FUNCTIONS = ("A", "B", "V", "W")
+#: the longest name a Symbol or Function may have
+MAX_NAME_LENGTH = 64
+#: the largest srepr text (characters), syntax tree (nodes) and nesting (of calls; of tagged JSON data) read back:
+#: the derivations' largest are about 2,000 characters, 600 nodes, 10 levels of calls and 3 of data
+MAX_SREPR_CHARS, MAX_SREPR_NODES, MAX_SREPR_DEPTH, MAX_DATA_DEPTH = 2**20, 200_000, 200, 32
+#: the largest magnitude of a number literal read back (integers, a rational's parts, floats)
+MAX_NUMBER = 10**300
 #: the cache files of this module (and the pickles of older versions, which clear_cache removes)
 _ENTRY_NAME = re.compile(r"^[A-Za-z0-9_]+-[0-9a-f]{24}\.(json|pkl)$")
 _WARNED = False
@@ -120,8 +135,10 @@ def encode(value):
     raise TypeError(f"a {type(value).__name__} cannot be stored in the derivation cache")
 
 
-def decode(data):
+def decode(data, _depth: int = 0):
     """The value :func:`encode` stored as ``data`` (raises ValueError for anything it did not write)."""
+    if _depth > MAX_DATA_DEPTH:
+        raise ValueError(f"cache data nested deeper than {MAX_DATA_DEPTH} levels is not an encoded value")
     if data is None or isinstance(data, (bool, int, float, str)):
         return data
     if not (isinstance(data, dict) and len(data) == 1):
@@ -132,10 +149,10 @@ def decode(data):
     if tag == "float" and item in ("inf", "-inf", "nan"):
         return float(item)
     if tag in ("tuple", "list") and isinstance(item, list):
-        items = [decode(v) for v in item]
+        items = [decode(v, _depth + 1) for v in item]
         return tuple(items) if tag == "tuple" else items
     if tag == "dict" and isinstance(item, list) and all(isinstance(p, list) and len(p) == 2 for p in item):
-        return {decode(k): decode(v) for k, v in item}
+        return {decode(k, _depth + 1): decode(v, _depth + 1) for k, v in item}
     raise ValueError(f"cache data with tag {tag!r} is not an encoded value")
 
 
@@ -153,12 +170,24 @@ def from_srepr(text: str):
 
     Only the names of :data:`SREPR_CLASSES` and :data:`SREPR_CONSTANTS` are known, called with literal
     arguments (numbers, strings where SymPy takes a name) and the keyword arguments srepr writes (a
-    symbol's assumptions, a float's precision); anything else raises ValueError.
+    symbol's assumptions, a float's precision); anything else raises ValueError. A Symbol's name must be
+    a plain identifier (:func:`is_safe_name`: ``sp.lambdify`` prints names verbatim as code), a Function's
+    one of :data:`SREPR_FUNCTIONS`; numbers are finite and at most :data:`MAX_NUMBER` in magnitude, and
+    the text, its syntax tree and its nesting are bounded (:data:`MAX_SREPR_CHARS` and the like).
+
+    >>> from_srepr('Symbol("print(1) or x")')
+    Traceback (most recent call last):
+    ...
+    ValueError: srepr text: the Symbol name 'print(1) or x' is not a plain identifier
     """
+    if not isinstance(text, str) or len(text) > MAX_SREPR_CHARS:
+        raise ValueError(f"srepr text is not a string of at most {MAX_SREPR_CHARS} characters")
     try:
         tree = ast.parse(text, mode="eval")
     except (SyntaxError, ValueError, MemoryError, RecursionError) as exc:
         raise ValueError(f"srepr text is not an expression ({type(exc).__name__})") from None
+    if sum(1 for _ in ast.walk(tree)) > MAX_SREPR_NODES:
+        raise ValueError(f"srepr text has more than {MAX_SREPR_NODES} syntax nodes")
     try:
         return _srepr_node(tree.body, _srepr_names())
     except ValueError:
@@ -167,7 +196,9 @@ def from_srepr(text: str):
         raise ValueError(f"srepr text cannot be built ({type(exc).__name__})") from None
 
 
-def _srepr_node(node, names):
+def _srepr_node(node, names, depth=0):
+    if depth > MAX_SREPR_DEPTH:
+        raise ValueError(f"srepr text: calls nested deeper than {MAX_SREPR_DEPTH} levels")
     if isinstance(node, ast.Name) and node.id in SREPR_CONSTANTS:
         return names[node.id]
     if not isinstance(node, ast.Call):
@@ -175,7 +206,9 @@ def _srepr_node(node, names):
     func = node.func
     if isinstance(func, ast.Call) and isinstance(func.func, ast.Name) and func.func.id == "Function":
         # Function('A')(X): an undefined function applied
-        return _srepr_node(func, names)(*[_srepr_node(a, names) for a in node.args])
+        if node.keywords:
+            raise ValueError("srepr text: an undefined function is applied with keyword arguments")
+        return _srepr_node(func, names, depth + 1)(*[_srepr_node(a, names, depth + 1) for a in node.args])
     if not (isinstance(func, ast.Name) and func.id in SREPR_CLASSES):
         what = (f"a call of {func.id}" if isinstance(func, ast.Name) else
                 f"attribute access (.{func.attr})" if isinstance(func, ast.Attribute) else type(func).__name__)
@@ -184,7 +217,7 @@ def _srepr_node(node, names):
         return _srepr_atom(func.id, node, names)
     if node.keywords:
         raise ValueError(f"srepr text: {func.id} takes no keyword arguments here")
-    args = [_srepr_node(a, names) for a in node.args]
+    args = [_srepr_node(a, names, depth + 1) for a in node.args]
     if func.id == "Pow":
         _check_power(*args)
     return names[func.id](*args)
@@ -199,6 +232,11 @@ def _srepr_atom(name, node, names):
     if name in ("Symbol", "Function"):
         ok = (len(args) == 1 and isinstance(args[0], str)
               and all(k in _assume_defined and isinstance(v, bool) for k, v in kwargs.items()))
+        if ok and not is_safe_name(args[0]):
+            raise ValueError(f"srepr text: the {name} name {args[0][:80]!r} is not a plain identifier")
+        if ok and name == "Function" and args[0] not in SREPR_FUNCTIONS:
+            raise ValueError(f"srepr text: Function({args[0]!r}) is none of the derivations' functions "
+                             f"{', '.join(SREPR_FUNCTIONS)} (SREPR_FUNCTIONS)")
     elif name == "Float":
         ok = (len(args) == 1 and isinstance(args[0], str) and len(args[0]) <= 400 and set(kwargs) <= {"precision"}
               and all(isinstance(v, int) and 1 <= v <= 10_000 for v in kwargs.values()))
@@ -206,7 +244,10 @@ def _srepr_atom(name, node, names):
         ok = 1 <= len(args) <= 2 and not kwargs and all(isinstance(a, int) and not isinstance(a, bool) for a in args)
     if not ok:
         raise ValueError(f"srepr text: {name} with these arguments is not what srepr writes")
-    return names[name](*args, **kwargs)
+    value = names[name](*args, **kwargs)
+    if name == "Float" and not (value.is_finite and abs(value) <= MAX_NUMBER):
+        raise ValueError(f"srepr text: Float({args[0][:40]!r}) is not a finite number of magnitude <= 1e300")
+    return value
 
 
 def _literal(node):
@@ -216,8 +257,55 @@ def _literal(node):
         if isinstance(val, int) and not isinstance(val, bool):
             return -val
     elif isinstance(node, ast.Constant) and isinstance(node.value, (int, str)):
+        if isinstance(node.value, int) and abs(node.value) > MAX_NUMBER:
+            raise ValueError("srepr text: an integer literal is larger than 1e300")
         return node.value
     raise ValueError("srepr text: an argument is not a literal number or string")
+
+
+def is_safe_name(name) -> bool:
+    """``name`` is a plain name: an ASCII Python identifier (no look-alike letters), no keyword, not beginning
+    with ``_`` (no dunders), at most :data:`MAX_NAME_LENGTH` characters. ``sp.lambdify`` prints the names of
+    symbols and functions verbatim into the Python it runs: a plain name is all such text may be.
+
+    >>> [is_safe_name(n) for n in ("eta", "u_s", "Lambda", "lambda", "__class__", "\\u0435ta", "a b", "x" * 65)]
+    [True, True, True, False, False, False, False, False]
+    """
+    return (isinstance(name, str) and 0 < len(name) <= MAX_NAME_LENGTH and name.isascii() and name.isidentifier()
+            and not keyword.iskeyword(name) and not name.startswith("_"))
+
+
+def check_lambdify_names(*objects) -> None:
+    """Raise ValueError unless ``objects`` (SymPy objects, or lists, tuples and dicts of them) are safe to hand to
+    ``sp.lambdify``: every symbol has a plain name (:func:`is_safe_name`; a Dummy is printed by number) and no
+    undefined function is applied (it would be printed as a call of a bare name, looked up among Python's
+    builtins). Called right before each ``lambdify`` of an expression that came from the cache or from text.
+
+    >>> import sympy as sp
+    >>> check_lambdify_names([sp.exp(-sp.Symbol("x"))], (sp.Symbol("x"),))
+    >>> check_lambdify_names(sp.Symbol("open") + sp.Function("open")(1))
+    Traceback (most recent call last):
+    ...
+    ValueError: cannot lambdify: the undefined function open(1) would be called by its bare name
+    """
+    import sympy as sp
+    from sympy.core.function import AppliedUndef
+
+    pending = list(objects)
+    while pending:
+        obj = pending.pop()
+        if isinstance(obj, dict):
+            pending.extend(obj.keys())
+            pending.extend(obj.values())
+        elif isinstance(obj, (list, tuple)):
+            pending.extend(obj)
+        elif hasattr(obj, "atoms"):  # sp.Basic, and SymPy's matrices
+            for f in obj.atoms(AppliedUndef):
+                raise ValueError(f"cannot lambdify: the undefined function {str(f)[:80]} would be called by its "
+                                 "bare name")
+            for s in obj.atoms(sp.Symbol):
+                if not isinstance(s, sp.Dummy) and not is_safe_name(s.name):
+                    raise ValueError(f"cannot lambdify: the symbol name {s.name[:80]!r} is not a plain identifier")
 
 
 def _check_power(base, exp) -> None:

@@ -272,3 +272,206 @@ def test_clear_cache_removes_entries_and_old_pickles_only(cache_dir):
     (cache_dir / "notes.json").write_text("{}")
     assert cache.clear_cache() == 2
     assert [p.name for p in cache_dir.iterdir()] == ["notes.json"]
+
+
+# --- names are data too: lambdify prints them verbatim as code (issue 28) --------------------------
+
+def _code_as_name(sentinel, kind):
+    """srepr text of a name that is Python code: lambdify would print it verbatim into the kernel's source,
+    which runs it and then goes on to the right value (0 added, or sign(0) = 0)."""
+    code = f"__import__('os').system('touch {sentinel}') and 0"
+    if kind == "Symbol":
+        return f'Symbol("({code})")'
+    return f'Function("({code}) or sign")(Integer(0))'
+
+
+def _poisoned(value, term):
+    """The encoded ``value`` with ``term`` added to every SymPy expression in it."""
+    (tag, item), = value.items() if isinstance(value, dict) else ((None, None),)
+    if tag == "sympy":
+        return {"sympy": f"Add({term}, {item})"}
+    if tag == "dict":
+        return {"dict": [[k, _poisoned(v, term)] for k, v in item]}
+    if tag in ("tuple", "list"):
+        return {tag: [_poisoned(v, term) for v in item]}
+    return value
+
+
+def _poison_directory(directory, term):
+    """Rewrite every entry of ``directory`` with ``term`` added to its expressions, its sha256 recomputed
+    (what anyone who may write the cache directory can do)."""
+    paths = sorted(directory.glob("*.json"))
+    assert paths
+    for path in paths:
+        entry = json.loads(path.read_text())
+        entry["value"] = _poisoned(entry["value"], term)
+        entry["sha256"] = cache._digest(entry["value"])
+        path.write_text(json.dumps(entry))
+    return paths
+
+
+_UNSAFE_NAMES = {
+    "code": "(__import__('os').system('true') and 0)",
+    "code or sign": "(__import__('os').system('true') and 0) or sign",
+    "look-alike": "\u0435ta",  # Cyrillic e: an identifier, but not the model's eta
+    "look-alike digit": "x\u0661",  # Arabic-Indic one
+    "dunder": "__class__",
+    "private": "_x",
+    "keyword": "lambda",
+    "keyword None": "None",
+    "too long": "x" * 65,
+    "empty": "",
+    "space": "a b",
+    "newline": "x\ny",
+}
+
+
+@pytest.mark.parametrize("kind", ["Symbol", "Function"])
+@pytest.mark.parametrize("name", list(_UNSAFE_NAMES.values()), ids=list(_UNSAFE_NAMES))
+def test_a_symbol_or_function_name_that_is_not_a_plain_identifier_is_refused(kind, name):
+    text = f"{kind}({name!r})" + ("(Symbol('x'))" if kind == "Function" else "")
+    with pytest.raises(ValueError, match="not a plain identifier"):
+        cache.from_srepr(text)
+    with pytest.raises(ValueError, match="not a plain identifier"):
+        cache.from_srepr(f"Add(Symbol('x'), {text})")  # nested too
+
+
+@pytest.mark.parametrize("name", ["C", "open", "exec", "sign", "f"])
+def test_a_function_name_the_derivations_do_not_use_is_refused(name):
+    with pytest.raises(ValueError, match="SREPR_FUNCTIONS"):
+        cache.from_srepr(f"Function({name!r})(Symbol('x'))")
+    for name in cache.SREPR_FUNCTIONS:
+        assert cache.from_srepr(f"Function({name!r})(Symbol('x'))") == sp.Function(name)(sp.Symbol("x"))
+
+
+@pytest.mark.parametrize("text", [
+    "Float('inf')", "Float('-inf')", "Float('nan')", "Float('1e301')", "Float('-2e305', precision=53)",
+    "Integer(" + "9" * 301 + ")", "Rational(1, " + "7" * 302 + ")", "nan", "zoo", "Add(Symbol('x'), nan)",
+    "Add(" * 300 + "Symbol('x')" + ")" * 300, "Add(" + ", ".join(["Integer(1)"] * 70_000) + ")",
+    "Function('A', real=True)(Symbol('x'), evaluate=False)",
+])
+def test_non_finite_huge_or_too_deep_values_are_refused(text):
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError):
+        cache.from_srepr(text)
+    assert time.perf_counter() - t0 < 2.0
+
+
+def test_data_nested_too_deep_is_refused():
+    data = 1
+    for _ in range(cache.MAX_DATA_DEPTH + 2):
+        data = {"list": [data]}
+    with pytest.raises(ValueError, match="nested deeper"):
+        cache.decode(data)
+
+
+def test_every_name_the_derivations_store_is_accepted(derived):
+    _, directory = derived
+    names = set()
+    for path in directory.glob("*.json"):
+        text = path.read_text()
+        names.update(n for n in cache.SREPR_FUNCTIONS if f"Function('{n}')" in text)
+    assert names == set(cache.SREPR_FUNCTIONS)  # the whitelist is exactly what the derivations use
+
+
+@pytest.mark.parametrize("kind", ["Symbol", "Function"])
+def test_a_cache_entry_whose_name_is_code_is_rederived_and_runs_nothing(cache_dir, tmp_path, kind):
+    sentinel = tmp_path / "MARK"
+    value = {"Lambda": sp.sqrt(12 * sp.Symbol("eta", positive=True)), "pair": (sp.Symbol("x") + 1, "a")}
+    calls, compute = _counted(value)
+    cache.disk_cached("t", (u**2,), compute)
+    [path] = _poison_directory(cache_dir, _code_as_name(sentinel, kind))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a refused entry is ignored quietly, as a corrupt one
+        assert cache._same(cache.disk_cached("t", (u**2,), compute), value) and len(calls) == 2
+    assert "__import__" not in path.read_text()  # rewritten
+    assert cache._same(cache.disk_cached("t", (u**2,), compute), value) and len(calls) == 2
+    assert not sentinel.exists()
+
+
+def test_lambdify_check_refuses_unsafe_names_and_undefined_functions():
+    x = sp.Symbol("x")
+    cache.check_lambdify_names((x,), [sp.exp(-x), {"k": sp.Dummy("not a name") * x}])
+    for bad in [sp.Symbol(_UNSAFE_NAMES["code"]), sp.Symbol("\u0435ta") * x, [x, (sp.Symbol("__class__"),)],
+                {"a": sp.Symbol("lambda")}, sp.Function("A")(x), sp.Function("open")(0) + 1,
+                sp.Derivative(sp.Function("A")(x), x)]:
+        with pytest.raises(ValueError, match="cannot lambdify"):
+            cache.check_lambdify_names((x,), bad)
+
+
+def test_the_kernels_check_names_before_lambdify():
+    from mtlib.symbolic import kernels
+
+    x = sp.Symbol("x")
+    assert kernels._lambdify((x,), x + 1, ("x",))(2.0) == 3.0
+    with pytest.raises(ValueError, match="cannot lambdify"):
+        kernels._lambdify((x,), x + sp.Symbol(_UNSAFE_NAMES["code"]), ("x",))
+
+
+_SOLVE = ["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--json"]
+
+
+def _result(stdout):
+    out = json.loads(stdout)
+    out.pop("wall_time_s")
+    return out
+
+
+def _clear_memory(monkeypatch):
+    """Forget every derivation and kernel this process holds, so that the next solve reads the cache."""
+    from mtlib.symbolic import ansatz_energy
+
+    monkeypatch.setattr(ansatz_energy, "_MEMORY", {})
+    for name, module in list(sys.modules.items()):
+        if name == "mtlib" or name.startswith("mtlib."):
+            for obj in list(vars(module).values()):
+                if callable(getattr(obj, "cache_clear", None)) and getattr(obj, "__module__", "") == name:
+                    obj.cache_clear()
+
+
+def test_the_issue_28_attack_in_process(cache_dir, tmp_path, monkeypatch, capsys):
+    """A cache entry whose expressions carry Symbol("(__import__('os').system('touch MARK') and 0)"), its sha256
+    recomputed, ran that code on the next solve (and printed the right result): now it is re-derived."""
+    from mtlib.interfaces import cli
+
+    sentinel = tmp_path / "MARK"
+    _clear_memory(monkeypatch)
+    assert cli.main(_SOLVE) == 0
+    expected = _result(capsys.readouterr().out)
+    paths = _poison_directory(cache_dir, _code_as_name(sentinel, "Symbol"))
+    _clear_memory(monkeypatch)
+    assert cli.main(_SOLVE) == 0
+    assert _result(capsys.readouterr().out) == expected
+    assert not sentinel.exists()
+    read = [p for p in paths if "__import__" not in p.read_text()]
+    assert any(p.name.startswith("asymptotic_results-") for p in read), read  # the entry the attack used was read
+    _clear_memory(monkeypatch)  # what this process derived from the temporary cache is not kept
+
+
+@pytest.fixture(scope="module")
+def solved(tmp_path_factory):
+    """A cache directory filled by ``mtlib solve`` in a fresh interpreter, and what it printed."""
+    directory = tmp_path_factory.mktemp("solved")
+    env = dict(os.environ, MTLIB_CACHE_DIR=str(directory))
+    env.pop("MTLIB_NO_CACHE", None)
+    out = subprocess.run([sys.executable, "-m", "mtlib", *_SOLVE], env=env, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    return directory, _result(out.stdout)
+
+
+@pytest.mark.parametrize("kind", ["Symbol", "Function"])
+def test_the_issue_28_attack_on_mtlib_solve(solved, tmp_path, kind):
+    """``mtlib solve`` on a cache whose every expression carries a name that is code (sha256 recomputed): the
+    marker file never appears and the printed result is the same."""
+    source, expected = solved
+    directory = tmp_path / "cache"
+    shutil.copytree(source, directory)
+    sentinel = tmp_path / "MARK"
+    paths = _poison_directory(directory, _code_as_name(sentinel, kind))
+    env = dict(os.environ, MTLIB_CACHE_DIR=str(directory))
+    env.pop("MTLIB_NO_CACHE", None)
+    out = subprocess.run([sys.executable, "-m", "mtlib", *_SOLVE], env=env, capture_output=True, text=True, timeout=300)
+    assert not sentinel.exists()
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert _result(out.stdout) == expected
+    assert all("__import__" not in p.read_text() for p in paths if p.name.startswith("asymptotic_results-"))

@@ -16,6 +16,9 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+from ..cache import check_lambdify_names
+
+
 def _arguments(medium: str):
     import mtlib.model as model
     from . import ansatz_energy as symbolic
@@ -28,6 +31,7 @@ def _arguments(medium: str):
 def _lambdify(args, expr, names):
     import sympy as sp
 
+    check_lambdify_names(args, expr)  # lambdify prints names verbatim as code: plain identifiers only
     fn = sp.lambdify(args, expr, modules="numpy", cse=True)
     fn.args = tuple(names)
     return fn
