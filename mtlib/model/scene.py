@@ -65,7 +65,7 @@ class Scene:
                                  "notebook 13)")
             object.__setattr__(self, "length", length)
         if self.far_end is not None:
-            if self.far_end not in FAR_ENDS:
+            if not isinstance(self.far_end, str) or self.far_end not in FAR_ENDS:
                 raise ValueError(f"parameter far_end={self.far_end!r} is unknown; allowed: {list(FAR_ENDS)}")
             if self.length is None and self.far_end == "hinged":  # the semi-infinite rod's own truncation
                 object.__setattr__(self, "far_end", None)
