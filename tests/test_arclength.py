@@ -1,14 +1,27 @@
 """Pseudo-arclength branches: through folds, with the Morse index along, the folds converged under grid
-refinement and independent of the domain, the branch point at the onset, and clear refusals."""
+refinement, independent of the domain and bounding an independent continuation (solve_bvp, tests/fold_check.py),
+the branch point at the onset, and clear refusals."""
+import math
+import pathlib
+import time
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 import mtlib
+from fold_check import bvp_fold
+from mtlib.methods.full.arclength import continue_branch
 from mtlib.methods.full.discretisation import Discretisation
 from mtlib.methods.full.minimise import newton_minimise
 from mtlib.model import Params
 
 SUB = "u**2/2 - a*u**4/4 + u**6/6"
+#: a second softening-then-stiffening medium, stiffened by u^8 instead of u^6
+OCTIC = "u**2/2 - a*u**4/4 + b*u**8/8"
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+#: the folds (and the branch point) of the README's call as README.md and docs/physics.md quote them
+QUOTED_FOLDS, QUOTED_ONSET = ("1.975937", "2.03083765"), "2.000104"
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +41,75 @@ def test_the_subcritical_branch_turns_at_a_fold_below_two_and_again_above(s_curv
     morse = [p["morse_index"] for p in b.points]
     assert morse[0] == 0 and 1 in morse and morse[-1] == 0
     assert [(c["morse_from"], c["morse_to"]) for c in b.stability_changes] == [(0, 1), (1, 0)]
+    # each stability change is a fold, and carries the fold's value and error
+    assert [(c["at_fold"], c["value"], c["error"]) for c in b.stability_changes] == \
+        [(i, f["value"], f["error"]) for i, f in enumerate(b.folds)]
     assert b.stop == "reached the straight rod" and abs(b.branch_point - 2.0) < 1e-3
+
+
+def _start(medium, phi, amplitude, decay_length, **medium_params):
+    """A stable state of the hinged rod of length 120 (h = 0.1) at ``phi``: the start profile of bvp_fold."""
+    d = Discretisation(Params(phi=phi, eps=0.1, medium=medium, medium_params=medium_params), 120.0, 1200)
+    r = newton_minimise(d, d.initial_guess(amplitude, decay_length))
+    assert r["converged"] and r["lambda_min"] > 0
+    return d.x, d.full_u(r["y"]), d.v(r["y"]), phi
+
+
+def _check_fold(fold, start, dW, kind):
+    """The fold lies within its error of solve_bvp's fold (v(0) continued, φ free: good to ~1e-10 at tol 1e-8, the
+    change to tol 1e-9), and the error is no wider than 10x the actual one (measured: 3x). Returns the actual error."""
+    phi_f, _, _ = bvp_fold(*start, 0.1, dW, kind, tol=1e-8)
+    actual = abs(fold["value"] - phi_f)
+    assert actual <= fold["error"], (fold, phi_f)
+    assert fold["error"] <= 10 * actual + 1e-9, (fold, phi_f)
+    return actual
+
+
+def test_the_readme_folds_bound_an_independent_continuation(s_curve):
+    """The lower fold (stable large branch) and the upper (stable small branch) against solve_bvp's."""
+    dW = lambda u: u - u**3 + u**5  # noqa: E731
+    low, high = s_curve.folds
+    t0 = time.perf_counter()
+    _check_fold(low, _start(SUB, 1.977, 1.0, 10.0, a=1.0), dW, "min")
+    _check_fold(high, _start(SUB, 2.0305, 0.2, 40.0, a=1.0), dW, "max")
+    assert time.perf_counter() - t0 < 60
+
+
+def test_the_fold_of_another_medium_bounds_an_independent_continuation():
+    b = mtlib.branch("phi", 1.88, 1.86, bounds=(1.86, 1.9), eps=0.1, medium=OCTIC, a=1.0, b=1.0, length=120.0,
+                     ds=0.02, max_points=8)
+    assert len(b.folds) == 1 and b.folds[0]["value"] < 1.88
+    _check_fold(b.folds[0], _start(OCTIC, 1.877, 1.0, 10.0, a=1.0, b=1.0), lambda u: u - u**3 + u**7, "min")
+    assert [(c["morse_from"], c["morse_to"], c["at_fold"]) for c in b.stability_changes] == [(0, 1, 0)]
+
+
+def test_a_grids_fold_does_not_depend_on_the_continuations_points():
+    """Located exactly on the grid, the fold is the same from continuations with different steps (the parabola
+    through their points was 1e-6 off, and differently so)."""
+    params = Params(phi=1.88, eps=0.1, medium=OCTIC, medium_params={"a": 1.0, "b": 1.0})
+    disc = lambda lam: Discretisation(replace(params, phi=lam), 120.0, 300)  # noqa: E731
+    y0 = newton_minimise(disc(1.88), disc(1.88).initial_guess(1.0, 10.0))["y"]
+    folds = [continue_branch(disc, y0, 1.88, (1.86, 1.9), ds=ds, max_points=10)["folds"] for ds in (0.02, 0.013)]
+    assert [len(f) for f in folds] == [1, 1] and all(f[0]["exact"] for f in folds)
+    (a,), (b,) = folds
+    assert abs(a["lam"] - b["lam"]) < 1e-10 and max(a["error"], b["error"]) < 1e-10
+    assert abs(a["parabola"] - a["lam"]) > 1e-8 or abs(b["parabola"] - b["lam"]) > 1e-8
+
+
+def test_the_branch_point_is_the_onset_of_the_hinged_rod_within_its_error(s_curve):
+    """The continuum's onset of the hinged rod of length L: min over the modes sin(nπx/L) of k² + W''(0)/k²."""
+    k = np.arange(1, 200) * math.pi / s_curve.length
+    exact = float(np.min(k**2 + 1 / k**2))
+    assert abs(s_curve.branch_point - exact) <= s_curve.branch_point_error <= 10 * abs(s_curve.branch_point - exact)
+    assert s_curve.branch_point_on_grids[0] != s_curve.branch_point
+
+
+def test_the_quoted_folds_are_the_computed_ones(s_curve):
+    readme, physics = ((ROOT / f).read_text() for f in ("README.md", "docs/physics.md"))
+    for quoted, fold in zip(QUOTED_FOLDS, s_curve.folds):
+        assert quoted in readme and quoted in physics
+        assert abs(float(quoted) - fold["value"]) <= fold["error"]
+    assert QUOTED_ONSET in physics and abs(float(QUOTED_ONSET) - s_curve.branch_point) <= s_curve.branch_point_error
 
 
 def test_the_fold_does_not_depend_on_the_domain(s_curve):
