@@ -11,7 +11,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.mtlib-installed
 DOCS_STAMP := $(VENV)/.mtlib-docs-installed
 
-.PHONY: reproduce test fuzz test-ui docs docs-deps lab bench clean venv notebooks
+.PHONY: reproduce test test-portable fuzz test-ui docs docs-deps lab bench clean venv notebooks
 
 venv: $(STAMP)
 
@@ -30,7 +30,16 @@ notebooks: $(STAMP)
 	$(BIN)/mtlib reproduce --save
 
 test: $(STAMP)
+	$(BIN)/ruff check mtlib tests benchmarks
 	$(BIN)/python -m pytest
+
+# the whole suite again with another OpenBLAS kernel (a CI step of its own): a result that round-off decides fails
+# here. Sandybridge (AVX, no FMA) runs on every x86-64 machine of this kind and differs from the kernel OpenBLAS
+# picks for it (Haswell or Zen; SkylakeX where AVX-512 is present); PORTABLE_CORETYPE picks another. pytest's header
+# line "OpenBLAS kernels" shows the kernels in use.
+PORTABLE_CORETYPE ?= Sandybridge
+test-portable: $(STAMP)
+	OPENBLAS_CORETYPE=$(PORTABLE_CORETYPE) $(BIN)/python -m pytest
 
 # the property-based tests on new random inputs (tests/conftest.py's "explore" profile; `make test` draws the same
 # inputs every run)

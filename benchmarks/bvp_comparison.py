@@ -23,7 +23,6 @@ warm-up call of each method precedes the timing of a case.
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import platform
 import statistics

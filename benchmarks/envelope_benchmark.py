@@ -96,12 +96,12 @@ def reading(rows) -> str:
     both = [o for _, _, o in rows if "error" not in o[("variational", 1e-4)]]
     better = sum(o[env]["decay_length"] < o[("variational", 1e-4)]["decay_length"] for o in both)
     lines += [
-        f"- The envelope's error is its truncation, not its discretisation (its error_estimate at tol 1e-4 is at",
+        "- The envelope's error is its truncation, not its discretisation (its error_estimate at tol 1e-4 is at",
         f"  most {est4:.1e} relative): first order in φ − 2, nearly independent of ε. A real envelope keeps q = 1, while near",
         "  the load the local load φ − εW(X) shifts the wavenumber to √((φ − εW)/2): a relative O(φ − 2) energy",
         "  (the derivation's header counts the dropped terms as relative O(t²); this one is O(t)). So tol 1e-4",
         "  buys nothing over tol 1e-2 here, and no tol below ~1e-2 is met at φ = 2.5.",
-        f"- The variational ansatz is cheaper still (and better in energy at φ = 2.5), but its decay length is worse than",
+        "- The variational ansatz is cheaper still (and better in energy at φ = 2.5), but its decay length is worse than",
         f"  the envelope's in {better} of {len(both)} rows ({_span([o[('variational', 1e-4)]['decay_length'] for o in both])} against "
         f"{_span([o[env]['decay_length'] for o in both])}): the envelope resolves the load's boundary layer.",
         "- Grid points of the envelope grow like log(1/ε) (the full numerics: like ε^(−1/2)).",

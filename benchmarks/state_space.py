@@ -86,11 +86,11 @@ def _distinct(d, ys):
 def deflation_vs_multistart(seed=1):
     params = Params(phi=2.5, eps=EPS, eta=ETA)
     t = time.perf_counter()
-    d, roots, rounds = W._search(params, 1e-4, 6)
+    d, roots, rounds, _ = W._search(params, 1e-4, 6)
     t_defl = time.perf_counter() - t
     found_defl = _distinct(d, roots)
     t = time.perf_counter()
-    _, roots_phys, _ = W._search(params, 1e-4, 6, random_starts=0)
+    _, roots_phys, _, _ = W._search(params, 1e-4, 6, random_starts=0)
     t_phys = time.perf_counter() - t
     rng = np.random.default_rng(seed)
     roots_ms, starts, t0 = [], 0, time.perf_counter()

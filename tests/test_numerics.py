@@ -74,7 +74,7 @@ def test_observed_order_is_two():
     p = Params(phi=2.5, eps=0.1, eta=1.0)
     L = 80.0
     energies, amps = [], []
-    y_prev = None
+    y_prev = x_prev = u_prev = None
     for n in (800, 1600, 3200):
         d = Discretisation(p, L, n)
         if y_prev is None:

@@ -62,7 +62,7 @@ def test_a_root_whose_refinement_left_it_is_set_aside_and_counted():
     from mtlib.workflows import states as W
 
     params = W._params(PHI, EPS, ETA, "quartic", None, False, {})
-    d, roots, _ = W._search(params, 1e-3, 6)
+    d, roots, _, _ = W._search(params, 1e-3, 6)
     refined = [W._refine(params, d, y, 1e-3) for y in roots]
     left = [W._left_root(d, y, s) for y, s in zip(roots, refined)]
     assert sum(left) >= 1
@@ -76,25 +76,93 @@ def test_a_root_whose_refinement_left_it_is_set_aside_and_counted():
     assert found.left_root == sum(left) and len(found) + found.left_root + found.domain_modes <= len(roots)
 
 
-def test_the_random_starts_roots_are_ranked_so_that_round_off_does_not_change_which_are_kept(monkeypatch):
-    """states._ranked_roots: roots reached from more random starts first, then by energy. With the roots taken in the
-    order of the starts, a change of 1e-16 in the band assembly (w·(ca·cb) for (w·ca)·cb) swapped the last state kept at
-    Fig 1 (E = −0.0393, Morse index 4, for −0.0276, index 6). Both roundings keep the same roots now."""
-    from mtlib.methods.full import discretisation as D
+def _search_energies(phi, eps, eta, tol, n_max):
     from mtlib.workflows import states as S
 
-    params = Params(phi=PHI, eps=EPS, eta=ETA)
-    energies = []
-    for regroup in (False, True):
-        if regroup:
-            def regrouped(B, plan, w):
-                for row, cols, sl, ca, cb in plan:
-                    B[row, cols] += w[sl] * (ca * cb)
-            monkeypatch.setattr(D, "_add_stencil_pair", regrouped)
-        d, roots, _ = S._search(params, 1e-6, 6)
-        energies.append([d.energy(y) for y in roots])
-    assert len(energies[0]) == len(energies[1]) == 6
-    assert np.allclose(energies[0], energies[1], rtol=1e-9, atol=1e-12), energies
+    d, roots, _, undecided = S._search(S._params(phi, eps, eta, "quartic", None, False, {}), tol, n_max)
+    return np.array([d.energy(y) for y in roots]), undecided
+
+
+@pytest.mark.parametrize("tol, n_max", [(1e-3, 4), (1e-4, 6)])
+def test_the_roots_searched_do_not_depend_on_round_off(tol, n_max):
+    """The search's roots are the same under relative perturbations of 1e-14 of φ, ε and η (what another CPU or BLAS
+    kernel does to the iterates). Before the robustness check (states._robust_root) 1 of 12 such perturbations at
+    tol 1e-4 swapped the last root kept (E = −0.00018 for −0.0276), and a 1e-16 regrouping of the band assembly
+    swapped E = −0.0393 for −0.0276."""
+    base, _ = _search_energies(PHI, EPS, ETA, tol, n_max)
+    assert len(base) == n_max
+    rng = np.random.default_rng(7)
+    for f in 1.0 + 1e-14 * rng.standard_normal((3, 3)):
+        other, _ = _search_energies(PHI * f[0], EPS * f[1], ETA * f[2], tol, n_max)
+        assert other.shape == base.shape and np.allclose(other, base, rtol=1e-8, atol=1e-10), (f, other, base)
+
+
+def test_the_roots_searched_are_the_same_with_another_blas_kernel():
+    """The default search of states(2.5, 0.1, 1.0) in a fresh process with OpenBLAS's Sandybridge kernel (no FMA: other
+    roundings in every banded solve) gives the roots it gives here."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    code = ("import json, sys; sys.path.insert(0, 'tests'); from test_states import _search_energies; "
+            "e, _ = _search_energies(2.5, 0.1, 1.0, 1e-4, 6); print(json.dumps(list(e)))")
+    env = dict(os.environ, OPENBLAS_CORETYPE="Sandybridge", OPENBLAS_NUM_THREADS="1")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300,
+                         cwd=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    assert out.returncode == 0, out.stderr[-2000:]
+    other = np.array(json.loads(out.stdout.strip().splitlines()[-1]))
+    base, _ = _search_energies(PHI, EPS, ETA, 1e-4, 6)
+    assert other.shape == base.shape and np.allclose(other, base, rtol=1e-8, atol=1e-10), (other, base)
+
+
+def test_the_roots_searched_do_not_depend_on_the_band_assembly_rounding(monkeypatch):
+    """The same roots when the band assembly groups its products otherwise (w·(ca·cb) for (w·ca)·cb: a change of
+    1e-16 in the Newton matrix)."""
+    from mtlib.methods.full import discretisation as D
+
+    base, _ = _search_energies(PHI, EPS, ETA, 1e-6, 6)
+
+    def regrouped(B, plan, w):
+        for row, cols, sl, ca, cb in plan:
+            B[row, cols] += w[sl] * (ca * cb)
+    monkeypatch.setattr(D, "_add_stencil_pair", regrouped)
+    other, _ = _search_energies(PHI, EPS, ETA, 1e-6, 6)
+    assert len(base) == 6 and np.allclose(other, base, rtol=1e-8, atol=1e-10), (other, base)
+
+
+def test_a_start_whose_root_changes_under_a_small_perturbation_is_not_taken():
+    """_robust_root: a start whose root moves under a relative perturbation of 1e-9 is counted as undecided and adds
+    nothing; a start well inside a basin gives its root."""
+    from mtlib.workflows import states as S
+
+    d = Discretisation(Params(phi=PHI, eps=EPS, eta=ETA), length=60.0, intervals=300)
+    calls = []
+
+    def fickle(y):  # a stand-in Newton whose root flips with the start's last digits
+        calls.append(y)
+        sign = 1.0 if len(calls) == 1 else -1.0
+        return dict(converged=True, y=d.initial_guess(0.5, 11.0, phase=0.3 * (sign > 0)))
+    undecided = []
+    assert S._robust_root(d, d.initial_guess(0.5, 11.0), [np.zeros(d.size)], fickle, undecided) is None
+    assert len(undecided) == 1
+    steady = lambda y: deflated_newton(d, y, [np.zeros(d.size)])  # noqa: E731
+    y = S._robust_root(d, d.initial_guess(0.7, 11.0), [np.zeros(d.size)], steady, undecided)
+    assert y is not None and len(undecided) == 1 and abs(d.energy(y) + 0.22) < 5e-3
+
+
+def test_the_index_is_flagged_when_an_eigenvalue_is_near_zero():
+    from mtlib.methods.solution import Solution  # noqa: F401  (the type states' entries have)
+    from mtlib.workflows import states as S
+
+    class Fake:
+        def __init__(self, vals):
+            self.info = dict(eigenvalues=vals)
+    assert S._with_index_margin(Fake([-0.3, 0.02])).info["index_certain"]
+    near = S._with_index_margin(Fake([-0.3, 1e-4, 0.02])).info
+    assert not near["index_certain"] and near["index_margin"] == pytest.approx(1e-4)
+    every = S._with_index_margin(Fake([-0.5, -0.4])).info  # all computed eigenvalues negative: a lower bound only
+    assert not every["index_certain"] and np.isnan(every["index_margin"])
 
 
 def test_deflation_does_not_return_a_state_it_knows():

@@ -42,7 +42,6 @@ def draw(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None, fig=
     given = {k: val for k, val in (("eta", eta), ("us", us)) if k in m.parameters}
     given.update({k: val for k, val in own.items() if k in m.own_parameters})
     sol = registry.solve(phi=phi, eps=eps, medium=medium, method=method, **given)
-    needs = m.parameters
     if fig is None:
         fig = plt.figure(figsize=(10, 6.5))
     fig.clear()

@@ -35,7 +35,7 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from ..model import eps, eta, phi, u
+from ..model import eps, phi, u
 from ..model.expression import to_expression
 from ..model.medium import first_term, resolve_abs_positive
 

@@ -30,7 +30,7 @@ __all__ = ["compression_results", "onset_airy"]
 
 def compression_results() -> dict:
     """The straight compressible rod in closed form (see the module docstring); each result checked by substitution."""
-    P, v = sp.Function("P"), sp.Function("v")
+    P = sp.Function("P")
     # Hooke's law from the stretch energy: minimising mu e^2/2 - P e over e
     hooke = sp.solve(sp.diff(STRETCH, strain) - sp.Symbol("P"), strain)[0]
     ode = sp.Eq(P(x).diff(x, 2), eps * hooke.subs(sp.Symbol("P"), P(x)))  # P'' = -eps v' = eps P/mu on u = 0

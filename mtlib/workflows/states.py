@@ -7,12 +7,16 @@
 2. **Starts**, physically chosen: the adiabatic profile (the expected ground state), the same at half its
    amplitude, with twice its decay length, and with a node at the load (its first half-wave removed); then seeded
    random waves around them (``RANDOM_STARTS``, plain Newton on ∇E = 0), which reach the saddles with more crests
-   slid off the load: their new roots are kept up to ``n_max``, those reached from more starts first, then the lower
-   energy (in the order of the starts, round-off decided which were kept: a root that one start alone reaches comes
-   and goes with it).
+   slid off the load. The starts are the same numbers on every machine (a seeded PCG64 stream).
 3. **Deflation** (:func:`mtlib.methods.full.deflation.deflated_newton`): every start is run against all states
    found so far (each with its mirror −u), round after round, until a round finds nothing new or ``n_max``
-   states are known. The straight rod u ≡ 0 is an equilibrium at every load and is deflated from the outset.
+   states are known; then the random starts, their new roots kept up to ``n_max``, lowest energy first. The
+   straight rod u ≡ 0 is an equilibrium at every load and is deflated from the outset. **A root is taken only if it
+   is robust**: the start perturbed by 1e-9 and by −1e-8 (relative) reaches the same root (:func:`_robust_root`). A
+   start on the fractal boundary between Newton's basins, where round-off decides the outcome, is counted in
+   ``States.undecided_starts`` and adds nothing: so the list is the same on any machine and any BLAS kernel
+   (tests/test_states.py checks it under relative perturbations of 1e-14 of φ, ε, η and under a second OpenBLAS
+   core type).
 4. **Refinement**: each state is carried to ``tol`` by the full numerics' own pipeline in equilibrium mode
    (``solve_full(initial=..., warm_only=True, equilibrium=True)``: Newton on ∇E = 0 on every grid, Richardson
    extrapolation, the grid and domain error estimate), and its **Morse index** — the number of negative
@@ -26,9 +30,17 @@
    grid, max|u| 0.01, ended in states of amplitude 0.16 that a change of 5e-16 in the grid transfer swapped). Two
    states that refine to the same one (or to mirror images) count once.
 
->>> found = states(2.5, 0.1, 1.0, tol=1e-3, n_max=4)  # four roots: the search is seeded, one root left it
+**What the list is** (the contract): the equilibria, up to ``n_max`` roots of the start grid, that Newton reaches
+robustly from these starts, each refined, with its error estimate and Morse index; ``info['index_certain']`` says
+whether the index is decided (no Hessian eigenvalue within ``INDEX_MARGIN`` of zero; ``info['index_margin']``).
+It is not a proof that no other equilibrium exists: a state whose basin none of the starts lies in is missed
+(benchmarks/RESULTS.md, "State space", measures what random multistart adds at Fig 1).
+
+>>> found = states(2.5, 0.1, 1.0, tol=1e-3, n_max=4)
 >>> [s.info["morse_index"] for s in found], [round(s.energy, 3) for s in found], found.left_root
-([0, 1, 2], [-0.22, -0.101, -0.067], 1)
+([0, 1, 2, 3], [-0.22, -0.101, -0.067, -0.049], 0)
+>>> all(s.info["index_certain"] for s in found)
+True
 """
 from __future__ import annotations
 
@@ -77,10 +89,12 @@ class States(list):
 
     Attributes: ``domain_modes`` (refined states set aside as modes of the finite domain), ``left_root`` (roots whose
     refinement left them for another state, set aside), ``found_on_start_grid`` (roots of the deflated search, before
-    refinement), ``rounds``, ``wall_time_s``.
+    refinement), ``undecided_starts`` (starts whose root changed under a relative perturbation of 1e-9: not taken),
+    ``rounds``, ``wall_time_s``.
     """
 
     domain_modes: int = 0
+    undecided_starts: int = 0
     left_root: int = 0
     found_on_start_grid: int = 0
     rounds: int = 0
@@ -90,7 +104,8 @@ class States(list):
         """One row a state: energy, amplitude, decay length, Morse index, lowest eigenvalue, their errors."""
         return [dict(energy=s.energy, energy_err=s.error_estimate["energy"], amplitude=s.amplitude,
                      amplitude_err=s.error_estimate["amplitude"], decay_length=s.decay_length,
-                     morse_index=s.info["morse_index"], lambda_min=s.info["lambda_min"], converged=s.converged)
+                     morse_index=s.info["morse_index"], index_certain=s.info["index_certain"],
+                     lambda_min=s.info["lambda_min"], converged=s.converged)
                 for s in self]
 
 
@@ -104,16 +119,17 @@ def states(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, to
     if isinstance(n_max, bool) or not isinstance(n_max, int) or not 1 <= n_max <= 20:
         raise ValueError(f"parameter n_max={n_max!r} is out of range; allowed: an integer from 1 to 20")
     params = _params(phi, eps, eta, medium, us, geometric, medium_params)
-    d, roots, rounds = _search(params, tol, n_max)
+    d, roots, rounds, undecided = _search(params, tol, n_max)
     out = States()
-    refined = [_refine(params, d, y, tol) for y in roots]
+    refined = [_with_index_margin(_refine(params, d, y, tol)) for y in roots]
     out.domain_modes = sum(1 for s in refined if _domain_mode(s))
     kept = [s for s, y in zip(refined, roots) if not _domain_mode(s) and not _left_root(d, y, s)]
     out.left_root = len(refined) - out.domain_modes - len(kept)
     for s in sorted(kept, key=lambda s: s.energy):
         if not any(_same(s, k) for k in out):
             out.append(s)
-    out.found_on_start_grid, out.rounds, out.wall_time_s = len(roots), rounds, time.perf_counter() - t0
+    out.found_on_start_grid, out.rounds, out.undecided_starts = len(roots), rounds, undecided
+    out.wall_time_s = time.perf_counter() - t0
     return out
 
 
@@ -140,33 +156,53 @@ def _search(params: Params, tol, n_max, random_starts=RANDOM_STARTS):
     d, onset = _start_grid(params, tol)
     starts = _starts(d, params, onset)
     known = [np.zeros(d.size)]  # the straight rod: an equilibrium at every load, never a buckled state
+    undecided: list = []
     rounds = 0
     while rounds < MAX_ROUNDS and len(known) - 1 < n_max:
         rounds += 1
-        if _deflate_from(d, starts, known, n_max) == 0:
+        if _deflate_from(d, starts, known, n_max, undecided) == 0:
             break
     if len(known) - 1 < n_max:
-        known += _ranked_roots(d, _random_starts(d, params, random_starts), known)[: n_max - (len(known) - 1)]
-    return d, known[1:], rounds
+        new = _new_roots(d, _random_starts(d, params, random_starts), known, undecided)
+        known += new[: n_max - (len(known) - 1)]
+    return d, known[1:], rounds, len(undecided)
 
 
-def _ranked_roots(d, starts, known) -> list:
-    """The new roots that plain Newton on ∇E = 0 reaches from ``starts``, those reached from more starts first, then
-    the lower energy first. Taking the first roots in the order of the starts made the list depend on round-off:
-    at Fig 1 a root reached from one start of forty came or went with a change of 1e-16 in the band assembly (the
-    energies −0.0393 and −0.0276), and with n_max = 6 it was the last one kept."""
-    found: list = []  # [root, starts that reached it]
+def _new_roots(d, starts, known, undecided: list) -> list:
+    """The new roots that plain Newton on ∇E = 0 reaches robustly (:func:`_robust_root`) from ``starts``, lowest energy
+    first. Ranked by energy, a well-conditioned order (the states' energies are far apart), not by how many starts
+    reach a root: that count changes when one start's outcome does."""
+    found: list = []
     for y0 in starts:
-        r = equilibrium_newton(d, y0, maxiter=40)
-        if not r["converged"] or _straight(d, r["y"], y0) or _is_known(d, r["y"], known):
-            continue
-        same = next((f for f in found if _is_known(d, r["y"], [f[0]])), None)
-        if same is None:
-            found.append([r["y"], 1])
-        else:
-            same[1] += 1
-    found.sort(key=lambda f: (-f[1], d.energy(f[0])))
-    return [y for y, _ in found]
+        y = _robust_root(d, y0, known + found, lambda y1: equilibrium_newton(d, y1, maxiter=40), undecided)
+        if y is not None:
+            found.append(y)
+    return sorted(found, key=d.energy)
+
+
+#: the relative perturbations of a start that its root must not depend on (:func:`_robust_root`): 10⁵–10⁷ times
+#: the round-off that separates two machines, with two patterns of opposite sign
+ROBUST_PERTURBATIONS = (1e-9, -1e-8)
+
+
+def _robust_root(d, y0, known, newton, undecided: list):
+    """The root that ``newton`` reaches from y0, if it is new (none of ``known``, nor the straight rod) and
+    the same root is reached from y0 perturbed by each of ``ROBUST_PERTURBATIONS`` (relative, in a fixed smooth
+    pattern); else None (a start whose root changed is appended to ``undecided``). A start whose root changes under such a perturbation lies on the fractal boundary between
+    Newton's basins, where round-off — another CPU, another BLAS kernel — decides the outcome (measured at Fig 1:
+    1 of the 40 seeded random starts, 37–40 Newton steps, ended at E = −0.0393, −0.0496 or not at all; the other 39 in
+    3–20 steps, the same root under both perturbations). Its root is not taken, so the list of states does not depend on
+    the machine. Only a new root is checked: a start that reaches a known one adds nothing either way."""
+    r = newton(y0)
+    if not r["converged"] or _straight(d, r["y"], y0) or _is_known(d, r["y"], known):
+        return None
+    pattern = np.cos(0.37 * np.arange(np.size(y0)))
+    for delta in ROBUST_PERTURBATIONS:
+        q = newton(y0 * (1.0 + delta * pattern))
+        if not (q["converged"] and _is_known(d, q["y"], [r["y"]])):
+            undecided.append(y0)
+            return None
+    return r["y"]
 
 
 def _straight(d, y, y0) -> bool:
@@ -174,15 +210,17 @@ def _straight(d, y, y0) -> bool:
     return float(np.max(np.abs(y[: d.n_u]))) <= STRAIGHT * float(np.max(np.abs(y0[: d.n_u])))
 
 
-def _deflate_from(d, starts, known, n_max) -> int:
-    """Deflated Newton from each start in turn; new states are appended to ``known``; returns how many."""
+def _deflate_from(d, starts, known, n_max, undecided: list) -> int:
+    """Deflated Newton from each start in turn, its root taken if robust (:func:`_robust_root`); new states are
+    appended to ``known``; returns how many."""
     new = 0
     for y0 in starts:
         if len(known) - 1 >= n_max:
             break
-        r = deflated_newton(d, y0, known, maxiter=40)
-        if r["converged"] and not _is_known(d, r["y"], known):
-            known.append(r["y"])
+        deflated = list(known)
+        y = _robust_root(d, y0, known, lambda y1: deflated_newton(d, y1, deflated, maxiter=40), undecided)
+        if y is not None:
+            known.append(y)
             new += 1
     return new
 
@@ -217,6 +255,21 @@ def _is_known(d, y, known) -> bool:
     scale = max(float(np.max(np.abs(y[: d.n_u]))), 1e-300)
     return any(min(np.max(np.abs(y[: d.n_u] - s * k[: d.n_u])) for s in (1.0, -1.0)) <= SAME_STATE * scale
                for k in known)
+
+
+#: a Morse index counts as certain when no eigenvalue of H/h lies within this of zero: at Fig 1 the lowest six moved by
+#: at most 6e-4 between the start grid (h = 0.2) and the reported grid of the same rod (tol 1e-3 and 1e-5), and the
+#: nearest to zero was 0.021 away (the discrete soft modes, O(1/L²))
+INDEX_MARGIN = 5e-3
+
+
+def _with_index_margin(s: Solution) -> Solution:
+    """s with ``info['index_margin']`` (the distance of the eigenvalue nearest zero; NaN when every eigenvalue computed
+    is negative, so that the index is only a lower bound) and ``info['index_certain']`` (margin > ``INDEX_MARGIN``)."""
+    vals = np.asarray(s.info.get("eigenvalues", []), dtype=float)
+    margin = float(np.min(np.abs(vals))) if vals.size and np.any(vals > 0) else math.nan
+    s.info.update(index_margin=margin, index_certain=bool(margin > INDEX_MARGIN))
+    return s
 
 
 def _refine(params: Params, d: Discretisation, y, tol) -> Solution:
