@@ -180,6 +180,8 @@ def from_srepr(text: str):
     ...
     ValueError: srepr text: the Symbol name 'print(1) or x' is not a plain identifier
     """
+    import sympy as sp
+
     if not isinstance(text, str) or len(text) > MAX_SREPR_CHARS:
         raise ValueError(f"srepr text is not a string of at most {MAX_SREPR_CHARS} characters")
     try:
@@ -189,7 +191,10 @@ def from_srepr(text: str):
     if sum(1 for _ in ast.walk(tree)) > MAX_SREPR_NODES:
         raise ValueError(f"srepr text has more than {MAX_SREPR_NODES} syntax nodes")
     try:
-        return _srepr_node(tree.body, _srepr_names())
+        value = _srepr_node(tree.body, _srepr_names())
+        if value.has(sp.zoo, sp.nan):  # 1/0 or 0*oo built from finite parts: no derivation stores it
+            raise ValueError("srepr text: the value is undefined (it contains zoo or nan)")
+        return value
     except ValueError:
         raise
     except Exception as exc:  # noqa: BLE001  (SymPy refusing the arguments it was given: the text is not srepr's)

@@ -348,7 +348,8 @@ def test_a_function_name_the_derivations_do_not_use_is_refused(name):
     "Float('inf')", "Float('-inf')", "Float('nan')", "Float('1e301')", "Float('-2e305', precision=53)",
     "Integer(" + "9" * 301 + ")", "Rational(1, " + "7" * 302 + ")", "nan", "zoo", "Add(Symbol('x'), nan)",
     "Add(" * 300 + "Symbol('x')" + ")" * 300, "Add(" + ", ".join(["Integer(1)"] * 70_000) + ")",
-    "Function('A', real=True)(Symbol('x'), evaluate=False)",
+    "Function('A', real=True)(Symbol('x'), evaluate=False)", "Rational(1, 0)", "Rational(0, 0)",
+    "Pow(Integer(0), Integer(-1))", "Mul(Integer(0), oo)", "Add(Symbol('x'), Pow(Integer(0), Integer(-1)))",
 ])
 def test_non_finite_huge_or_too_deep_values_are_refused(text):
     t0 = time.perf_counter()
