@@ -64,6 +64,27 @@ def test_onset_approaches_the_airy_law():
     assert dev[0] < 1e-2 and dev[1] < 1e-3 and dev[1] < dev[0]
 
 
+def test_the_converged_onset_lies_0_31_percent_above_the_airy_law_at_l_c_1000():
+    """docs/physics.md §7d quotes the relative correction to Airy's shift, (φc − 2)/(c ℓc^(−2/3)) − 1, as 0.31 % at
+    ℓc = 1000 and 0.67 % at ℓc = 316: the onset of the linear eigenproblem Richardson-extrapolated over h = 0.1, 0.05,
+    0.025 (converged to < 1e-8; a solve's own grid onset at tol 1e-6 lies 2.6e-5 lower, which read as 0.21 %), with the
+    ratio of the two corrections that of ℓc^(−2/3)."""
+    from mtlib.methods.full.scene import _cached_onset
+    from mtlib.model import Params
+
+    coefficient = float(compression_results()["onset_coefficient"])
+    corrections = []
+    for mu in (1e4, 1e5):
+        ell = math.sqrt(mu / EPS)
+        on = [_cached_onset(Params(phi=1.0, eps=EPS, eta=1.0), 150.0, int(150 / h), "one_end", mu)
+              for h in (0.1, 0.05, 0.025)]
+        rich = [b + (b - a) / 3 for a, b in zip(on, on[1:])]
+        assert abs(rich[1] - rich[0]) < 1e-8, rich
+        corrections.append((rich[1] - 2) / (coefficient * ell ** (-2 / 3)) - 1)
+    assert round(100 * corrections[1], 2) == 0.31 and round(100 * corrections[0], 2) == 0.67, corrections
+    assert corrections[0] / corrections[1] == pytest.approx(10 ** (1 / 3), rel=0.02)
+
+
 def test_the_inextensible_rod_returns_as_mu_grows():
     inc = mtlib.solve(phi=2.5, eps=EPS, eta=1.0, tol=1e-8)
     f_inf = analysis.axial_force(inc)[-1]

@@ -26,9 +26,9 @@ def stiffening(params: Params) -> str | None:
         return None
     geo = " (with the geometric correction η + φc/2)" if params.geometric else ""
     return (f"medium {params.medium!r} softens: its effective eta{geo} is {eta:.4g} <= 0, so the buckling is "
-            "subcritical: no small-amplitude buckled branch psi ~ sqrt((phi - phi_c)/eta) exists, and the bounded "
-            "states of the discretised energy have max|u| >> 1 (outside the small-slope model); "
-            "allowed: a medium with effective eta > 0")
+            "subcritical: no small-amplitude buckled branch psi ~ sqrt((phi - phi_c)/eta) exists to start from and "
+            "size the rod by (where the medium stiffens later, its stable buckled state lies at a finite max|u|: "
+            "follow it with mtlib.branch(..., length=...)); allowed: a medium with effective eta > 0")
 
 
 def quartic_first_term(params: Params, method: str) -> str | None:

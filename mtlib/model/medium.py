@@ -149,8 +149,9 @@ class Medium:
         if c > 0:
             return None
         return (f"medium {self.name!r} softens: its first nonlinear term is {c:.4g}*|u|**{p:g} (coefficient <= 0), "
-                "so the buckling is subcritical (no small-amplitude buckled branch; the bounded states have "
-                "max|u| >> 1, outside the small-slope model); allowed: a medium whose first nonlinear term has c > 0")
+                "so the buckling is subcritical: no small-amplitude buckled branch exists to start from and size the "
+                "rod by (where the medium stiffens later, its stable buckled state lies at a finite max|u|: follow it "
+                "with mtlib.branch(..., length=...)); allowed: a medium whose first nonlinear term has c > 0")
 
     def eta_effective(self, params) -> float:
         """The quartic coefficient of the small-u expansion, W ≈ ½u² + (η_eff/4)u⁴, at ``params``."""
