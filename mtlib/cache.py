@@ -13,9 +13,10 @@ by :func:`from_srepr`, which walks the syntax tree and builds only the SymPy cla
 are tagged, numbers and strings are JSON's own. Names are data that ``sp.lambdify`` later prints as
 code, so a Symbol's name must be a plain ASCII identifier (:func:`is_safe_name`: no keyword, no leading
 ``_``, at most 64 characters) and a Function's one of the derivations' own (:data:`SREPR_FUNCTIONS`);
-numbers are finite and at most 1e300, text, syntax tree and nesting are bounded; and
-:func:`check_lambdify_names` checks the same again right before a kernel is lambdified. An entry whose key, fingerprint or content hash does not
-match, or that cannot be read or decoded, is ignored and recomputed (and rewritten). Pickles of older
+number literals are finite and at most 1e300 (no zoo or nan), text, syntax tree and nesting are
+bounded; and :func:`check_lambdify_names` checks the names again right before symbolic/kernels.py
+lambdifies. An entry whose key, fingerprint or content hash does not match, or that cannot be read or
+decoded (any check above failing included), is ignored and recomputed (and rewritten). Pickles of older
 versions (``*.pkl``) are never read. A cache directory that cannot be made, read or written means
 "compute without caching", with one warning per process. The content hash detects corruption and foreign
 entries; it is no signature: whoever may write the cache directory can still store a wrong (though
