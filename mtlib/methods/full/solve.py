@@ -162,6 +162,14 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
                refine: bool = True, max_length: float | None = None, **options) -> Solution:
     """Minimise the discretised energy for ``params`` to relative accuracy ``tol``.
 
+    ``tol`` guarantees: when ``converged``, ``error_estimate[k] <= tol·|Q_k|`` for every field of ``TOL_FIELDS``
+    (energy, amplitude, decay_length, wavenumber; the envelope prefactor carries its estimate but is not held to tol).
+    Measured (Fig 1, φ = 2.5, ε = 0.1, η = 1, tol 1e-3 … 1e-8, against tol 1e-10 in the same fit window,
+    tests/test_tol_contract.py): the estimate is 2.7-4x the actual error (actual/estimate 0.25-0.37), so the
+    delivered error is below tol/2; typically the worst field delivers tol/6 where the spacing law sets the grid
+    (tol <= 1e-6 there) and far less at loose tol, where the spacing floor 2h <= 0.2 holds it near 2e-6 (tol/50 at
+    1e-4, tol/500 at 1e-3). ``refine=False`` gives NaN estimates, and ``converged`` then checks no estimate.
+
     Options: ``method`` "newton" | "cg" | "lbfgs"; ``problem`` "one_end" (load at x = 0, v(L) = 0)
     or "symmetric" (the paper's loads at both ends) or "clamped_end" (a finite rod clamped at x = L: give its
     ``length``); ``length`` / ``spacing`` override the scene (a given ``length`` is the rod's own: the fields and
@@ -215,7 +223,10 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     if run.out_of_time():
         msgs.insert(0, f"time budget time_limit={budget:g} s exhausted: the best state so far is reported "
                        "(raise time_limit or tol)")
-    converged = bool(seq.r_f["converged"] and (_quiet(seq.far, tol) or length is not None) and not run.out_of_time())
+    # converged: the reported grid's minimiser stopped on its own test, the far end is quiet (or the length is the
+    # rod's own), the time budget held and every TOL_FIELDS estimate is <= tol (NaN, refine=False, is not checked)
+    converged = bool(seq.r_f["converged"] and (_quiet(seq.far, tol) or length is not None) and not run.out_of_time()
+                     and not _worst_relative(err, qf) > tol)
     stab = (_morse(seq.d_f, seq.r_f) if options.get("equilibrium")
             else _stability(run, d_s, starts["best"], seq.d_f, seq.r_f, msgs))
     if stab["lambda_min"] is not None and stab["lambda_min"] < -1e-8 and not options.get("equilibrium"):
@@ -658,8 +669,16 @@ def _resolve(run: _Run, d_s, best, scene, tol, length, spacing, max_length, refi
     return seq, ext, err, levels, msgs
 
 
+#: the fields whose relative error estimate the solve holds to tol (refining while one exceeds it; ``converged`` only
+#: when none does). The wavenumber joined in issue 27: over 30 solves (ten parameter sets, tol 1e-2, 1e-4, 1e-6) its
+#: estimate was at most 0.58 tol, so no result changed. The envelope prefactor, a fit's intercept, carries its estimate
+#: but is not held to tol (up to 0.97 tol in the same solves, 2 tol on a clamped rod of length 40 at tol 1e-4)
+TOL_FIELDS = ("energy", "amplitude", "decay_length", "wavenumber")
+
+
 def _worst_relative(err, q) -> float:
-    rel = [err[k] / abs(q[k]) for k in ("energy", "amplitude", "decay_length") if q[k] and math.isfinite(err[k])]
+    """The largest relative estimate err[k]/|q[k]| over TOL_FIELDS (NaN where none is finite, e.g. refine=False)."""
+    rel = [err[k] / abs(q[k]) for k in TOL_FIELDS if q[k] and math.isfinite(err[k])]
     return max(rel) if rel else math.nan
 
 
