@@ -78,7 +78,7 @@ def given_length(request):
 
 @pytest.mark.parametrize("tol", [1e-4, 1e-7])
 def test_a_rod_of_given_length_reports_the_error_of_that_rod(given_length, tol):
-    """Issue 27: the estimate of a given length's rod was its change on a doubled rod, 10³-10⁵ times its actual error
+    """Issue 27: the estimate of a given length's rod was its change on a doubled rod, 600 to 3e5 times its actual error
     (hinged, tol 1e-7: 2.2e-4 against 3.2e-9). That length is the rod's own: the estimate is the grid part, measured
     2.9-4.2x the actual error (max|u| and E, both far ends, both tols)."""
     far_end, sols, (amp, energy) = given_length

@@ -3,7 +3,7 @@
 Guaranteed: a converged solve's error estimate is ≤ tol·|Q| for every field of ``TOL_FIELDS`` (energy, max|u|, decay
 length, wavenumber). Measured, and asserted here at Fig 1 (φ = 2.5, ε = 0.1, η = 1): the estimate is 2-4x the actual
 error (actual/estimate 0.25-0.37 at tol 1e-3 … 1e-8, every field), so the delivered error is below tol/2; where the
-spacing law (tol/7e-3)^¼ sets the grid (tol ≤ 1e-6 here) the worst field delivers about tol/6, while at loose tol the
+spacing law (tol/7e-3)^¼ sets the grid (tol ≤ 1e-5 here) the worst field delivers about tol/6, while at loose tol the
 spacing floor 2h ≤ 0.2 holds it near 2e-6 whatever tol (tol/50 at 1e-4). The reference is the same solve at tol 1e-10,
 measured in the solve's own fit window (its own estimate ≤ 5e-11 relative in every field)."""
 from functools import lru_cache

@@ -167,7 +167,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     Measured (Fig 1, φ = 2.5, ε = 0.1, η = 1, tol 1e-3 … 1e-8, against tol 1e-10 in the same fit window,
     tests/test_tol_contract.py): the estimate is 2.7-4x the actual error (actual/estimate 0.25-0.37), so the
     delivered error is below tol/2; typically the worst field delivers tol/6 where the spacing law sets the grid
-    (tol <= 1e-6 there) and far less at loose tol, where the spacing floor 2h <= 0.2 holds it near 2e-6 (tol/50 at
+    (tol <= 1e-5 there) and far less at loose tol, where the spacing floor 2h <= 0.2 holds it near 2e-6 (tol/50 at
     1e-4, tol/500 at 1e-3). ``refine=False`` gives NaN estimates, and ``converged`` then checks no estimate.
 
     Options: ``method`` "newton" | "cg" | "lbfgs"; ``problem`` "one_end" (load at x = 0, v(L) = 0)
@@ -691,7 +691,7 @@ def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs, own_length=Fa
     The domain part estimates the error of cutting the semi-infinite rod at the scene's length. It is zero where the
     length is the rod's own: a free far end (twice as long is another rod), and a ``length`` given by the caller
     (``own_length``: the answer is that finite rod's, and how it would change on a longer one is no error of it;
-    at φ = 2.5, ε = 0.1, η = 1, L = 40 that change was 10³–10⁵ times the actual error). The estimate is then the grid
+    at φ = 2.5, ε = 0.1, η = 1, L = 40 that change was 600 to 3·10⁵ times the actual error). The estimate is then the grid
     part alone, and ``levels`` holds no domain rods."""
     qf, qc = ext["fields"], ext["coarse"]
     nan = {k: math.nan for k in ERROR_FIELDS}
