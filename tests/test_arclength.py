@@ -115,6 +115,8 @@ def test_the_quoted_folds_are_the_computed_ones(s_curve):
 def test_the_fold_does_not_depend_on_the_domain(s_curve):
     longer = mtlib.branch("phi", 1.99, 1.9, eps=0.1, medium=SUB, a=1.0, length=240.0, spacing=0.1, max_points=12)
     assert abs(longer.folds[0]["value"] - s_curve.folds[0]["value"]) <= s_curve.folds[0]["error"]
+    # the fold's state is localised: on each grid the two domains give the same fold to round-off (measured 3e-14)
+    assert np.allclose(longer.folds[0]["on_grids"], s_curve.folds[0]["on_grids"], rtol=0.0, atol=1e-10)
 
 
 def test_bistable_below_two_the_straight_and_the_buckled_rod_are_both_stable(s_curve):
@@ -186,7 +188,10 @@ def test_switching_at_the_onset_follows_the_same_s_curve_from_the_other_end(s_cu
     assert [p["morse_index"] for p in up.points][0] == 0  # the small branch is born stable: supercritical
     assert len(up.folds) == 2
     for f_up, f_down in zip(up.folds, reversed(s_curve.folds)):
-        assert abs(f_up["value"] - f_down["value"]) <= f_up["error"] + f_down["error"] + 1e-6
+        # located exactly on each grid, a fold is the same whichever way the continuation passes it
+        assert np.allclose(f_up["on_grids"], f_down["on_grids"], rtol=0.0, atol=1e-10)
+        assert abs(f_up["value"] - f_down["value"]) <= 1e-10
+    assert [(c["morse_from"], c["morse_to"], c["at_fold"]) for c in up.stability_changes] == [(0, 1, 0), (1, 0, 1)]
 
 
 def test_switching_on_the_quartic_rod_gives_the_supercritical_branch():
