@@ -11,7 +11,7 @@ import pytest
 
 import mtlib
 from fold_check import bvp_fold
-from mtlib.methods.full.arclength import continue_branch
+from mtlib.methods.full.arclength import continue_branch, refine_fold
 from mtlib.methods.full.discretisation import Discretisation
 from mtlib.methods.full.minimise import newton_minimise
 from mtlib.model import Params
@@ -44,7 +44,7 @@ def test_the_subcritical_branch_turns_at_a_fold_below_two_and_again_above(s_curv
     # each stability change is a fold, and carries the fold's value and error
     assert [(c["at_fold"], c["value"], c["error"]) for c in b.stability_changes] == \
         [(i, f["value"], f["error"]) for i, f in enumerate(b.folds)]
-    assert b.stop == "reached the straight rod" and abs(b.branch_point - 2.0) < 1e-3
+    assert b.stop == "reached the straight rod" and abs(b.branch_point - 2.0) < 1e-3 and b.messages == []
 
 
 def _start(medium, phi, amplitude, decay_length, **medium_params):
@@ -89,11 +89,14 @@ def test_a_grids_fold_does_not_depend_on_the_continuations_points():
     params = Params(phi=1.88, eps=0.1, medium=OCTIC, medium_params={"a": 1.0, "b": 1.0})
     disc = lambda lam: Discretisation(replace(params, phi=lam), 120.0, 300)  # noqa: E731
     y0 = newton_minimise(disc(1.88), disc(1.88).initial_guess(1.0, 10.0))["y"]
-    folds = [continue_branch(disc, y0, 1.88, (1.86, 1.9), ds=ds, max_points=10)["folds"] for ds in (0.02, 0.013)]
+    runs = [continue_branch(disc, y0, 1.88, (1.86, 1.9), ds=ds, max_points=10) for ds in (0.02, 0.013)]
+    folds = [r["folds"] for r in runs]
     assert [len(f) for f in folds] == [1, 1] and all(f[0]["exact"] for f in folds)
     (a,), (b,) = folds
     assert abs(a["lam"] - b["lam"]) < 1e-10 and max(a["error"], b["error"]) < 1e-10
     assert abs(a["parabola"] - a["lam"]) > 1e-8 or abs(b["parabola"] - b["lam"]) > 1e-8
+    # where λ does not turn (the first points), no interior extremum: the fit is kept and says so
+    assert refine_fold(disc, runs[0]["points"], dict(a, index=1))["exact"] is False
 
 
 def test_the_branch_point_is_the_onset_of_the_hinged_rod_within_its_error(s_curve):

@@ -57,7 +57,8 @@ class ArcBranch:
     """A branch: ``points`` (value, energy, amplitude, morse_index), ``folds`` (value, error, amplitude, on_grids),
     ``stability_changes`` (value, error, morse_from, morse_to, at_fold: the index of the fold it is, or None),
     ``branch_point`` (the straight rod's onset, extrapolated over the grids, if the branch reached it, else None) with
-    ``branch_point_error`` and ``branch_point_on_grids``, ``stop`` (why it ended), the grid, and ``wall_time_s``."""
+    ``branch_point_error`` and ``branch_point_on_grids``, ``stop`` (why it ended), the grid, ``wall_time_s``, and
+    ``messages`` (a fold a grid could not locate exactly, and what to change)."""
 
     parameter: str
     points: list
@@ -112,10 +113,15 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
     if "onset" in fine or (name == "phi" and fine["stop"] == "reached the straight rod"):
         bp_grids = [onset_load(_disc(params, name, L, h)(0.0)) for h in (spacing, 2 * spacing, 4 * spacing)]
         bp, bp_err = _richardson3(bp_grids)
+    messages = [f"fold {k} on the grid h = {h:g} ({name} = {f['lam']:.8g}) is not located exactly (the corrector failed "
+                "or the extremum lay beyond the points around it): it is the parabola's, its error the cubic's; a "
+                "smaller ds puts more points around it"
+                for h, r in zip((spacing, 2 * spacing, 4 * spacing), runs)
+                for k, f in enumerate(r["folds"]) if not f.get("exact", False)]
     return ArcBranch(parameter=name, points=[{k: v for k, v in p.items() if k != "y"} for p in fine["points"]],
                      folds=folds, stability_changes=changes, branch_point=bp, stop=fine["stop"], length=L,
-                     spacing=spacing, wall_time_s=time.perf_counter() - t0, branch_point_error=bp_err,
-                     branch_point_on_grids=bp_grids)
+                     spacing=spacing, wall_time_s=time.perf_counter() - t0, messages=messages,
+                     branch_point_error=bp_err, branch_point_on_grids=bp_grids)
 
 
 def _problem(parameter, start, stop, phi, eps, eta, medium, us, medium_params):

@@ -169,8 +169,9 @@ FOLD_XTOL, FOLD_TOL = 1e-8, 1e-10
 
 def refine_fold(disc, points, fold) -> dict:
     """The fold ``fold`` of :func:`locate_folds` located exactly on the grid (see the module docstring): λ at the
-    extremum of λ(c₀) over c₀ between the points on either side of the fold's point (once more between the next ones if
-    the extremum lies at that bracket's end), each λ(c₀) by the corrector from the nearest state already solved.
+    extremum of λ(c₀) over c₀ between the points on either side of the fold's point (once more between the next ones
+    if the λ found is not beyond its values at that bracket's ends), each λ(c₀) by the corrector from the nearest
+    state already solved.
     Returns ``fold`` with ``lam`` the grid's fold, ``error`` the largest change of λ when c₀ moves by the search's
     tolerance (round-off and the location together), ``amplitude`` max|u| of the fold's state, ``y`` that state,
     ``segment`` j (the fold lies between points j and j + 1), ``parabola`` the fit's value, and ``exact`` True; if the
@@ -198,9 +199,9 @@ def refine_fold(disc, points, fold) -> dict:
         try:
             r = minimize_scalar(lambda c0: sign * lam_at(c0), bounds=(lo, hi), method="bounded",
                                 options=dict(xatol=xatol))
-            if not (r.success and lo + 3 * xatol < r.x < hi - 3 * xatol):
-                continue  # at the bracket's end: the extremum lies beyond it
             lam = lam_at(r.x)
+            if not (r.success and sign * lam < min(sign * points[k - width]["lam"], sign * points[k + width]["lam"])):
+                continue  # λ there is not beyond its values at both ends of the bracket: the extremum lies outside
             y = solved[-1][1]
             spread = max(abs(lam_at(r.x + s * xatol) - lam) for s in (-1.0, 1.0))
         except ArithmeticError:
