@@ -43,7 +43,8 @@ def reproduce(pattern: str = "*", save: bool = False) -> dict:
         t0 = time.perf_counter()
         nb = nbformat.read(path, as_version=4)
         with _ipc_kernel() as km:
-            NotebookClient(nb, timeout=600, kernel_name="python3", km=km,
+            # coalesce_streams: one stream output per name and cell, however the kernel's messages were timed
+            NotebookClient(nb, timeout=600, kernel_name="python3", km=km, coalesce_streams=True,
                            resources={"metadata": {"path": str(path.parent)}}).execute()
         times[path.name] = time.perf_counter() - t0
         if save:
