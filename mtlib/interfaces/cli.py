@@ -104,7 +104,8 @@ def _cmd_branch(args) -> int:
                us=args.us, length=args.length, spacing=args.spacing, bounds=args.bounds,
                initial="straight" if args.from_straight else None, **_own_parameters(args.param))
     data = dict(parameter=b.parameter, points=b.table(), folds=b.folds, stability_changes=b.stability_changes,
-                branch_point=b.branch_point, stop=b.stop, length=b.length, spacing=b.spacing)
+                branch_point=b.branch_point, branch_point_error=b.branch_point_error, stop=b.stop, length=b.length,
+                spacing=b.spacing)
     if args.json:
         print(_dumps(data))
         return 0
@@ -114,7 +115,8 @@ def _cmd_branch(args) -> int:
     for c in b.stability_changes:
         print(f"Morse index {c['morse_from']} -> {c['morse_to']} at {b.parameter} = {c['value']:.6g} ± {c['error']:.1e}")
     if b.branch_point is not None:
-        print(f"branch point (the straight rod's onset on the grid): phi = {b.branch_point:.8g}")
+        err = "" if b.branch_point_error is None else f" ± {b.branch_point_error:.1e}"
+        print(f"branch point (the straight rod's onset, extrapolated over the grids): phi = {b.branch_point:.8g}{err}")
     return 0
 
 
