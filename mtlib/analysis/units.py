@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
+from ..model.params import MAGNITUDE, PHI_MAX, check_number
 from .profile import axial_force  # the one definition of the force along the rod
 
 #: default cut-off a: the order of a microtubule's radius (outer radius ≈ 12.5 nm); the paper's
@@ -57,6 +58,27 @@ def _positive(name: str, value, *, allow_zero: bool = False, unit: str = "", upp
         raise ValueError(f"parameter {name}={val!r} is out of range; allowed: {'0 or ' if allow_zero else ''}"
                          f"{1 / SI_MAGNITUDE:g} <= {name} <= {SI_MAGNITUDE:g}{' ' + unit if unit else ''} (what a double "
                          "holds in products of a few such numbers)")
+    return val
+
+
+#: the magnitude bounds of the dimensionless numbers, the same as :class:`mtlib.model.Params` holds them to (measured
+#: before: ``mtlib units --eta 1e308`` printed β = null, its β = η α⊥/ℓ0² having overflowed)
+_DIMENSIONLESS = {"eps": (1 / MAGNITUDE, MAGNITUDE), "eta": (1 / MAGNITUDE, MAGNITUDE), "phi": (1 / MAGNITUDE, PHI_MAX)}
+
+
+def _dimensionless(name: str, value, *, source: str = "", zero: bool = True, upper: float | None = None) -> float:
+    """A dimensionless ε, η or φ, given or derived (``source``: the SI inputs it came from), within the bounds Params
+    holds it to (:func:`mtlib.model.params.check_number`); else a ValueError naming it."""
+    rng = f"{name} {'>=' if zero else '>'} 0" + (f" and <= {upper:g}" if upper is not None else "") + " (a finite number)"
+    try:
+        val = check_number(name, value, low=0.0, low_open=not zero, allowed=rng, magnitude=_DIMENSIONLESS[name],
+                           zero=zero)
+    except ValueError as exc:
+        if not source:
+            raise
+        raise ValueError(f"{source} gives {exc}") from None
+    if upper is not None and val > upper:
+        raise ValueError(f"parameter {name}={val} is out of range; allowed: {rng}")
     return val
 
 
@@ -113,11 +135,14 @@ class MediumScales:
             if alpha_par > self.alpha_par_max * (1 + 1e-12):
                 raise ValueError(f"parameter alpha_par={alpha_par:g} Pa is out of range; allowed: 0 <= alpha_par <= "
                                  f"2πG/ln(λ/a) = {self.alpha_par_max:.4g} Pa (full attachment)")
-            out["eps"] = alpha_par / self.alpha_perp
+            out["eps"] = _dimensionless("eps", alpha_par / self.alpha_perp, source=f"alpha_par={alpha_par:g} Pa")
         if beta is not None:
-            out["eta"] = _positive("beta", beta, unit="N/m^4") * self.ell0**2 / self.alpha_perp
+            beta = _positive("beta", beta, unit="N/m^4")
+            out["eta"] = _dimensionless("eta", beta * self.ell0**2 / self.alpha_perp, source=f"beta={beta:g} N/m^4",
+                                        zero=False)
         if force is not None:
-            out["phi"] = _positive("force", force, allow_zero=True, unit="N") / self.f0
+            force = _positive("force", force, allow_zero=True, unit="N")
+            out["phi"] = _dimensionless("phi", force / self.f0, source=f"force={force:g} N")
         return out
 
     def to_physical(self, *, eps=None, eta=None, phi=None) -> dict:
@@ -130,12 +155,16 @@ class MediumScales:
         """
         out = {}
         if eps is not None:
-            eps = _positive("eps", eps, allow_zero=True, upper=0.5)
+            eps = _dimensionless("eps", eps, upper=0.5)
             out.update(alpha_par=eps * self.alpha_perp, attachment=eps * self.alpha_perp / self.alpha_par_max)
         if eta is not None:
-            out["beta"] = _positive("eta", eta) * self.alpha_perp / self.ell0**2
+            out["beta"] = _dimensionless("eta", eta, zero=False) * self.alpha_perp / self.ell0**2
         if phi is not None:
-            out["force"] = _positive("phi", phi, allow_zero=True) * self.f0
+            out["force"] = _dimensionless("phi", phi) * self.f0
+        for key, val in out.items():  # within the bounds every product of a few such numbers is finite: checked
+            if not math.isfinite(val):
+                raise ValueError(f"{key} = {val} is not finite for eps={eps}, eta={eta}, phi={phi} with these scales; "
+                                 "allowed: values whose SI equivalents a double holds")
         return out
 
     def stretch_modulus(self, youngs_modulus, radius, inner_radius=0.0) -> float:
@@ -272,10 +301,12 @@ def physical_problem(kappa, G, a=DEFAULT_CUTOFF, *, alpha_par=None, attachment=N
     if force is not None and force_ratio is not None:
         raise ValueError("give either force or force_ratio, not both")
     if force_ratio is not None:
-        force = _positive("force_ratio", force_ratio, allow_zero=True) * s.fc
+        ratio = _positive("force_ratio", force_ratio, allow_zero=True)
+        _dimensionless("phi", 2 * ratio, source=f"force_ratio={ratio:g}")  # φ = f/f0 = 2 f/fc, checked in its terms
+        force = ratio * s.fc
     out = dict(scales=s, **s.to_dimensionless(alpha_par=alpha_par, attachment=attachment, beta=beta, force=force))
     if eta is not None:
-        out["eta"] = _positive("eta", eta)
+        out["eta"] = _dimensionless("eta", eta, zero=False)
     out.update(s.to_physical(eps=out.get("eps"), eta=out.get("eta"), phi=out.get("phi")))
     if out.get("eps") and out.get("eta"):
         lam = math.sqrt(12 * out["eta"] / out["eps"])

@@ -255,9 +255,44 @@ def solve(phi, eps, eta=None, medium="quartic", us=None, geometric=False, method
     return run(method, params, tol=tol, **options)
 
 
-def split_medium_parameters(medium, keywords: dict) -> tuple[dict, dict]:
+#: the keywords of :func:`solve` and the options of the full numerics and of the scene (the reduced methods' own are
+#: read from their signatures, :func:`option_names`): a medium's own parameter may not be named like one of them
+OPTION_NAMES = frozenset({
+    "phi", "eps", "eta", "medium", "us", "geometric", "method", "tol",  # solve's own
+    "scene", "length", "far_end", "stretch_modulus", "profile", "problem",  # the scene (Scene.from_keywords)
+    "spacing", "initial", "refine", "max_length", "maxiter", "time_limit", "gtol", "observed_order", "warm_only",
+    "fit_window", "screen_starts", "equilibrium",  # the full numerics' (solve_full and its options)
+})
+
+
+def option_names() -> frozenset:
+    """Every keyword that is an option of :func:`solve` or of a registered method (``OPTION_NAMES`` and the keyword-only
+    parameters of each method's ``run``)."""
+    import inspect
+
+    names = set(OPTION_NAMES)
+    for m in methods():
+        try:
+            params = inspect.signature(m.run).parameters.values()
+        except (TypeError, ValueError):  # pragma: no cover - a builtin
+            continue
+        names.update(p.name for p in params if p.kind is p.KEYWORD_ONLY and not p.name.startswith("_"))
+    return frozenset(names)
+
+
+def split_medium_parameters(medium, keywords: dict, reserved=()) -> tuple[dict, dict]:
     """(the medium's own parameters, the rest) of ``keywords``: a keyword named like one of the medium's own
-    parameters is that parameter's value."""
+    parameters is that parameter's value.
+
+    A medium whose own parameter is named like an option (:func:`option_names`, and the caller's ``reserved``
+    keywords: a workflow's own) is refused: one keyword cannot be both, and either reading would silently drop the
+    other (measured before: ``medium="u**2/2 + time_limit*u**4/4", time_limit=1.0`` took 1.0 for the medium and ran
+    with the default time budget)."""
     own_names = set(parse(medium).own_parameters)
+    clash = sorted(own_names & (option_names() | set(reserved)))
+    if clash:
+        raise ValueError(f"medium {medium!r} has parameter(s) {clash} named like option(s) of the solver or workflow: "
+                         "a medium's own parameter may not shadow an option; allowed: rename it in the medium's "
+                         "expression (e.g. 'a', 'b', 'c2')")
     own = {k: v for k, v in keywords.items() if k in own_names}
     return own, {k: v for k, v in keywords.items() if k not in own_names}
