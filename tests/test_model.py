@@ -63,3 +63,23 @@ def test_terms_come_from_the_model():
     assert set(model_terms(p)) == {"bending", "foundation", "nonlinearity", "coupling"}
     assert shortening_density(Params(phi=1, eps=0.1, eta=1, geometric=True)) != shortening_density(p)
     assert parse_medium("quartic") == MEDIA["quartic"].expression
+
+
+def test_perturbed_inputs_move_every_parameter_by_about_1e_14_and_only_once():
+    """MTLIB_PERTURB_INPUTS=1 (make test-portable's notebook pass): each nonzero parameter moves by at most 2^-46
+    relative, and rebuilding a Params (dataclasses.replace, from_dict) does not move it again."""
+    import ast
+    import os
+    import subprocess
+    import sys
+
+    code = ("import dataclasses; from mtlib.model import Params; "
+            "p = Params(phi=2.5, eps=0.1, eta=1.0, medium='u**2/2 + a*u**4/4', medium_params={'a': 0.5}); "
+            "q = dataclasses.replace(Params.from_dict(p.as_dict()), phi=p.phi); "
+            "print(repr((p.phi, p.eps, p.medium_params[0][1], q == p, Params(phi=0.0, eps=0.0, eta=1.0).phi)))")
+    out = subprocess.run([sys.executable, "-c", code], env=dict(os.environ, MTLIB_PERTURB_INPUTS="1"),
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    phi, eps, a, same, zero = ast.literal_eval(out.stdout.strip())
+    assert phi != 2.5 and eps != 0.1 and a != 0.5 and same and zero == 0.0
+    assert max(abs(phi / 2.5 - 1), abs(eps / 0.1 - 1), abs(a / 0.5 - 1)) <= 2.0**-46

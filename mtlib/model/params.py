@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
+import struct
 from dataclasses import dataclass
 
 from .energy import PARAMETER_SYMBOLS
@@ -42,6 +44,27 @@ TOL_MIN = 1e-13
 #: the memory budget of one grid or sampled profile: 2e7 points (160 MB a float array; a solve holds ~10 such
 #: arrays and the banded factors, ~2 GB)
 MAX_GRID_POINTS = 2e7
+
+
+#: ``MTLIB_PERTURB_INPUTS=1`` in the environment (read at import): every nonzero parameter of a :class:`Params` has the
+#: lowest 6 bits of its mantissa set to a fixed pattern, a relative change of at most 2⁻⁴⁶ ≈ 1.4e-14, the same however
+#: often a Params is rebuilt (the map is idempotent). ``make test-portable`` runs the notebooks so: a printed number or
+#: an assert that changes under it depends on round-off.
+PERTURB_INPUTS = os.environ.get("MTLIB_PERTURB_INPUTS", "") not in ("", "0")
+_PERTURB_BITS, _PERTURB_PATTERN = 0x3F, 0x2D
+
+
+def perturbed(value: float) -> float:
+    """``value`` with the lowest 6 bits of its mantissa set to 101101 (0 and subnormals unchanged): see
+    ``PERTURB_INPUTS``.
+
+    >>> perturbed(2.5) != 2.5, abs(perturbed(2.5) / 2.5 - 1) < 1.5e-14, perturbed(perturbed(0.1)) == perturbed(0.1)
+    (True, True, True)
+    """
+    if value == 0.0 or not math.isfinite(value) or abs(value) < 2.3e-308:
+        return value
+    (bits,) = struct.unpack("<q", struct.pack("<d", value))
+    return struct.unpack("<d", struct.pack("<q", (bits & ~_PERTURB_BITS) | _PERTURB_PATTERN))[0]
 
 
 def check_number(name: str, value, *, low=None, low_open=False, allowed: str, magnitude=(1 / MAGNITUDE, MAGNITUDE),
@@ -157,6 +180,11 @@ class Params:
         if not isinstance(self.geometric, (bool, int)) or self.geometric not in (True, False, 0, 1):
             raise ValueError(f"parameter geometric={self.geometric!r} must be True or False")
         set_("geometric", bool(self.geometric))
+        if PERTURB_INPUTS:
+            for name in ("phi", "eps", "eta", "us"):
+                if getattr(self, name) is not None:
+                    set_(name, perturbed(getattr(self, name)))
+            set_("medium_params", tuple((n, perturbed(v)) for n, v in self.medium_params))
 
     @property
     def medium_type(self) -> Medium:
