@@ -7,6 +7,10 @@ A problem is anything with
   as it likes, e.g. by the grid spacing); it may raise ``numpy.linalg.LinAlgError``;
 - ``gradient_norm(y, g)``: the norm the stopping test ``gtol`` applies to;
 - ``step_scale(y)``: the size of y the Newton-step test ``xtol`` is relative to;
+- optionally ``gradient_scale(y)``: the size the gradient test is relative to, ``gradient_norm ≤ gtol·gradient_scale``
+  (without it 1: a problem whose ``gradient_norm`` is relative already, as the envelope's);
+- optionally ``energy_scale(y)``: the size of E's terms, the round-off test of a step's slope is relative to
+  (``round_off_slope``: |g·s| below it times max(|E|, energy_scale); without it, relative to |E| alone);
 - optionally ``lowest_mode(y) -> (λ_min, eigenvector)``: the stability check at a stationary point
   (``NewtonOptions.check_stability``).
 
@@ -17,6 +21,13 @@ gradient norm ≤ ``gtol`` or a full unshifted Newton step ≤ ``xtol``·``step_
 leaves, bounded from the contraction of the last two (``NewtonOptions.contraction_stop``) or from a coarser grid's
 quadratic-convergence constant (``NewtonOptions.omega``) — is checked for
 stability; a saddle is left along its negative-curvature direction.
+
+**Scales.** Every test is relative to the problem's own scales, never to a fixed number, so that a problem and its
+rescaled copy y → c·y, E → c²·E (the quartic model's exact scaling u → u/√η, E → E/η at fixed ε/η; its Hessian is
+unchanged, O(1) in the linear part and O(ηu²) in the nonlinear one) take the same iterates, scaled: the gradient
+(∝ c) against ``gtol``·``gradient_scale`` (∝ c), the step (∝ c) against ``xtol``·``step_scale`` (∝ c), the slope
+g·s (∝ c²) against max(|E|, ``energy_scale``) (∝ c²), and a saddle is left by steps relative to ``step_scale``.
+The error in y a gradient test leaves is ~ g/λ_min, with λ_min invariant, so a relative g bounds the relative error.
 
 The two users differ in a few settings, kept as options so that each reproduces its own iterates
 (:data:`ENVELOPE_OPTIONS` is the envelope model's): the full energy's Newton matrix can be indefinite far
@@ -121,13 +132,16 @@ def minimise(problem, y0, options: NewtonOptions = NewtonOptions()) -> NewtonRes
     E, g = problem.energy_and_gradient(y)
     r = NewtonResult(y=y, energy=E, gradient=g, history=[E])
     mu = 0.0
+    gradient_scale = getattr(problem, "gradient_scale", None)
     while True:
         gn = problem.gradient_norm(r.y, r.gradient)
         limit = options.xtol * problem.step_scale(r.y)
         small_step = _small_step(r, limit, options.contraction_stop, options.omega)
-        if gn <= options.gtol or small_step:
+        gscale = 1.0 if gradient_scale is None else gradient_scale(r.y)
+        if gn <= options.gtol * gscale or small_step:
             crit = f"gradient norm {gn:.2e}" + (f", Newton step {r.newton_step:.1e}" if small_step
-                                                else f" <= {options.gtol:.1e}")
+                                                else f" <= {options.gtol:.1e}" if gradient_scale is None
+                                                else f" <= {options.gtol:.1e}·{gscale:.2e}")
             if _stationary_is_final(problem, r, crit, options):
                 break
             mu = 0.0
@@ -224,7 +238,7 @@ def _iteration(problem, r: NewtonResult, mu: float, options: NewtonOptions):
         # is round-off noise (so g·s may even have either sign): take the full Newton step on the size
         # of the Newton decrement alone.
         noise = options.round_off_slope
-        if noise is not None and mu == 0.0 and abs(slope) < noise * max(1.0, abs(E)):
+        if noise is not None and mu == 0.0 and abs(slope) < noise * _energy_scale(problem, y, E):
             _accept(problem, r, y + s, float(np.max(np.abs(s))))
             return True, mu
         if slope >= 0 and options.shift:
@@ -238,6 +252,12 @@ def _iteration(problem, r: NewtonResult, mu: float, options: NewtonOptions):
             return True, (0.0 if (t == 1.0 or mu == 0.0) else max(mu, 1e-3))
         mu = max(10 * mu, 1e-2)
     return False, mu
+
+
+def _energy_scale(problem, y, E) -> float:
+    """max(|E|, the problem's ``energy_scale(y)``): what the round-off of a slope g·s is relative to."""
+    scale = getattr(problem, "energy_scale", None)
+    return max(abs(E), 0.0 if scale is None else scale(y))
 
 
 def _shifted_step(problem, y, g, mu):

@@ -34,6 +34,25 @@ def gradient_norm(d: Discretisation, grad) -> float:
     return float(np.linalg.norm(grad) / np.sqrt(d.h))
 
 
+def state_norm(d: Discretisation, y) -> float:
+    """‖u‖ in the continuum L² norm (the u unknowns only): the scale the gradient tests are relative to.
+
+    A gradient test ‖δE/δu‖ ≤ gtol·‖u‖ leaves an error ‖δu‖ ≲ gtol·‖u‖/λ_min, relative to the state whatever its
+    magnitude; and it is invariant under the quartic model's exact scaling u → u/√η, E → E/η (at fixed ε/η), which
+    scales the gradient and ‖u‖ alike and leaves the Hessian, hence λ_min, unchanged. (An absolute gtol 1e-9 passed
+    at once at η = 1e20, where ‖u‖ ~ 1e-10: the start was reported as the minimum, 13 % off.) Fig 1's ‖u‖ is 1.31,
+    so its tests moved by that factor only.
+
+    >>> from mtlib.model import Params
+    >>> d = Discretisation(Params(phi=2.5, eps=0.1, eta=1.0), length=10.0, intervals=100)
+    >>> y = d.initial_guess(0.7, 11.0)
+    >>> abs(state_norm(d, y / 1e10) * 1e10 / state_norm(d, y) - 1) < 1e-15
+    True
+    """
+    u = np.asarray(y)[: d.n_u]
+    return float(np.sqrt(d.h * np.dot(u, u)))
+
+
 class NewtonProblem:
     """The discretised energy as a problem of :func:`mtlib.methods.newton.minimise`.
 
@@ -52,6 +71,14 @@ class NewtonProblem:
     def gradient_norm(self, y, g):
         return gradient_norm(self.d, g)
 
+    def gradient_scale(self, y):
+        return state_norm(self.d, y)
+
+    def energy_scale(self, y):
+        # the energy's terms are O(‖u‖²) (the foundation's ½u², the bending's, the work's, ...): E itself may be
+        # far smaller (it cancels near the onset and at the saddle's start), its round-off is not
+        return state_norm(self.d, y) ** 2
+
     def step_scale(self, y):
         return max(float(np.max(np.abs(y))), 1e-300)
 
@@ -67,7 +94,8 @@ def newton_minimise(d: Discretisation, y0, *, gtol=1e-9, xtol=1e-10, maxiter=100
     lambda_min, soft_mode, escapes (saddles left along negative curvature), history (energies), wall_time_s, omega
     (the quadratic-convergence constant observed; ``omega=`` passes a coarser grid's, :class:`NewtonOptions`).
 
-    Stationarity is declared when the continuum gradient norm is <= ``gtol`` or when a full
+    Stationarity is declared when the continuum gradient norm is <= ``gtol``·‖u‖ (:func:`state_norm`: relative,
+    so that a solve at any magnitude stops alike) or when a full
     Newton step (no shift, unit step length) moved u by <= ``xtol``·max|u|: on fine grids the
     gradient's round-off (~1e-16·|u|/h⁴ in the continuum norm) exceeds any fixed gtol, while the
     Newton step — the distance to the stationary point — stays measurable down to ~1e-16·|u|.
