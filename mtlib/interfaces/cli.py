@@ -57,9 +57,10 @@ def _fail(message: str) -> int:
 
 
 def _cmd_solve(args) -> int:
+    from ..methods import registry
     from ..methods.registry import solve
 
-    own = _own_parameters(args.param)
+    own = _own_parameters(args.param, reserved=registry.option_names() | _dests(args), flags=_dests(args))
     if args.time_limit is not None:  # only when given: the reduced methods take no time budget (milliseconds)
         own["time_limit"] = args.time_limit
     for name in ("stretch_modulus", "length", "far_end"):  # the scene (mtlib.Scene): each method treats it or says why not
@@ -79,21 +80,28 @@ def _problem_options(p, phi_required=True):
     p.add_argument("--us", type=float, default=None, help="the stiffening medium's strain scale")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help="a value of the medium's own parameter (repeatable)")
+    p.add_argument("--time-limit", type=float, default=None, metavar="SECONDS",
+                   help="wall-time budget (default: none): past it what was found so far is printed, marked "
+                        "'budget exhausted'")
     p.add_argument("--json", action="store_true", help="print one JSON object (NaN and infinities as null)")
 
 
 def _cmd_states(args) -> int:
     from ..workflows.states import states
 
+    own = _own_parameters(args.param, reserved=_keywords(states, args), flags=_dests(args))
     found = states(args.phi, args.eps, args.eta, medium=args.medium, us=args.us, tol=args.tol, n_max=args.n_max,
-                   **_own_parameters(args.param))
+                   time_limit=args.time_limit, **own)
     rows = found.table()
     if args.json:
-        print(_dumps(dict(states=rows, domain_modes=found.domain_modes, found_on_start_grid=found.found_on_start_grid)))
+        print(_dumps(dict(states=rows, domain_modes=found.domain_modes, found_on_start_grid=found.found_on_start_grid,
+                          budget_exhausted=found.budget_exhausted, message=found.message)))
         return 0
     for k, r in enumerate(rows):
         print(f"state {k}: E = {r['energy']:.8g} ± {r['energy_err']:.1e}, max|u| = {r['amplitude']:.6g} ± "
               f"{r['amplitude_err']:.1e}, Morse index {r['morse_index']}")
+    if found.budget_exhausted:
+        print(f"budget exhausted: {found.message}")
     return 0
 
 
@@ -102,10 +110,11 @@ def _cmd_branch(args) -> int:
 
     b = branch(args.parameter, args.start, args.stop, phi=args.phi, eps=args.eps, eta=args.eta, medium=args.medium,
                us=args.us, length=args.length, spacing=args.spacing, bounds=args.bounds,
-               initial="straight" if args.from_straight else None, **_own_parameters(args.param))
+               initial="straight" if args.from_straight else None, time_limit=args.time_limit,
+               **_own_parameters(args.param, reserved=_keywords(branch, args), flags=_dests(args)))
     data = dict(parameter=b.parameter, points=b.table(), folds=b.folds, stability_changes=b.stability_changes,
                 branch_point=b.branch_point, branch_point_error=b.branch_point_error, stop=b.stop, length=b.length,
-                spacing=b.spacing)
+                spacing=b.spacing, budget_exhausted=b.budget_exhausted)
     if args.json:
         print(_dumps(data))
         return 0
@@ -120,13 +129,34 @@ def _cmd_branch(args) -> int:
     return 0
 
 
-def _own_parameters(pairs) -> dict:
-    """``--param NAME=VALUE`` (repeatable) -> {name: value}; a malformed pair is a ValueError."""
+def _dests(args) -> set:
+    """The option names of the command that parsed ``args``."""
+    return set(vars(args)) - {"func", "command"}
+
+
+def _keywords(func, args) -> set:
+    """The names ``func`` takes besides its ``**keywords``, and the command's own options: none may be a --param."""
+    import inspect
+
+    sig = inspect.signature(func).parameters.values()
+    return {p.name for p in sig if p.kind is not p.VAR_KEYWORD} | _dests(args)
+
+
+def _own_parameters(pairs, reserved=(), flags=()) -> dict:
+    """``--param NAME=VALUE`` (repeatable) -> {name: value}; a malformed pair is a ValueError, and so is a NAME in
+    ``reserved`` (an option of the command or of what it calls, not a parameter of the medium: passed on, it met the
+    option of that name, "multiple values for a keyword", exit 70); ``flags``: the command's own option names, each
+    named in the refusal as its flag."""
     out = {}
     for text in pairs or ():
         name, sep, value = text.partition("=")
         if not sep or not name.strip():
             raise ValueError(f"--param {text!r} must be NAME=VALUE, e.g. --param a=0.5")
+        if name.strip() in reserved:
+            name = name.strip()
+            flag = f" (give it as --{name.replace('_', '-')})" if name in flags else ""
+            raise ValueError(f"--param {text!r}: {name!r} is an option, not a parameter of the medium{flag}; "
+                             "allowed: the medium's own parameters (the names in its expression other than u)")
         try:
             out[name.strip()] = float(value)
         except ValueError:

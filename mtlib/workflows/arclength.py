@@ -41,9 +41,10 @@ from ..methods.full.discretisation import Discretisation
 from ..methods.full.minimise import newton_minimise
 from ..methods.full.path import string_method
 from ..methods.full.scene import _resample, choose_scene
+from ..methods.full.solve import check_time_limit
 from ..methods.full.stability import lowest_eigenpairs, morse_index, onset_load
 from ..methods.registry import split_medium_parameters
-from ..model import Params, parse
+from ..model import Params, check_grid, parse
 from ..model.energy import u as U
 
 __all__ = ["branch", "ArcBranch", "snap_barrier", "SnapBarrier"]
@@ -57,8 +58,10 @@ class ArcBranch:
     """A branch: ``points`` (value, energy, amplitude, morse_index), ``folds`` (value, error, amplitude, on_grids),
     ``stability_changes`` (value, error, morse_from, morse_to, at_fold: the index of the fold it is, or None),
     ``branch_point`` (the straight rod's onset, extrapolated over the grids, if the branch reached it, else None) with
-    ``branch_point_error`` and ``branch_point_on_grids``, ``stop`` (why it ended), the grid, ``wall_time_s``, and
-    ``messages`` (a fold a grid could not locate exactly, and what to change)."""
+    ``branch_point_error`` and ``branch_point_on_grids``, ``stop`` (why it ended: ``TIME_LIMIT_STOP`` when the
+    ``time_limit`` ran out, then ``budget_exhausted`` is True and the branch is what was followed so far, a result that
+    depends on the machine's speed), the grid, ``wall_time_s``, and ``messages`` (a fold a grid could not locate
+    exactly, and what to change; what the time budget cut short)."""
 
     parameter: str
     points: list
@@ -72,14 +75,19 @@ class ArcBranch:
     messages: list = field(default_factory=list)
     branch_point_error: float | None = None
     branch_point_on_grids: list | None = None
+    budget_exhausted: bool = False
 
     def table(self) -> list[dict]:
         return [dict(value=p["lam"], energy=p["energy"], amplitude=p["amplitude"], morse_index=p["morse_index"])
                 for p in self.points]
 
 
+#: ``ArcBranch.stop`` when the time budget ran out
+TIME_LIMIT_STOP = "time limit reached"
+
+
 def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quartic", us=None, initial=None,
-           length=None, spacing=0.1, ds=0.02, ds_max=None, max_points=200, bounds=None,
+           length=None, spacing=0.1, ds=0.02, ds_max=None, max_points=200, bounds=None, time_limit=None,
            **medium_params) -> ArcBranch:
     """Follow the buckled branch in ``parameter`` from ``start`` towards ``stop`` (see the module docstring).
 
@@ -89,9 +97,13 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
     grid (the branch point), onto the branch that bifurcates there (``start`` then only bounds the range); ``length`` the rod (required for a medium without a positive quartic term), ``spacing`` h;
     ``ds`` the first arclength step and ``ds_max`` its cap (default 5·ds); the first step goes from ``start`` towards
     ``stop``, and the branch is followed while the parameter stays within
-    ``bounds`` (default: between start and stop; wider, to follow it back past start after a fold).
+    ``bounds`` (default: between start and stop; wider, to follow it back past start after a fold). ``time_limit`` (s,
+    default none): the wall-time budget, checked at every corrector step (each builds the grid's discretisation) and
+    before every further run and onset; past it the branch followed so far is returned, ``stop`` =
+    ``TIME_LIMIT_STOP``, ``budget_exhausted=True`` (the coarser grids not run give the folds no error, NaN).
     """
     t0 = time.perf_counter()
+    deadline = None if time_limit is None else t0 + check_time_limit(time_limit)
     params, name = _problem(parameter, start, stop, phi, eps, eta, medium, us, medium_params)
     _check_stiffens(params)
     L = _length(params, length)
@@ -104,24 +116,67 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
     if not lo <= start <= hi:
         raise ValueError(f"start={start} lies outside bounds=({lo}, {hi})")
     step = (ds, 5 * ds if ds_max is None else ds_max)
-    runs = [_run(params, name, start, stop, (lo, hi), L, h, initial, step, max_points)
-            for h in (spacing, 2 * spacing, 4 * spacing)]
+    _disc(params, name, L, spacing)  # the finest grid checked against the memory budget before any is built
+    runs = []
+    for h in (spacing, 2 * spacing, 4 * spacing):
+        timed = _Deadline(deadline)
+        runs.append(_run(params, name, start, stop, (lo, hi), L, h, initial, step, max_points, timed)
+                    if not timed.passed() else dict(points=[], folds=[], stop=TIME_LIMIT_STOP))
     fine = runs[0]
+    exhausted = [h for h, r in zip((spacing, 2 * spacing, 4 * spacing), runs) if r["stop"] == TIME_LIMIT_STOP]
     folds = _folds_refined(runs)
     changes = _stability_changes(fine, folds)
     bp = bp_err = bp_grids = None
-    if "onset" in fine or (name == "phi" and fine["stop"] == "reached the straight rod"):
-        bp_grids = [onset_load(_disc(params, name, L, h)(0.0)) for h in (spacing, 2 * spacing, 4 * spacing)]
-        bp, bp_err = _richardson3(bp_grids)
+    if ("onset" in fine or (name == "phi" and fine["stop"] == "reached the straight rod")) and not exhausted:
+        bp_grids = []
+        for h in (spacing, 2 * spacing, 4 * spacing):
+            if _Deadline(deadline).passed():
+                exhausted.append("the branch point's onsets")
+                break
+            bp_grids.append(onset_load(_disc(params, name, L, h)(0.0)))
+        bp, bp_err = _richardson3(bp_grids) if len(bp_grids) == 3 else (None, None)
     messages = [f"fold {k} on the grid h = {h:g} ({name} = {f['lam']:.8g}) is not located exactly (the corrector failed "
                 "or the extremum lay beyond the points around it): it is the parabola's, its error the cubic's; a "
                 "smaller ds puts more points around it"
                 for h, r in zip((spacing, 2 * spacing, 4 * spacing), runs)
                 for k, f in enumerate(r["folds"]) if not f.get("exact", False)]
+    if exhausted:
+        messages.append(f"time budget time_limit={time_limit:g} s exhausted: cut short on "
+                        f"{', '.join(f'h = {h:g}' if isinstance(h, float) else h for h in exhausted)} (raise time_limit)")
     return ArcBranch(parameter=name, points=[{k: v for k, v in p.items() if k != "y"} for p in fine["points"]],
-                     folds=folds, stability_changes=changes, branch_point=bp, stop=fine["stop"], length=L,
+                     folds=folds, stability_changes=changes, branch_point=bp,
+                     stop=TIME_LIMIT_STOP if exhausted else fine["stop"], length=L,
                      spacing=spacing, wall_time_s=time.perf_counter() - t0, messages=messages,
-                     branch_point_error=bp_err, branch_point_on_grids=bp_grids)
+                     branch_point_error=bp_err, branch_point_on_grids=bp_grids, budget_exhausted=bool(exhausted))
+
+
+class _BudgetSpent(ValueError):
+    """A new grid asked for past the deadline (a ValueError: the corrector takes it for a failed step, and stops)."""
+
+
+class _Deadline:
+    """The time budget of one run: ``wrap(disc)`` builds the discretisation at a parameter value only while
+    ``deadline`` has not passed (a value built before stays available: the point the corrector converged at and the
+    folds' refinement need it), else raises :class:`_BudgetSpent`; ``tripped`` says whether it did."""
+
+    def __init__(self, deadline):
+        self.deadline, self.tripped, self.seen = deadline, False, set()
+
+    def passed(self) -> bool:
+        return self.deadline is not None and time.perf_counter() >= self.deadline
+
+    def wrap(self, disc):
+        if self.deadline is None:
+            return disc
+
+        def timed(lam):
+            if lam not in self.seen:
+                if self.passed():
+                    self.tripped = True
+                    raise _BudgetSpent("the time budget ran out")
+                self.seen.add(lam)
+            return disc(lam)
+        return timed
 
 
 def _problem(parameter, start, stop, phi, eps, eta, medium, us, medium_params):
@@ -166,6 +221,7 @@ def _length(params: Params, length):
 
 
 def _disc(params: Params, name, L, h):
+    check_grid(L / h + 1, what=f"the branch's grid (L = {L:.4g}, h = {h:.3g})", fix="raise spacing")
     N = max(8, int(round(L / h)))
     if name in MODEL_PARAMETERS:
         return lambda lam: Discretisation(replace(params, **{name: lam}), L, N)
@@ -173,16 +229,26 @@ def _disc(params: Params, name, L, h):
     return lambda lam: Discretisation(replace(params, medium_params=tuple(sorted({**own, name: lam}.items()))), L, N)
 
 
-def _run(params, name, start, stop, bounds, L, h, initial, step, max_points):
-    disc = _disc(params, name, L, h)
-    if isinstance(initial, str):  # "straight": switch onto the branch that bifurcates from the straight rod
-        y0, lam0, onset = _switch(disc, bounds)
-        run = continue_branch(disc, y0, lam0, bounds, ds=step[0], ds_max=step[1], max_points=max_points,
-                              direction=math.copysign(1.0, lam0 - onset))
-        return dict(run, onset=onset)
-    y0 = _start_state(disc(start), initial)
-    return continue_branch(disc, y0, start, bounds, ds=step[0], ds_max=step[1], max_points=max_points,
-                           direction=math.copysign(1.0, stop - start))
+def _run(params, name, start, stop, bounds, L, h, initial, step, max_points, timed=None):
+    timed = _Deadline(None) if timed is None else timed
+    disc = timed.wrap(_disc(params, name, L, h))
+    spent = dict(points=[], folds=[], stop=TIME_LIMIT_STOP)
+    try:
+        if isinstance(initial, str):  # "straight": switch onto the branch that bifurcates from the straight rod
+            y0, lam0, onset = _switch(disc, bounds)
+            run = continue_branch(disc, y0, lam0, bounds, ds=step[0], ds_max=step[1], max_points=max_points,
+                                  direction=math.copysign(1.0, lam0 - onset))
+            run = dict(run, onset=onset)
+        else:
+            y0 = _start_state(disc(start), initial, timed.deadline)
+            run = continue_branch(disc, y0, start, bounds, ds=step[0], ds_max=step[1], max_points=max_points,
+                                  direction=math.copysign(1.0, stop - start))
+    except _BudgetSpent:  # before the branch had a point: nothing to return on this grid
+        return spent
+    if timed.tripped:  # the corrector's steps failed for want of time, not of convergence
+        run = dict(run, stop=TIME_LIMIT_STOP)
+        run.pop("onset", None)
+    return run
 
 
 #: the offsets from the onset (in φ) and the amplitudes of the critical mode tried when switching branches
@@ -210,18 +276,27 @@ def _switch(disc, bounds):
                      "around phi_c")
 
 
-def _start_state(d: Discretisation, initial):
-    """The start: ``initial`` minimised on d, or the lowest stable buckled state from a few amplitudes."""
+def _start_state(d: Discretisation, initial, deadline=None):
+    """The start: ``initial`` minimised on d, or the lowest stable buckled state from a few amplitudes (each Newton
+    run given what is left of ``deadline``; past it :class:`_BudgetSpent`)."""
+    def left():
+        if deadline is None:
+            return None
+        if time.perf_counter() >= deadline:
+            raise _BudgetSpent("the time budget ran out")
+        return deadline - time.perf_counter()
     if initial is not None:
         x, u = (np.asarray(a, dtype=float) for a in initial)
-        r = newton_minimise(d, _resample(x, u, d))
+        r = newton_minimise(d, _resample(x, u, d), time_limit=left())
         return r["y"]
     best = None
     for amp in (0.5, 1.0, 1.5):
-        r = newton_minimise(d, d.initial_guess(amp, 4 * math.pi))
+        r = newton_minimise(d, d.initial_guess(amp, 4 * math.pi), time_limit=left())
         buckled = np.max(np.abs(r["y"])) > 1e-6
         if r["converged"] and buckled and (r["lambda_min"] or 0) > 0 and (best is None or r["energy"] < best["energy"]):
             best = r
+    if best is None and deadline is not None and time.perf_counter() >= deadline:
+        raise _BudgetSpent("the time budget ran out")  # the Newton runs were cut short: no verdict on the start
     if best is None:
         raise ValueError("no stable buckled state at the start value (Newton from amplitudes 0.5, 1, 1.5 reached "
                          "only the straight rod): start where the rod buckles, or give initial=(x, u)")

@@ -57,7 +57,8 @@ from ..methods.full.minimise import newton_minimise
 from ..methods.full.path import string_method
 from ..methods.full.scene import START_SPACING, _adiabatic_start, _cached_onset, _intervals, _profile, _resample, \
     asymptotic_estimates, choose_scene
-from ..methods.full.solve import solve_full
+from ..methods.full.scene import predicted_seconds
+from ..methods.full.solve import DeadlinePassed, check_time_limit, solve_full
 from ..methods.registry import split_medium_parameters
 from ..methods.solution import Solution
 from ..model import Params, check_tol
@@ -90,7 +91,8 @@ class States(list):
     Attributes: ``domain_modes`` (refined states set aside as modes of the finite domain), ``left_root`` (roots whose
     refinement left them for another state, set aside), ``found_on_start_grid`` (roots of the deflated search, before
     refinement), ``undecided_starts`` (starts whose root changed under a relative perturbation of 1e-9: not taken),
-    ``rounds``, ``wall_time_s``.
+    ``rounds``, ``wall_time_s``; ``budget_exhausted`` (the ``time_limit`` ran out: the list holds what was found and
+    refined so far, and ``message`` says what was cut short; such a list depends on the machine's speed).
     """
 
     domain_modes: int = 0
@@ -99,6 +101,8 @@ class States(list):
     found_on_start_grid: int = 0
     rounds: int = 0
     wall_time_s: float = 0.0
+    budget_exhausted: bool = False
+    message: str = ""
 
     def table(self) -> list[dict]:
         """One row a state: energy, amplitude, decay length, Morse index, lowest eigenvalue, their errors."""
@@ -109,32 +113,77 @@ class States(list):
                 for s in self]
 
 
-def states(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, tol=1e-4, n_max=6,
+def states(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, tol=1e-4, n_max=6, time_limit=None,
            **medium_params) -> States:
     """The distinct equilibria at (phi, eps, eta, medium, ...) (see the module docstring); ``n_max`` bounds the
-    number of states searched for (the straight rod not counted). Bad parameters raise ValueError as in
+    number of states searched for (the straight rod not counted). ``time_limit`` (s, default none: each refinement
+    then has the full numerics' own default budget): the whole search's wall-time budget, checked between Newton runs
+    and passed to each refinement (and its Morse eigen-solve); when it runs out the states found and refined so far
+    are returned with ``budget_exhausted=True`` and a ``message``. Bad parameters raise ValueError as in
     :func:`mtlib.solve`."""
     t0 = time.perf_counter()
     check_tol(tol)
+    deadline = None if time_limit is None else t0 + check_time_limit(time_limit)
     if isinstance(n_max, bool) or not isinstance(n_max, int) or not 1 <= n_max <= 20:
         raise ValueError(f"parameter n_max={n_max!r} is out of range; allowed: an integer from 1 to 20")
     params = _params(phi, eps, eta, medium, us, geometric, medium_params)
-    d, roots, rounds, undecided = _search(params, tol, n_max)
+    d, roots, rounds, undecided = _search(params, tol, n_max, deadline=deadline)
     out = States()
-    refined = [_with_index_margin(_refine(params, d, y, tol)) for y in roots]
+    notes = [] if not _out_of_time(deadline) else ["the search on the start grid was cut short"]
+    refined, unrefined = [], []
+    for y in roots:
+        s = None if unrefined else _refine(params, d, y, tol, deadline)
+        if s is None:
+            unrefined.append(y)
+            continue
+        refined.append(_with_index_margin(s))
+        if s.info.get("budget_exhausted"):
+            notes.append(f"state {len(refined) - 1} refined within the budget only partly (not converged)")
+    if unrefined:
+        notes.append(f"{len(unrefined)} root(s) of the start grid left unrefined")
+    roots = [y for y in roots if not any(y is z for z in unrefined)]
     out.domain_modes = sum(1 for s in refined if _domain_mode(s))
     kept = [s for s, y in zip(refined, roots) if not _domain_mode(s) and not _left_root(d, y, s)]
     out.left_root = len(refined) - out.domain_modes - len(kept)
     for s in sorted(kept, key=lambda s: s.energy):
         if not any(_same(s, k) for k in out):
             out.append(s)
-    out.found_on_start_grid, out.rounds, out.undecided_starts = len(roots), rounds, undecided
+    out.found_on_start_grid, out.rounds, out.undecided_starts = len(roots) + len(unrefined), rounds, undecided
+    if notes:
+        out.budget_exhausted = True
+        out.message = (f"time budget time_limit={time_limit:g} s exhausted: " + "; ".join(notes) +
+                       " (raise time_limit)")
     out.wall_time_s = time.perf_counter() - t0
     return out
 
 
-def _params(phi, eps, eta, medium, us, geometric, medium_params) -> Params:
-    own, rest = split_medium_parameters(medium, medium_params)
+def _out_of_time(deadline) -> bool:
+    return deadline is not None and time.perf_counter() >= deadline
+
+
+def _budget(deadline) -> dict:
+    """The keywords that give a full-numerics solve what is left of ``deadline`` (none without one)."""
+    return {} if deadline is None else dict(time_limit=max(deadline - time.perf_counter(), 1e-3))
+
+
+class _Timed:
+    """A discretisation whose ``gradient`` raises :class:`DeadlinePassed` once ``deadline`` has passed (the string
+    method evaluates it for every image of every iteration); everything else is the discretisation's own."""
+
+    def __init__(self, d, deadline):
+        self._d, self._deadline = d, deadline
+
+    def __getattr__(self, name):
+        return getattr(self._d, name)
+
+    def gradient(self, y):
+        if _out_of_time(self._deadline):
+            raise DeadlinePassed("the time budget ran out during the string method")
+        return self._d.gradient(y)
+
+
+def _params(phi, eps, eta, medium, us, geometric, medium_params, reserved=()) -> Params:
+    own, rest = split_medium_parameters(medium, medium_params, reserved=("n_max", "time_limit") + tuple(reserved))
     if rest:
         raise ValueError(f"unknown keyword(s) {sorted(rest)}; allowed: the medium's own parameters")
     return Params(phi=phi, eps=eps, eta=eta, medium=medium, us=us, geometric=geometric, medium_params=own)
@@ -148,7 +197,7 @@ def _start_grid(params: Params, tol):
     return d, _cached_onset(params, L, _intervals(L, scene["coarse_spacing"]), d.problem)
 
 
-def _search(params: Params, tol, n_max, random_starts=RANDOM_STARTS):
+def _search(params: Params, tol, n_max, random_starts=RANDOM_STARTS, deadline=None):
     """(start grid, the roots found on it, rounds run): deflation from the physical starts round after round until a
     round finds nothing new, then plain Newton on ∇E = 0 from ``random_starts`` seeded random waves, each root kept
     if it is new (measured at Fig 1: random multistart reaches more distinct saddles a second than deflated runs
@@ -158,23 +207,25 @@ def _search(params: Params, tol, n_max, random_starts=RANDOM_STARTS):
     known = [np.zeros(d.size)]  # the straight rod: an equilibrium at every load, never a buckled state
     undecided: list = []
     rounds = 0
-    while rounds < MAX_ROUNDS and len(known) - 1 < n_max:
+    while rounds < MAX_ROUNDS and len(known) - 1 < n_max and not _out_of_time(deadline):
         rounds += 1
-        if _deflate_from(d, starts, known, n_max, undecided) == 0:
+        if _deflate_from(d, starts, known, n_max, undecided, deadline) == 0:
             break
-    if len(known) - 1 < n_max:
-        new = _new_roots(d, _random_starts(d, params, random_starts), known, undecided)
+    if len(known) - 1 < n_max and not _out_of_time(deadline):
+        new = _new_roots(d, _random_starts(d, params, random_starts), known, undecided, deadline)
         known += new[: n_max - (len(known) - 1)]
     return d, known[1:], rounds, len(undecided)
 
 
-def _new_roots(d, starts, known, undecided: list) -> list:
+def _new_roots(d, starts, known, undecided: list, deadline=None) -> list:
     """The new roots that plain Newton on ∇E = 0 reaches robustly (:func:`_robust_root`) from ``starts``, lowest energy
     first. Ranked by energy, a well-conditioned order (the states' energies are far apart), not by how many starts
     reach a root: that count changes when one start's outcome does."""
     found: list = []
     for y0 in starts:
-        y = _robust_root(d, y0, known + found, lambda y1: equilibrium_newton(d, y1, maxiter=40), undecided)
+        if _out_of_time(deadline):  # checked before every start (each a few Newton runs of <= 40 steps)
+            break
+        y = _robust_root(d, y0, known + found, lambda y1: equilibrium_newton(d, y1, maxiter=40), undecided, deadline)
         if y is not None:
             found.append(y)
     return sorted(found, key=d.energy)
@@ -185,7 +236,7 @@ def _new_roots(d, starts, known, undecided: list) -> list:
 ROBUST_PERTURBATIONS = (1e-9, -1e-8)
 
 
-def _robust_root(d, y0, known, newton, undecided: list):
+def _robust_root(d, y0, known, newton, undecided: list, deadline=None):
     """The root that ``newton`` reaches from y0, if it is new (none of ``known``, nor the straight rod) and
     the same root is reached from y0 perturbed by each of ``ROBUST_PERTURBATIONS`` (relative, in a fixed smooth
     pattern); else None (a start whose root changed is appended to ``undecided``). A start whose root changes under such a perturbation lies on the fractal boundary between
@@ -198,6 +249,8 @@ def _robust_root(d, y0, known, newton, undecided: list):
         return None
     pattern = np.cos(0.37 * np.arange(np.size(y0)))
     for delta in ROBUST_PERTURBATIONS:
+        if _out_of_time(deadline):  # not checked: not taken (the budget, not the basin, decided)
+            return None
         q = newton(y0 * (1.0 + delta * pattern))
         if not (q["converged"] and _is_known(d, q["y"], [r["y"]])):
             undecided.append(y0)
@@ -210,15 +263,15 @@ def _straight(d, y, y0) -> bool:
     return float(np.max(np.abs(y[: d.n_u]))) <= STRAIGHT * float(np.max(np.abs(y0[: d.n_u])))
 
 
-def _deflate_from(d, starts, known, n_max, undecided: list) -> int:
+def _deflate_from(d, starts, known, n_max, undecided: list, deadline=None) -> int:
     """Deflated Newton from each start in turn, its root taken if robust (:func:`_robust_root`); new states are
     appended to ``known``; returns how many."""
     new = 0
     for y0 in starts:
-        if len(known) - 1 >= n_max:
+        if len(known) - 1 >= n_max or _out_of_time(deadline):
             break
         deflated = list(known)
-        y = _robust_root(d, y0, known, lambda y1: deflated_newton(d, y1, deflated, maxiter=40), undecided)
+        y = _robust_root(d, y0, known, lambda y1: deflated_newton(d, y1, deflated, maxiter=40), undecided, deadline)
         if y is not None:
             known.append(y)
             new += 1
@@ -272,9 +325,21 @@ def _with_index_margin(s: Solution) -> Solution:
     return s
 
 
-def _refine(params: Params, d: Discretisation, y, tol) -> Solution:
-    """The state carried to ``tol`` by the full numerics in equilibrium mode (its Morse index on the reported grid)."""
-    return solve_full(params, tol=tol, initial=(d.x, d.full_u(y)), warm_only=True, equilibrium=True)
+def _refine(params: Params, d: Discretisation, y, tol, deadline=None) -> Solution | None:
+    """The state carried to ``tol`` by the full numerics in equilibrium mode (its Morse index on the reported grid),
+    with what is left of ``deadline``; None when that cannot hold the refinement (its scene's cost law, as the full
+    numerics' up-front check)."""
+    if deadline is not None:
+        scene = choose_scene(params, tol)
+        if predicted_seconds(scene["length"] / scene["spacing"], scene["length"]) > deadline - time.perf_counter():
+            return None
+    try:
+        return solve_full(params, tol=tol, initial=(d.x, d.full_u(y)), warm_only=True, equilibrium=True,
+                          **_budget(deadline))
+    except ValueError as exc:  # the up-front budget check (a race with the one above): the budget, not the input
+        if deadline is not None and "time_limit" in str(exc):
+            return None
+        raise
 
 
 def _domain_mode(s: Solution) -> bool:
@@ -302,7 +367,9 @@ class Barrier:
 
     ``height`` = E(saddle) − E(ground), with ``height_error`` the sum of the two energies' error estimates (both
     Solutions carry their own); ``path_arclength`` and ``path_energy`` (relative to the ground state) are the
-    minimum-energy path on the start grid; ``string_converged`` says whether the string settled.
+    minimum-energy path on the start grid; ``string_converged`` says whether the string settled. ``budget_exhausted``:
+    the ``time_limit`` ran out (``message`` says where); what was not reached is None (the saddle) or NaN (the height),
+    and such a result depends on the machine's speed.
     """
 
     ground: Solution
@@ -314,14 +381,17 @@ class Barrier:
     string_converged: bool
     message: str
     wall_time_s: float
+    budget_exhausted: bool = False
 
 
-def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, tol=1e-4, images=21,
+def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, tol=1e-4, images=21, time_limit=None,
             **medium_params) -> Barrier:
     """How hard it is to flip the buckled rod to its mirror image: the minimum-energy path from u to −u by the
     string method (:func:`mtlib.methods.full.path.string_method`, started from the wave sliding by half a
     wavelength), its saddle refined to ``tol`` in equilibrium mode (Morse index on the reported grid, expected 1),
-    and the barrier E(saddle) − E(ground) with its error.
+    and the barrier E(saddle) − E(ground) with its error. ``time_limit`` (s, default none): the wall-time budget of
+    the whole computation, shared by the ground state's solve, the string method (checked at every image's gradient)
+    and the saddle's refinement; past it what was found is returned with ``budget_exhausted=True``.
 
     >>> b = barrier(2.5, 0.1, 1.0, tol=1e-3, images=13)
     >>> b.saddle.info["morse_index"], round(b.height, 3), b.height_error < 1e-4
@@ -329,24 +399,44 @@ def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, t
     """
     t0 = time.perf_counter()
     check_tol(tol)
+    deadline = None if time_limit is None else t0 + check_time_limit(time_limit)
     if isinstance(images, bool) or not isinstance(images, int) or not 5 <= images <= 101:
         raise ValueError(f"parameter images={images!r} is out of range; allowed: an integer from 5 to 101")
-    params = _params(phi, eps, eta, medium, us, geometric, medium_params)
-    ground = solve_full(params, tol=tol)
+    params = _params(phi, eps, eta, medium, us, geometric, medium_params, reserved=("images",))
+    ground = solve_full(params, tol=tol, **_budget(deadline))
     if ground.info.get("state") != "buckled":
         raise ValueError(f"load phi={params.phi} does not buckle the rod (the straight rod is the only state): "
                          "no barrier between buckled states; raise phi above the onset load "
                          f"{ground.info.get('onset_load', math.nan):.6g}")
+
+    def cut_short(where, path=None):
+        empty = np.array([])
+        return Barrier(ground=ground, saddle=None, height=math.nan, height_error=math.nan,
+                       path_arclength=empty if path is None else path["arclength"],
+                       path_energy=empty if path is None else path["energies"] - path["energies"][0],
+                       string_converged=False, wall_time_s=time.perf_counter() - t0, budget_exhausted=True,
+                       message=f"time budget time_limit={time_limit:g} s exhausted {where} (raise time_limit)")
+
+    if _out_of_time(deadline) or ground.info.get("budget_exhausted"):
+        return cut_short("in the ground state's solve")
     d, onset = _start_grid(params, tol)
-    ya = newton_minimise(d, _resample(ground.x, ground.u, d), check_stability=False)["y"]
-    path = string_method(d, ya, -ya, images=images, initial_path=_sliding_wave(d, params, onset, images))
-    saddle = _refine(params, d, path["saddle"], tol)
+    ya = newton_minimise(d, _resample(ground.x, ground.u, d), check_stability=False, **_budget(deadline))["y"]
+    try:
+        path = string_method(d if deadline is None else _Timed(d, deadline), ya, -ya, images=images,
+                             initial_path=_sliding_wave(d, params, onset, images))
+    except DeadlinePassed:
+        return cut_short("in the string method (no saddle yet)")
+    saddle = _refine(params, d, path["saddle"], tol, deadline)
+    if saddle is None:
+        return cut_short("before the saddle's refinement", path)
     height = saddle.energy - ground.energy
+    exhausted = bool(saddle.info.get("budget_exhausted"))
     return Barrier(ground=ground, saddle=saddle, height=float(height),
                    height_error=float(saddle.error_estimate["energy"] + ground.error_estimate["energy"]),
                    path_arclength=path["arclength"], path_energy=path["energies"] - path["energies"][0],
-                   string_converged=path["converged"], message=path["message"],
-                   wall_time_s=time.perf_counter() - t0)
+                   string_converged=path["converged"], wall_time_s=time.perf_counter() - t0,
+                   message=(f"time budget time_limit={time_limit:g} s exhausted in the saddle's refinement; "
+                            if exhausted else "") + path["message"], budget_exhausted=exhausted)
 
 
 def _sliding_wave(d: Discretisation, params: Params, onset, images):

@@ -59,11 +59,12 @@ from .deflation import equilibrium_newton
 from .discretisation import PROBLEMS, Discretisation
 from .minimise import newton_minimise, scipy_minimise
 from .scene import (DOMAIN_POWER, START_SPACING, _adiabatic_start, _cached_onset, _extend, _intervals, _phase_warp, _resample,
-                    asymptotic_estimates, check_budget, choose_scene, compression_reach, discrete_onset)
-from .stability import certify_positive_definite, morse_index, onset_load, smallest_eigenvalue
+                    asymptotic_estimates, check_budget, choose_scene, compression_reach, discrete_onset,
+                    predicted_seconds)
+from .stability import DeadlinePassed, certify_positive_definite, morse_index, onset_load, smallest_eigenvalue
 
 __all__ = ["solve_full", "choose_scene", "asymptotic_estimates", "onset_load", "discrete_onset",
-           "Discretisation", "MINIMISERS"]
+           "Discretisation", "MINIMISERS", "check_time_limit", "DeadlinePassed"]
 
 
 #: Below this tol every minimisation of a solve stops only on a full Newton step below xtol, never on the gradient norm
@@ -220,20 +221,25 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
                                                refine)
     qf = ext["fields"]
     msgs = _messages(seq, starts, tol, length) + err_msgs
-    if run.out_of_time():
-        msgs.insert(0, f"time budget time_limit={budget:g} s exhausted: the best state so far is reported "
-                       "(raise time_limit or tol)")
+    stab = (_morse(run, seq.d_f, seq.r_f, msgs) if options.get("equilibrium")
+            else _stability(run, d_s, starts["best"], seq.d_f, seq.r_f, msgs))
+    exhausted = run.exhausted()
+    if exhausted:
+        msgs.insert(0, f"time budget time_limit={budget:g} s exhausted ({exhausted}): the best state so far is "
+                       "reported, its values depend on the machine's speed (raise time_limit or tol)")
     # converged: the reported grid's minimiser stopped on its own test, the far end is quiet (or the length is the
     # rod's own), the time budget held and every TOL_FIELDS estimate is <= tol (NaN, refine=False, is not checked)
-    converged = bool(seq.r_f["converged"] and (_quiet(seq.far, tol) or length is not None) and not run.out_of_time()
+    converged = bool(seq.r_f["converged"] and (_quiet(seq.far, tol) or length is not None) and not exhausted
                      and not _worst_relative(err, qf) > tol)
-    stab = (_morse(seq.d_f, seq.r_f) if options.get("equilibrium")
-            else _stability(run, d_s, starts["best"], seq.d_f, seq.r_f, msgs))
     if stab["lambda_min"] is not None and stab["lambda_min"] < -1e-8 and not options.get("equilibrium"):
         converged = False
         msgs.append(f"the state found is unstable (smallest Hessian eigenvalue {stab['lambda_min']:.2e})")
-    observed = _observed_order(run, seq) if options.get("observed_order") else None
+    try:
+        observed = _observed_order(run, seq) if options.get("observed_order") and not run.out_of_time() else None
+    except DeadlinePassed:
+        observed = None
     info = _info(run, onset, scene, starts, seq, stab, qf, levels, observed)
+    info["budget_exhausted"] = bool(exhausted)
     if options.get("profile"):
         info["profile"] = dict(options["profile"])
     if options.get("stretch_modulus") is not None:
@@ -261,6 +267,9 @@ class _Run:
     grids: dict = field(default_factory=dict)
     #: every minimisation of the solve in the order it ran: (intervals, length, Newton steps); ``info["minimisations"]``
     log: list = field(default_factory=list)
+    #: the time budget's state: "fallback" (a refinement finished within it: a later one that runs out is dropped for
+    #: it, :func:`_resolve`) and "notes" (what the budget cut short, for the message)
+    budget: dict = field(default_factory=lambda: dict(fallback=False, notes=[]))
 
     def level(self, length, n0: int, k: int) -> Discretisation:
         """Level k of a nested sequence: n0·2^k intervals, so every node of level k is a node of level k+1. One object
@@ -275,6 +284,8 @@ class _Run:
 
     def minimise(self, d, y0, check_stability=False, options=None):
         options = self.options if options is None else options
+        if self.budget["fallback"] and self.out_of_time():  # a finished refinement stands: drop this one (_resolve)
+            raise DeadlinePassed("the time budget ran out before a minimisation")
         if options.get("equilibrium"):  # any equilibrium, a saddle as well as a minimum: Newton on ∇E = 0
             return equilibrium_newton(d, y0, maxiter=options.get("maxiter", 40))
         # the budget is the whole solve's: each minimisation gets what is left of it
@@ -286,6 +297,17 @@ class _Run:
 
     def out_of_time(self) -> bool:
         return time.perf_counter() >= self.options["deadline"]
+
+    def left(self) -> float:
+        """The seconds left of the time budget."""
+        return self.options["deadline"] - time.perf_counter()
+
+    def exhausted(self) -> str:
+        """Why the time budget was exhausted ("" if it was not): it ran out, or a step that would not fit was skipped."""
+        notes = list(self.budget["notes"])
+        if self.out_of_time() and not notes:
+            notes.append("it ran out")
+        return "; ".join(notes)
 
     def warp(self, h_from, h_to):
         return _phase_warp(self.params, self.est, h_from, h_to)
@@ -313,9 +335,14 @@ def _check_options(method, problem, tol, length, spacing, options):
     unknown = set(options) - set(_OPTIONS)
     if unknown:
         raise ValueError(f"unknown option(s) {sorted(unknown)}; allowed: {', '.join(_OPTIONS)}")
-    limit = options.get("time_limit", DEFAULT_TIME_LIMIT)
+    check_time_limit(options.get("time_limit", DEFAULT_TIME_LIMIT))
+
+
+def check_time_limit(limit) -> float:
+    """A wall-time budget ``time_limit`` (s), checked: a finite number > 0 (the one rule of every entry point)."""
     if isinstance(limit, bool) or not (isinstance(limit, (int, float)) and 0 < limit < math.inf):
         raise ValueError(f"parameter time_limit={limit!r} is out of range; allowed: a number of seconds > 0")
+    return float(limit)
 
 
 def _scene(params, tol, length, spacing, max_length, stretch_modulus=None) -> dict:
@@ -570,10 +597,16 @@ def _messages(seq: _Sequence, starts, tol, length):
     return msgs
 
 
-def _morse(d_f, r_f) -> dict:
+def _morse(run: _Run, d_f, r_f, msgs) -> dict:
     """The stability fields of an equilibrium found by ``equilibrium=True``: its Morse index on the reported grid
-    (the number of negative eigenvalues of H/h; 0: stable) and the lowest eigenvalues."""
-    index, vals = morse_index(d_f, r_f["y"])
+    (the number of negative eigenvalues of H/h; 0: stable) and the lowest eigenvalues (None and [] when the time budget
+    ran out first)."""
+    try:
+        index, vals = morse_index(d_f, r_f["y"], deadline=run.options["deadline"])
+    except DeadlinePassed:
+        msgs.append("Morse index not computed: the time budget ran out")
+        return dict(lambda_min=math.nan, lambda_min_grid_points=d_f.N + 1, lambda_min_rayleigh=math.nan,
+                    stable_certified=False, morse_index=None, eigenvalues=[])
     return dict(lambda_min=float(vals[0]), lambda_min_grid_points=d_f.N + 1, lambda_min_rayleigh=math.nan,
                 stable_certified=index == 0 and vals.size == 1, morse_index=index, eigenvalues=[float(v) for v in vals])
 
@@ -583,20 +616,24 @@ def _stability(run: _Run, d_s, best, d_f, r_f, msgs) -> dict:
     and an O(N) certificate on the reported grid itself (banded Cholesky of H_B ⪯ H); where that cannot
     prove it, the reported grid's own smallest eigenvalue (shift-invert, a few banded solves)."""
     lam_min, lam_grid = best["lambda_min"], d_s.N + 1
+    deadline = run.options["deadline"]
     try:
         vec = best.get("soft_mode")
         if vec is None:
-            lam_min, vec = smallest_eigenvalue(d_s, best["y"], return_vector=True)
+            lam_min, vec = smallest_eigenvalue(d_s, best["y"], return_vector=True, deadline=deadline)
         w = _resample(d_s.x, d_s.full_u(vec), d_f, run.warp(d_s.h, d_f.h))
         if d_f.free_shift:
             w[-1] = vec[-1] if d_s.free_shift else 0.0
         lam_ray = float(np.sum(w * d_f.hessp(r_f["y"], w)) / np.sum(w * w) / d_f.h)
-    except Exception as exc:  # pragma: no cover - reported, not hidden
+    except Exception as exc:  # pragma: no cover - reported, not hidden (DeadlinePassed too)
         lam_ray = math.nan
         msgs.append(f"stability check failed: {exc}")
     certified = certify_positive_definite(d_f, r_f["y"])
     if not certified:
-        lam_min, lam_grid = smallest_eigenvalue(d_f, r_f["y"]), d_f.N + 1
+        try:
+            lam_min, lam_grid = smallest_eigenvalue(d_f, r_f["y"], deadline=deadline), d_f.N + 1
+        except DeadlinePassed:  # the start grid's λ_min stands; not certified on the reported grid
+            msgs.append("the reported grid's smallest eigenvalue not computed: the time budget ran out")
     return dict(lambda_min=lam_min, lambda_min_grid_points=lam_grid, lambda_min_rayleigh=lam_ray,
                 stable_certified=certified)
 
@@ -647,13 +684,23 @@ def _resolve(run: _Run, d_s, best, scene, tol, length, spacing, max_length, refi
     if the length is the scene's own; a given length is the rod's, whose domain part is zero, :func:`_refinement`),
     and go on from the finest solution so far."""
     grid, state = d_s, best
+    done = None  # the last pass that finished within the time budget
     for refinements in range(MAX_REFINEMENTS + 1):
-        seq = _sequence_grids(run, grid, state, scene, tol, length, max_length)
-        # fit_window=(x_first, x_last): measure in another solution's window (a reference for it)
-        ext = _extrapolate(seq.d_f, seq.r_f, seq.d_c, seq.r_c, run.options.get("fit_window"))
-        msgs: list = []
-        err, levels, parts = _refinement(run, seq, ext, tol, refine, msgs, own_length=length is not None)
+        try:
+            seq = _sequence_grids(run, grid, state, scene, tol, length, max_length)
+            # fit_window=(x_first, x_last): measure in another solution's window (a reference for it)
+            ext = _extrapolate(seq.d_f, seq.r_f, seq.d_c, seq.r_c, run.options.get("fit_window"))
+            msgs: list = []
+            err, levels, parts = _refinement(run, seq, ext, tol, refine, msgs, own_length=length is not None)
+        except DeadlinePassed:  # only with a finished pass to fall back on (_Run.minimise)
+            run.budget["notes"].append(f"refinement {refinements} cut short, the previous one reported")
+            break
+        if done is not None and run.out_of_time():  # this pass ran out: the finished one before it is the best state
+            run.budget["notes"].append(f"refinement {refinements} cut short, the previous one reported")
+            break
         levels["refinements"] = refinements
+        done = seq, ext, err, levels, msgs
+        run.budget["fallback"] = True
         grid_part, domain_part = (_worst_relative(p, ext["fields"]) for p in parts)
         if not (refine and _worst_relative(err, ext["fields"]) > tol) or run.out_of_time():
             break
@@ -665,8 +712,15 @@ def _resolve(run: _Run, d_s, best, scene, tol, length, spacing, max_length, refi
             scene = dict(scene, coarse_spacing=scene["coarse_spacing"] / 2, spacing=scene["spacing"] / 2)
         else:
             break
+        # refuse up front a refinement the budget cannot hold (the cost law of check_budget, for its reported grid)
+        points = scene["length"] / scene["spacing"]
+        need = predicted_seconds(points, scene["length"])
+        if need > run.left():
+            run.budget["notes"].append(f"refinement {refinements + 1} to {points:.3g} points would take ~{need:.3g} s "
+                                       f"(the cost law), more than the {max(run.left(), 0.0):.3g} s left")
+            break
         grid, state = seq.d_f, seq.r_f
-    return seq, ext, err, levels, msgs
+    return done
 
 
 #: the fields whose relative error estimate the solve holds to tol (refining while one exceeds it; ``converged`` only
@@ -697,6 +751,9 @@ def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs, own_length=Fa
     nan = {k: math.nan for k in ERROR_FIELDS}
     levels = {"reported": dict(length=seq.L, intervals=seq.d_f.N, **{k: qf[k] for k in ERROR_FIELDS})}
     if not refine:
+        return dict(nan), levels, (nan, nan)
+    if run.out_of_time():  # no time for the levels the estimate needs: none is given (NaN), and the budget says why
+        msgs.append("error estimate not computed: the time budget ran out")
         return dict(nan), levels, (nan, nan)
     d_c, r_c = seq.d_c, seq.r_c
     d_0 = run.level(seq.L, seq.n0, 0)

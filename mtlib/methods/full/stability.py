@@ -18,6 +18,7 @@
 """
 from __future__ import annotations
 
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -78,13 +79,19 @@ def certify_positive_definite(d: Discretisation, y) -> bool:
     return _certified_shift(d, y, gap=0.0) is not None
 
 
-def smallest_eigenvalue(d: Discretisation, y, *, return_vector=False, tol=1e-6):
+class DeadlinePassed(RuntimeError):
+    """An eigen-solve stopped at its ``deadline`` (a ``time.perf_counter()`` value): the caller's time budget is spent."""
+
+
+def smallest_eigenvalue(d: Discretisation, y, *, return_vector=False, tol=1e-6, deadline=None):
     """λ_min of H/h at y (per unit length, so comparable between grids); optionally its eigenvector.
 
     Shift-invert Lanczos (ARPACK) around σ below ``lower_bound_eigenvalue``: the eigenvalue
     nearest σ is then the smallest. Each application of the inverse is one banded solve.
+    ``deadline``: raise :class:`DeadlinePassed` once ``time.perf_counter()`` passes it (checked before the
+    factorisation and at every banded solve).
     """
-    vals, vecs = lowest_eigenpairs(d, y, k=1, tol=tol)
+    vals, vecs = lowest_eigenpairs(d, y, k=1, tol=tol, deadline=deadline)
     lam = float(vals[0])
     return (lam, vecs[:, 0]) if return_vector else lam
 
@@ -95,16 +102,29 @@ def smallest_eigenvalue(d: Discretisation, y, *, return_vector=False, tol=1e-6):
 NCV_MIN = 12
 
 
-def lowest_eigenpairs(d: Discretisation, y, *, k=1, tol=1e-6):
-    """The k smallest eigenvalues of H/h at y, ascending, and their eigenvectors (see ``smallest_eigenvalue``)."""
+def _check_deadline(deadline):
+    if deadline is not None and time.perf_counter() >= deadline:
+        raise DeadlinePassed("the time budget ran out during an eigen-solve")
+
+
+def lowest_eigenpairs(d: Discretisation, y, *, k=1, tol=1e-6, deadline=None):
+    """The k smallest eigenvalues of H/h at y, ascending, and their eigenvectors (see ``smallest_eigenvalue``;
+    ``deadline`` as there)."""
+    _check_deadline(deadline)
     sigma = _certified_shift(d, y)
     if sigma is None:
         sigma = lower_bound_eigenvalue(d, y) - 0.1
+    _check_deadline(deadline)
     solve = d.factor(y, shift=-sigma)
     n = d.size
     hess = d.hessian_operator(y)
+
+    def inverse(b):
+        _check_deadline(deadline)
+        return solve(b * d.h)
+
     op = spla.LinearOperator((n, n), matvec=lambda s: hess(s) / d.h, dtype=float)
-    opinv = spla.LinearOperator((n, n), matvec=lambda b: solve(b * d.h), dtype=float)
+    opinv = spla.LinearOperator((n, n), matvec=inverse, dtype=float)
     rng = np.random.default_rng(12345)
     v0 = rng.standard_normal(n)
     try:
@@ -122,15 +142,17 @@ def lowest_eigenpairs(d: Discretisation, y, *, k=1, tol=1e-6):
 MORSE_TOL = 1e-8
 
 
-def morse_index(d: Discretisation, y, *, k_max=6) -> tuple[int, np.ndarray]:
+def morse_index(d: Discretisation, y, *, k_max=6, deadline=None) -> tuple[int, np.ndarray]:
     """(the number of negative eigenvalues of H/h at y, the k_max lowest eigenvalues): 0 for a stable state.
 
     If all k_max are negative the index is at least k_max and is reported as k_max (the eigenvalues say so).
     A positive-definiteness certificate (:func:`certify_positive_definite`) answers 0 without Lanczos.
+    ``deadline``: as for :func:`smallest_eigenvalue` (:class:`DeadlinePassed`).
     """
+    _check_deadline(deadline)
     if certify_positive_definite(d, y):
-        return 0, np.array([smallest_eigenvalue(d, y)])
-    vals, _ = lowest_eigenpairs(d, y, k=min(k_max, d.size - 2))
+        return 0, np.array([smallest_eigenvalue(d, y, deadline=deadline)])
+    vals, _ = lowest_eigenpairs(d, y, k=min(k_max, d.size - 2), deadline=deadline)
     return int(np.count_nonzero(vals < -MORSE_TOL)), vals
 
 
