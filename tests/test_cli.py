@@ -77,3 +77,59 @@ def test_a_compressible_rod_on_the_command_line(capsys):
                  "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["converged"] and abs(data["energy"] + 2.05**2 / (2 * 0.1 * 100)) < 1e-12
+
+
+def _mtlib(*argv, timeout=120):
+    """``mtlib`` as a user runs it: a separate process; (return code, stdout, stderr, wall time)."""
+    import time
+
+    t0 = time.perf_counter()
+    r = subprocess.run([sys.executable, "-m", "mtlib", *argv], capture_output=True, text=True, timeout=timeout)
+    return r.returncode, r.stdout, r.stderr, time.perf_counter() - t0
+
+
+@pytest.mark.parametrize("pair, option", [("tol=1", "--tol"), ("phi=2", "--phi"), ("time_limit=3", "--time-limit")])
+def test_a_param_named_like_an_option_exits_2_naming_it(pair, option):
+    # measured before: tol=1 and phi=2 were internal errors (exit 70, "multiple values for keyword argument")
+    rc, out, err, _ = _mtlib("solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--param", pair)
+    assert rc == 2 and out == "" and err.count("\n") == 1 and err.startswith("mtlib: error:"), err
+    assert "is an option" in err and option in err
+
+
+def test_a_medium_parameter_named_like_an_option_exits_2():
+    rc, _, err, _ = _mtlib("solve", "--phi", "2.5", "--eps", "0.1", "--medium", "u**2/2 + time_limit*u**4/4",
+                           "--param", "time_limit=1")
+    assert rc == 2 and err.count("\n") == 1 and "time_limit" in err
+
+
+@pytest.mark.parametrize("argv, word", [(["--eta", "1e308"], "eta"), (["--beta", "1e99", "--eta", "1"], "beta"),
+                                        (["--force-ratio", "1e7"], "phi")])
+def test_units_hold_the_dimensionless_numbers_to_params_bounds(argv, word):
+    # measured before: --eta 1e308 exited 0 with "beta": null
+    rc, out, err, _ = _mtlib("units", "--kappa", "2e-23", "--G", "1", *argv, "--json")
+    assert rc == 2 and out == "" and err.count("\n") == 1 and word in err, err
+
+
+def test_a_solve_past_its_budget_on_the_command_line():
+    import json
+
+    # measured before: 26.6 s (and 8.9 s on a quieter machine) for --time-limit 6, converged=False, no budget message
+    rc, out, err, wall = _mtlib("solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--tol", "1e-13",
+                                "--time-limit", "6", "--json")
+    data = json.loads(out)
+    assert rc == 0 and data["wall_time_s"] <= 6 * 1.1 and wall <= 6 * 1.1 + 4  # + the process start and the imports
+    assert data["converged"] is False and data["info"]["budget_exhausted"] is True and "time budget" in data["message"]
+
+
+def test_states_and_branch_take_a_time_limit_on_the_command_line():
+    import json
+
+    rc, out, err, wall = _mtlib("states", "--phi", "2.5", "--eps", "1e-3", "--eta", "1", "--time-limit", "1",
+                                "--json")
+    assert rc == 0 and json.loads(out)["budget_exhausted"] is True and wall <= 1.1 + 4, err
+    rc, out, err, wall = _mtlib("branch", "phi", "1.99", "1.9", "--eps", "0.1", "--medium",
+                                "u**2/2 - a*u**4/4 + u**6/6", "--param", "a=1", "--length", "120", "--spacing", "0.05",
+                                "--time-limit", "1")
+    assert rc == 0 and "ended: time limit reached" in out and wall <= 1.1 + 4, err
+    rc, _, err, _ = _mtlib("states", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--param", "n_max=2")
+    assert rc == 2 and "--n-max" in err, err
