@@ -12,7 +12,9 @@ A problem is anything with
 - optionally ``energy_scale(y)``: the size of E's terms, the round-off test of a step's slope is relative to
   (``round_off_slope``: |g·s| below it times max(|E|, energy_scale); without it, relative to |E| alone);
 - optionally ``lowest_mode(y) -> (λ_min, eigenvector)``: the stability check at a stationary point
-  (``NewtonOptions.check_stability``).
+  (``NewtonOptions.check_stability``);
+- optionally ``amplitude_scale(y)``: the problem's own size of y, the unit of a saddle escape's steps (a saddle such
+  as y = 0 has no size of its own; without it 1).
 
 One iteration (:func:`minimise`): a Newton step with shift μ, an Armijo backtracking line search on the
 energy, optionally one parabolic refinement of a full step; μ is raised (Levenberg–Marquardt, towards
@@ -26,7 +28,8 @@ stability; a saddle is left along its negative-curvature direction.
 rescaled copy y → c·y, E → c²·E (the quartic model's exact scaling u → u/√η, E → E/η at fixed ε/η; its Hessian is
 unchanged, O(1) in the linear part and O(ηu²) in the nonlinear one) take the same iterates, scaled: the gradient
 (∝ c) against ``gtol``·``gradient_scale`` (∝ c), the step (∝ c) against ``xtol``·``step_scale`` (∝ c), the slope
-g·s (∝ c²) against max(|E|, ``energy_scale``) (∝ c²), and a saddle is left by steps relative to ``step_scale``.
+g·s (∝ c²) against max(|E|, ``energy_scale``) (∝ c²), and a saddle is left by steps relative to
+``amplitude_scale`` (∝ c).
 The error in y a gradient test leaves is ~ g/λ_min, with λ_min invariant, so a relative g bounds the relative error.
 
 The two users differ in a few settings, kept as options so that each reproduces its own iterates
@@ -210,8 +213,12 @@ def _stationary_is_final(problem, r: NewtonResult, crit: str, options: NewtonOpt
 
 
 def escape_saddle(problem, y, E, vec):
-    """Step off a saddle along its unstable eigenvector: the lower of ± a quadratic-model step."""
+    """Step off a saddle along its unstable eigenvector: the lower of ± a quadratic-model step, of max norm 0.3, 0.1,
+    0.03 or 0.01 times the problem's ``amplitude_scale`` (1 without one)."""
+    scale = getattr(problem, "amplitude_scale", None)
     vec = vec / np.max(np.abs(vec))
+    if scale is not None:
+        vec = vec * scale(y)
     best = (E, y)
     for alpha in (0.3, 0.1, 0.03, 0.01):
         for sign in (1.0, -1.0):

@@ -8,7 +8,11 @@
   return one of them, while the roots of M∇E elsewhere are the roots of ∇E. The deflated Newton step is the
   ordinary one rescaled, δ̃ = δ / (1 − ∇ln M · δ) (one banded solve a step, as for plain Newton).
 
-The norm is the continuum L² norm of u, ‖e‖² = h Σ e_i², so the deflation acts alike on every grid.
+The norm is the continuum L² norm of u, ‖e‖² = h Σ e_i², so the deflation acts alike on every grid; in M it is
+measured in units of the medium's amplitude scale 1/√η_eff (:func:`amplitude_scale`), so that it acts alike at every
+magnitude (1 at the quartic model's η = 1: Fig 1's deflation is what it was): the quartic model's exact scaling
+u → u/√η, E → E/η (at fixed ε/η) maps the iterates of one η onto those of another. The stopping tests are relative too: the gradient norm against gtol·‖u‖ (:func:`.minimise.state_norm`), a
+step against xtol·max|u|.
 
 >>> from mtlib.model import Params
 >>> from mtlib.methods.full.discretisation import Discretisation
@@ -29,7 +33,7 @@ import math
 import numpy as np
 
 from .discretisation import Discretisation
-from .minimise import gradient_norm
+from .minimise import amplitude_scale, gradient_norm, state_norm
 
 __all__ = ["equilibrium_newton", "deflated_newton", "l2_distance", "DEFLATION_POWER", "DEFLATION_SHIFT"]
 
@@ -46,16 +50,17 @@ def l2_distance(d: Discretisation, a, b) -> float:
 def _grad_log_deflation(d: Discretisation, y, known, power, shift):
     """∇ ln M(y), or None at a known state (M infinite there)."""
     n = d.n_u
+    a2 = amplitude_scale(d) ** 2
     out = np.zeros_like(y)
     for yk in known:
         for sign in (1.0, -1.0):
             e = y[:n] - sign * np.asarray(yk)[:n]
-            r2 = d.h * float(np.sum(e * e))
+            r2 = d.h * float(np.sum(e * e)) / a2  # the distance in units of the amplitude scale
             if r2 == 0.0:
                 return None
             m = r2 ** (-power / 2)
-            # ∇ ln(r^-p + σ) = −p r^(−p−2) h e / (r^-p + σ)
-            out[:n] += (-power * m / r2 * d.h) * e / (m + shift)
+            # ∇ ln(r^-p + σ) = −p r^(−p−2) (h/a²) e / (r^-p + σ)
+            out[:n] += (-power * m / r2 * (d.h / a2)) * e / (m + shift)
     return out
 
 
@@ -75,15 +80,17 @@ def _newton_step(d, y, g):
 
 def equilibrium_newton(d: Discretisation, y0, *, gtol=1e-9, xtol=1e-10, maxiter=40, max_step=None) -> dict:
     """Newton on ∇E = 0 from ``y0`` (converges to a saddle as well as to a minimum); steps capped in max norm at
-    ``max_step`` (default: half of max|y0|). Converged when the gradient norm is ≤ ``gtol`` or a full step moved
-    u by ≤ ``xtol``·max|u|; a dict like the minimisers'."""
+    ``max_step`` (default: half of max|y0|). Converged when the gradient norm is ≤ ``gtol``·‖u‖ or a full step moved
+    u by ≤ ``xtol``·max|u| (both relative: the same iterates at every magnitude, scaled); a dict like the
+    minimisers'."""
     y = np.array(y0, dtype=float)
-    scale = max(float(np.max(np.abs(y[: d.n_u]))), 1e-12)
+    scale = max(float(np.max(np.abs(y[: d.n_u]))), 1e-300)
     cap = 0.5 * scale if max_step is None else max_step
     for it in range(1, maxiter + 1):
         g = d.gradient(y)
-        if gradient_norm(d, g) <= gtol:
-            return _result(d, y, True, it - 1, f"gradient norm {gradient_norm(d, g):.2e} <= {gtol:.1e}")
+        gn, gscale = gradient_norm(d, g), state_norm(d, y)
+        if gn <= gtol * gscale:
+            return _result(d, y, True, it - 1, f"gradient norm {gn:.2e} <= {gtol:.1e}·‖u‖ ({gscale:.2e})")
         s = _newton_step(d, y, g)
         if s is None:
             return _result(d, y, False, it, "singular Newton matrix")
@@ -97,20 +104,20 @@ def equilibrium_newton(d: Discretisation, y0, *, gtol=1e-9, xtol=1e-10, maxiter=
 def deflated_newton(d: Discretisation, y0, known, *, power=DEFLATION_POWER, shift=DEFLATION_SHIFT, gtol=1e-9,
                     maxiter=80, max_step=None) -> dict:
     """Newton on M(y)∇E(y) from ``y0``, M deflating every state in ``known`` (and its mirror): a root of ∇E that
-    is none of them, or ``converged=False``. Steps are capped in max norm at ``max_step`` (default: half of
+    is none of them, or ``converged=False`` (the gradient test relative, ≤ ``gtol``·‖u‖). Steps are capped in max norm at ``max_step`` (default: half of
     max|y0|), not line-searched: measured at Fig 1 on the scenes of tol 1e-3 … 1e-8, full capped steps reach the
     saddle from every one of them, a backtracking on ‖M∇E‖ from two of five (it stalls next to the ground state).
     """
     y = np.array(y0, dtype=float)
-    scale = max(float(np.max(np.abs(y[: d.n_u]))), 1e-12)
+    scale = max(float(np.max(np.abs(y[: d.n_u]))), 1e-300)
     cap = 0.5 * scale if max_step is None else max_step
     for it in range(1, maxiter + 1):
         g = d.gradient(y)
-        gn = gradient_norm(d, g)
-        if gn <= gtol:
+        gn, gscale = gradient_norm(d, g), state_norm(d, y)
+        if gn <= gtol * gscale:
             if _nearest_known(d, y, known) <= KNOWN_DISTANCE * max(math.sqrt(d.h * np.sum(y * y)), 1e-300):
                 return _result(d, y, False, it - 1, "a known state (the deflation did not keep the iteration off it)")
-            return _result(d, y, True, it - 1, f"gradient norm {gn:.2e} <= {gtol:.1e}")
+            return _result(d, y, True, it - 1, f"gradient norm {gn:.2e} <= {gtol:.1e}·‖u‖ ({gscale:.2e})")
         s, lnm = _newton_step(d, y, g), _grad_log_deflation(d, y, known, power, shift)
         if s is None or lnm is None:
             return _result(d, y, False, it, "singular Newton matrix" if s is None else "at a known state")

@@ -18,6 +18,7 @@ The stability check and the onset are in :mod:`.stability`.
 """
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -53,6 +54,25 @@ def state_norm(d: Discretisation, y) -> float:
     return float(np.sqrt(d.h * np.dot(u, u)))
 
 
+def amplitude_scale(d: Discretisation) -> float:
+    """The medium's own amplitude scale, where its nonlinearity is as large as its linear part: 1/√|η_eff| (W ≈ ½u² +
+    (η_eff/4)u⁴), else its strain limit, else 1. It is the unit of the lengths that no state supplies: the saddle
+    escape's steps (the straight rod u = 0 has no size of its own) and the deflation's distances
+    (:mod:`.deflation`). It is 1 at the quartic model's η = 1 (Fig 1: those steps and distances are what they were),
+    1e-10 at η = 1e20, us/√2 for the strain-stiffening medium.
+
+    >>> from mtlib.model import Params
+    >>> amplitude_scale(Discretisation(Params(phi=2.5, eps=1e19, eta=1e20), length=10.0, intervals=10))
+    1e-10
+    """
+    params = d.params
+    eta = float(params.eta_effective)
+    if math.isfinite(eta) and eta != 0.0:
+        return 1.0 / math.sqrt(abs(eta))
+    limit = params.medium_type.strain_limit(params)
+    return float(limit) if limit else 1.0
+
+
 class NewtonProblem:
     """The discretised energy as a problem of :func:`mtlib.methods.newton.minimise`.
 
@@ -64,6 +84,7 @@ class NewtonProblem:
         self.d = d
         self.energy = d.energy
         self.energy_and_gradient = d.energy_and_gradient
+        self._amplitude = None
 
     def newton_step(self, y, g, shift):
         return -self.d.factor(y, shift=shift)(g)
@@ -81,6 +102,11 @@ class NewtonProblem:
 
     def step_scale(self, y):
         return max(float(np.max(np.abs(y))), 1e-300)
+
+    def amplitude_scale(self, y):
+        if self._amplitude is None:
+            self._amplitude = amplitude_scale(self.d)
+        return self._amplitude
 
     def lowest_mode(self, y):
         return smallest_eigenvalue(self.d, y, return_vector=True)
