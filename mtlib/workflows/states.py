@@ -151,10 +151,15 @@ def states(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, to
     out.found_on_start_grid, out.rounds, out.undecided_starts = len(roots) + len(unrefined), rounds, undecided
     if notes:
         out.budget_exhausted = True
-        out.message = (f"time budget time_limit={time_limit:g} s exhausted: " + "; ".join(notes) +
-                       " (raise time_limit)")
+        out.message = f"{_budget_text(time_limit)} exhausted: " + "; ".join(notes) + " (raise time_limit)"
     out.wall_time_s = time.perf_counter() - t0
     return out
+
+
+def _budget_text(time_limit) -> str:
+    """The budget that ran out: the caller's, or (without one) a refinement's own default."""
+    return (f"time budget time_limit={time_limit:g} s" if time_limit is not None
+            else "a refinement's own time budget (the full numerics' default)")
 
 
 def _out_of_time(deadline) -> bool:
@@ -415,9 +420,9 @@ def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, t
                        path_arclength=empty if path is None else path["arclength"],
                        path_energy=empty if path is None else path["energies"] - path["energies"][0],
                        string_converged=False, wall_time_s=time.perf_counter() - t0, budget_exhausted=True,
-                       message=f"time budget time_limit={time_limit:g} s exhausted {where} (raise time_limit)")
+                       message=f"{_budget_text(time_limit)} exhausted {where} (raise time_limit)")
 
-    if _out_of_time(deadline) or ground.info.get("budget_exhausted"):
+    if deadline is not None and (_out_of_time(deadline) or ground.info.get("budget_exhausted")):
         return cut_short("in the ground state's solve")
     d, onset = _start_grid(params, tol)
     ya = newton_minimise(d, _resample(ground.x, ground.u, d), check_stability=False, **_budget(deadline))["y"]
@@ -435,7 +440,7 @@ def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, t
                    height_error=float(saddle.error_estimate["energy"] + ground.error_estimate["energy"]),
                    path_arclength=path["arclength"], path_energy=path["energies"] - path["energies"][0],
                    string_converged=path["converged"], wall_time_s=time.perf_counter() - t0,
-                   message=(f"time budget time_limit={time_limit:g} s exhausted in the saddle's refinement; "
+                   message=(f"{_budget_text(time_limit)} exhausted in the saddle's refinement; "
                             if exhausted else "") + path["message"], budget_exhausted=exhausted)
 
 
