@@ -154,26 +154,32 @@ def scipy_minimise(d: Discretisation, y0, *, algorithm="CG", gtol=1e-9, maxiter=
     L-BFGS (``"L-BFGS-B"``).
 
     Same energy and exact gradient as Newton. ``converged`` is True only if the continuum
-    gradient norm reached ``gtol`` (scipy's own success flag is reported in ``message``).
+    gradient norm reached ``gtol``·a (scipy's own success flag is reported in ``message``), a the medium's
+    :func:`amplitude_scale`: scipy runs on the problem made dimensionless by it, z = y/a and E/a², so that its
+    tests (the gradient's, and L-BFGS-B's ftol, which is relative to max(|E|, 1)) and its line searches are the
+    same at every magnitude; a = 1 at the quartic model's η = 1, where nothing changed.
     """
     t0 = time.perf_counter()
     if algorithm not in SCIPY_ALGORITHMS:
         raise ValueError(f"parameter algorithm={algorithm!r} is unknown; allowed: {list(SCIPY_ALGORITHMS)}")
     scale = np.sqrt(d.h)
+    a = amplitude_scale(d)
+    a2 = a * a
     history = []
     best = {"E": np.inf, "y": np.array(y0, dtype=float)}
 
     class _Stop(Exception):
         pass
 
-    def fun(y):
+    def fun(z):  # the dimensionless problem: E(a z)/a², its gradient a ∇E(a z)/a² = ∇E/a
         if time_limit is not None and time.perf_counter() - t0 > time_limit:
             raise _Stop
+        y = a * z
         e, g = d.energy_and_gradient(y)
         history.append(e)
         if e < best["E"]:  # the point to report if the time limit interrupts the minimiser
             best["E"], best["y"] = e, y.copy()
-        return e, g
+        return e / a2, g / a
 
     opts = {"maxiter": maxiter}
     # scipy's gtol is on the raw gradient's max norm: convert from the continuum L² norm
@@ -181,17 +187,17 @@ def scipy_minimise(d: Discretisation, y0, *, algorithm="CG", gtol=1e-9, maxiter=
         opts["gtol"] = gtol * scale / np.sqrt(d.size)
     else:
         opts.update(gtol=gtol * scale / np.sqrt(d.size), ftol=1e-15, maxcor=20, maxfun=10 * maxiter)
-    y_last = np.array(y0, dtype=float)
+    z0 = np.array(y0, dtype=float) / a
     try:
-        res = so.minimize(fun, y_last, jac=True, method=algorithm, options=opts)
-        y, msg, nit = res.x, str(res.message), int(res.nit)
+        res = so.minimize(fun, z0, jac=True, method=algorithm, options=opts)
+        y, msg, nit = a * res.x, str(res.message), int(res.nit)
     except _Stop:
         y, msg, nit = None, f"time limit {time_limit:.1f} s reached", -1
     if y is None:
         y = best["y"]
     E, g = d.energy_and_gradient(y)
     gn = gradient_norm(d, g)
-    tol_here = gtol
+    tol_here = gtol * a
     converged = gn <= tol_here
     lam_min = smallest_eigenvalue(d, y) if check_stability else None
     message = (f"{algorithm}: {msg}; gradient norm {gn:.2e} "
