@@ -54,7 +54,7 @@ def test_a_solve_past_its_budget_says_so_and_is_never_converged():
     t0 = time.perf_counter()
     s = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, method="cg", tol=1e-6, time_limit=1.0)
     _within(t0, 1.0)
-    assert not s.converged and s.info["budget_exhausted"] and "time budget" in s.message
+    assert not s.converged and s.status == "budget exhausted" and s.info["budget_exhausted"] and "time budget" in s.message
 
 
 def test_a_solve_the_budget_cannot_hold_is_refused_up_front():

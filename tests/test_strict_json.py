@@ -19,9 +19,13 @@ def _mtlib(*argv):
     return out.stdout
 
 
-def test_units_json_is_strict_with_an_infinite_beta_as_null():
-    data = _strict(_mtlib("units", "--kappa", "2.2e-23", "--G", "1", "--eta", "1e308", "--json"))
-    assert data["eta"] == 1e308 and data["beta"] is None  # beta = eta α⊥/ℓ0² overflows a double
+def test_units_json_is_strict_and_an_eta_whose_beta_would_overflow_is_refused():
+    data = _strict(_mtlib("units", "--kappa", "2.2e-23", "--G", "1", "--eta", "1e100", "--json"))
+    assert data["eta"] == 1e100 and data["beta"] > 0  # the largest eta Params allows: beta finite
+    # eta = 1e308 (beta = eta α⊥/ℓ0² would overflow a double) is outside Params' bounds: refused, not a null
+    out = subprocess.run([sys.executable, "-m", "mtlib", "units", "--kappa", "2.2e-23", "--G", "1", "--eta", "1e308",
+                          "--json"], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2 and "eta" in out.stderr and out.stdout == ""
 
 
 def test_a_straight_rod_solve_json_is_strict_with_undefined_lengths_as_null():

@@ -22,7 +22,7 @@ import numpy as np
 from ..analysis import profile as analysis
 from ..model import Params
 
-__all__ = ["Solution", "SCALAR_FIELDS", "ERROR_FIELDS", "CONVERGED", "NOT_CONVERGED", "STATUSES",
+__all__ = ["Solution", "SCALAR_FIELDS", "ERROR_FIELDS", "CONVERGED", "NOT_CONVERGED", "BUDGET_EXHAUSTED", "STATUSES",
            "refinement_error"]
 
 #: the scalar fields every result carries; ``summary()`` returns these
@@ -34,7 +34,10 @@ ERROR_FIELDS = ("energy", "amplitude", "envelope_prefactor", "decay_length", "wa
 CONVERGED = "converged"
 #: ``status``: it did not (an iteration or time cap, an unstable state, a loud far end: see ``message``)
 NOT_CONVERGED = "not converged"
-STATUSES = (CONVERGED, NOT_CONVERGED)
+#: ``status``: the time budget (``time_limit``) ran out; the best state so far is reported, and its values depend on
+#: the machine's speed (never ``converged``)
+BUDGET_EXHAUSTED = "budget exhausted"
+STATUSES = (CONVERGED, NOT_CONVERGED, BUDGET_EXHAUSTED)
 
 
 def refinement_error(fine: float, coarse: float, order: int = 2, safety: float = 1.0) -> float:
@@ -84,7 +87,8 @@ class Solution:
     wavenumber : float
         π / mean peak spacing.
     status : str
-        ``"converged"`` or ``"not converged"`` (why: ``message``); ``converged`` is ``status == "converged"``.
+        ``"converged"``, ``"not converged"`` or ``"budget exhausted"`` (why: ``message``); ``converged`` is
+        ``status == "converged"``.
     error_estimate : dict
         Estimated absolute errors of the fields in ``ERROR_FIELDS``.
     grid_points, domain_length, wall_time_s
@@ -142,7 +146,7 @@ class Solution:
     def from_profile(cls, params: Params, method: str, x, u, v, *, energy: float, error_estimate: dict,
                      converged: bool = True, message: str = "", info=None, measured=None, window=None,
                      grid_points: int | None = None, domain_length: float | None = None,
-                     started: float | None = None) -> "Solution":
+                     started: float | None = None, budget_exhausted: bool = False) -> "Solution":
         """A buckled state from its profile: the fields measured by :func:`mtlib.analysis.analyse`
         (in ``window``, or the default one), or taken from ``measured`` if the caller analysed it already."""
         x, u = np.asarray(x, dtype=float), np.asarray(u, dtype=float)
@@ -155,8 +159,8 @@ class Solution:
         return cls(params=params, method=method, x=x, u=u, v=np.asarray(v, dtype=float), energy=float(energy),
                    amplitude=res["amplitude"], envelope_prefactor=res["envelope_prefactor"],
                    decay_length=res["decay_length"], wavenumber=res["wavenumber"],
-                   status=CONVERGED if converged else NOT_CONVERGED, error_estimate=err,
-                   grid_points=x.size if grid_points is None else int(grid_points),
+                   status=BUDGET_EXHAUSTED if budget_exhausted else CONVERGED if converged else NOT_CONVERGED,
+                   error_estimate=err, grid_points=x.size if grid_points is None else int(grid_points),
                    domain_length=float(x[-1]) if domain_length is None else float(domain_length),
                    wall_time_s=_since(started), message=message, info=info)
 

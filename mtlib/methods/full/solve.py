@@ -248,6 +248,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     d_f = seq.d_f
     return Solution.from_profile(params, method, seq.d_f.x, seq.u_f, ext["v"], energy=qf["energy"], measured=qf,
                                  error_estimate=err, converged=converged, message="; ".join(msgs), info=info,
+                                 budget_exhausted=bool(exhausted),
                                  grid_points=d_f.N + 1, domain_length=seq.L, started=t0)
 
 
