@@ -43,6 +43,7 @@ ValueError: expression '9**9**9': the exponent 387420489 is too large; allowed: 
 from __future__ import annotations
 
 import ast
+import functools
 import math
 import numbers
 import re
@@ -56,7 +57,7 @@ from .energy import eps, eta, phi, u, u_x, u_xx, us, v, x
 
 __all__ = ["parse_expression", "to_expression", "DEFAULT_FUNCTIONS", "ARITY", "DEFAULT_SYMBOLS", "MODEL_SYMBOLS",
            "MAX_DEPTH", "MAX_CALL_DEPTH", "MAX_NODES", "MAX_EXPONENT", "MAX_DENOMINATOR", "MAX_LENGTH", "STEP_SECONDS",
-           "time_budget", "BudgetError"]
+           "time_budget", "budgeted", "BudgetError"]
 
 #: the functions an expression may call, by the name it calls them
 DEFAULT_FUNCTIONS = {"exp": sp.exp, "log": sp.log, "sqrt": sp.sqrt, "cosh": sp.cosh, "sinh": sp.sinh,
@@ -131,7 +132,7 @@ def parse_expression(text: str, *, functions=DEFAULT_FUNCTIONS, symbols=DEFAULT_
     shown = repr(text) if len(text) <= 60 else repr(text[:57] + "...")
     allowed = "numbers, names, + - * / ** ^, and the functions " + ", ".join(sorted(functions))
     if len(text) > max_length:
-        raise ValueError(f"expression {shown} is {len(text)} characters long; allowed: at most {max_length}")
+        raise ValueError(f"expression {shown}: it is {len(text)} characters long; allowed: at most {max_length}")
     magnitude = min(float(magnitude), MAX_MAGNITUDE)
     try:
         source = text.replace("^", "**").strip()
@@ -479,3 +480,38 @@ def time_budget(step: str, seconds: float | None = None):
         _RUNNING.clear()
         _FIRED.clear()
         signal.signal(signal.SIGALRM, previous)
+
+
+def budgeted(step: str):
+    """Decorate a function of hashable arguments so that each call runs under :func:`time_budget` (``step`` names it);
+    a call that ran out of time is refused again at once with the same message (one medium is asked the same question
+    many times in a solve: each would wait the whole budget). ``cache_clear()`` forgets those refusals (and clears the
+    wrapped function's own cache, where it has one)."""
+    def wrap(fn):
+        refused: dict = {}
+
+        @functools.wraps(fn)
+        def run(*args, **kwargs):
+            try:
+                key = (args, tuple(sorted(kwargs.items())))
+                message = refused.get(key)
+            except TypeError:  # unhashable: no memory of refusals
+                key = message = None
+            if message is not None:
+                raise BudgetError(message)
+            try:
+                with time_budget(step):
+                    return fn(*args, **kwargs)
+            except BudgetError as exc:
+                if key is not None and len(refused) < 1024:
+                    refused[key] = str(exc)
+                raise
+
+        def cache_clear():
+            refused.clear()
+            if callable(getattr(fn, "cache_clear", None)):
+                fn.cache_clear()
+
+        run.cache_clear = cache_clear
+        return run
+    return wrap

@@ -22,6 +22,7 @@ No module tests a medium by its name: they ask the medium.
 """
 from __future__ import annotations
 
+import cmath
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -29,9 +30,14 @@ from functools import lru_cache
 import sympy as sp
 
 from .energy import FOUNDATION, NONLINEARITY, PARAMETER_SYMBOLS, eta, u, us
+from .expression import budgeted, time_budget
 
 __all__ = ["Medium", "MEDIA", "parse", "parse_medium", "medium_parameters", "effective_eta", "resolve_abs_positive", "first_term",
-           "remove_abs_near_zero", "StrainLimitError"]
+           "remove_abs_near_zero", "StrainLimitError", "LeadingTermError"]
+
+
+class LeadingTermError(ValueError):
+    """W − u²/2 does not start with a power c|u|^p at u = 0 (u⁴ log|u|, say): no first nonlinear term, no laws."""
 
 
 class StrainLimitError(ValueError):
@@ -72,13 +78,14 @@ def effective_eta(W) -> sp.Expr:
     W = to_expression(W)
     if u not in W.free_symbols:
         raise ValueError(f"medium {W} must be an expression in u")
-    ser = sp.series(remove_abs_near_zero(W), u, 0, 5).removeO()
-    c0, c1, c2, c3 = (sp.simplify(ser.coeff(u, k)) for k in range(4))
+    with time_budget("quartic coefficient (series of W at u = 0 and its simplification)"):
+        ser = sp.series(remove_abs_near_zero(W), u, 0, 5).removeO()
+        c0, c1, c2, c3, c4 = (sp.simplify(ser.coeff(u, k)) for k in range(5))
     if c0 != 0 or c1 != 0 or c2 != sp.Rational(1, 2):
         raise ValueError(f"medium {W} must start as u**2/2 (W(0)=W'(0)=0, W''(0)=1); got {ser}")
     if c3 != 0:
         raise ValueError(f"medium {W} has a cubic term {c3}*u**3: it is not symmetric, no quartic η")
-    return sp.simplify(4 * ser.coeff(u, 4))
+    return sp.simplify(4 * c4)
 
 
 @dataclass(frozen=True)
@@ -213,23 +220,45 @@ def first_term(W: sp.Expr, name: str = "W") -> tuple[sp.Expr, sp.Expr] | None:
     ((eta/4, 4), (1/3, 3))
     """
     t = sp.Symbol("t", positive=True)
-    try:
-        w = resolve_abs_positive(W.subs(u, t), t) - t**2 / 2
-        series = sp.expand(sp.series(w, t, 0, 13).removeO())
-    except Exception as exc:  # noqa: BLE001  (SymPy cannot expand it: say so, never guess)
-        raise ValueError(f"medium {name!r}: SymPy cannot expand W(u) near u = 0 ({type(exc).__name__}); write it "
-                         "with functions that have a series at 0 (powers, |u|**p, exp, cosh, log, ...)") from None
-    terms = [term.as_coeff_exponent(t) for term in sp.Add.make_args(series) if term != 0]
-    terms = [(c, p) for c, p in terms if c != 0]
+    with time_budget("leading term (series of W at u = 0 to order 12)"):
+        try:
+            w = resolve_abs_positive(W.subs(u, t), t) - t**2 / 2
+            series = sp.expand(sp.series(w, t, 0, 13).removeO())
+        except Exception as exc:  # noqa: BLE001  (SymPy cannot expand it: say so, never guess)
+            raise ValueError(f"medium {name!r}: SymPy cannot expand W(u) near u = 0 ({type(exc).__name__}); write it "
+                             "with functions that have a series at 0 (powers, |u|**p, exp, cosh, log, ...)") from None
+        terms = [term.as_coeff_exponent(t) for term in sp.Add.make_args(series) if term != 0]
+        terms = [(c, p) for c, p in terms if c != 0]
+    odd = [c * t**p for c, p in terms if c.has(t) or p.has(t)]
+    if odd:
+        raise LeadingTermError(f"medium {name!r}: its expansion at u = 0 has the term {str(odd[0].subs(t, u))[:60]}, not a power "
+                         "c*|u|**p (a logarithm of u, say): mtlib's laws need W - u**2/2 to start with c*|u|**p; allowed: "
+                         "powers of u or |u| and functions analytic at u = 0 (exp, cosh, log(1 + u**2), ...)")
     return min(terms, key=lambda cp: cp[1]) if terms else None
 
 
+@budgeted("leading term (series of W at u = 0 to order 12)")
 @lru_cache(maxsize=1024)
 def _leading_term(medium: Medium, values: tuple) -> tuple[float, float] | None:
     # exact rationals: a float parameter leaves rounding residue in the cancelled u² term
     subs = {s: sp.Rational(v) for s, v in zip(medium.symbols.values(), values)}
     lead = first_term(medium.expression.subs(subs), medium.name)
-    return None if lead is None else (float(lead[0]), float(lead[1]))
+    if lead is None:
+        return None
+    c, p = float(lead[0]), float(lead[1])
+    if c > 0 and 2 < p < 2 + 1 / MAX_AMPLITUDE_EXPONENT:
+        power = 1 / (p - 2)
+        raise ValueError(f"medium {medium.name!r}: its first nonlinear term {c:.4g}*|u|**{p:g} is too close to "
+                         f"quadratic: the amplitude at the load grows as ((phi**2 - 4)/(4K))**(1/(p - 2)), a power "
+                         f"{power:.4g}, which a double holds only for (phi**2 - 4)/(4K) within "
+                         f"[{10 ** (-300 / power):.3g}, {10 ** (300 / power):.3g}]; allowed: a first nonlinear power "
+                         f"p >= {2 + 1 / MAX_AMPLITUDE_EXPONENT:g} (mtlib derive gives its laws in closed form)")
+    return c, p
+
+
+#: the largest exponent 1/(p − 2) of the amplitude law A₀ ∝ ((φ² − 4)/(4K))^(1/(p − 2)) a solve accepts: beyond it A₀
+#: leaves a double's range for bases outside [1e-3, 1e3] (|u|**2.001: the power 1000, A₀ ~ 1e-553 at φ = 2.5)
+MAX_AMPLITUDE_EXPONENT = 100
 
 
 @lru_cache(maxsize=1024)
@@ -248,6 +277,7 @@ def _strain_limit(medium: Medium, values: tuple) -> float | None:
     return _singular_strain(medium.expression.subs(subs))
 
 
+@budgeted("strain limit (the real singularities of W)")
 @lru_cache(maxsize=256)
 def _singular_strain(w: sp.Expr) -> float | None:
     try:
@@ -283,13 +313,15 @@ RESERVED_NAMES = frozenset({"phi", "eps", "epsilon", "geometric", "medium", "met
 def _sympify(text: str) -> sp.Expr:
     """The SymPy expression of ``text`` with ``u``, ``eta``, ``us`` as the model's symbols and every other
     name a real symbol (a parameter of the medium's own), through the whitelisting parser of
-    :mod:`.expression` (no Python is evaluated)."""
+    :mod:`.expression` (no Python is evaluated); its numbers, literal (1e101) or evaluated (cosh(300)), are held to
+    the parameters' bounds [1e-100, 1e100] (:data:`mtlib.model.params.MAGNITUDE`): a coefficient is a parameter
+    written in."""
     from .expression import parse_expression  # never sympify: that is eval
+    from .params import MAGNITUDE  # (params imports this module)
 
-    return parse_expression(text)
+    return parse_expression(text, magnitude=MAGNITUDE)
 
 
-@lru_cache(maxsize=64)
 def parse(text: str) -> Medium:
     """The medium named or written by ``text``: a built-in name or a SymPy expression in ``u``.
 
@@ -300,23 +332,33 @@ def parse(text: str) -> Medium:
     >>> parse("u**2/2 + a*u**4/4 + b*u**6/6").parameters
     ('a', 'b')
     """
-    if not isinstance(text, str):
-        raise ValueError(f"parameter medium={text!r} must be a string: a name {sorted(MEDIA)} or an expression in u")
+    if not isinstance(text, str):  # before the cache: a list would fail hashing with a TypeError
+        raise ValueError(f"parameter medium={str(text)[:80]} must be a string: a name {sorted(MEDIA)} or an expression "
+                         f"in u, not {type(text).__name__}")
+    return _parse(text)
+
+
+@lru_cache(maxsize=64)
+def _parse(text: str) -> Medium:
     if text in MEDIA:
         return MEDIA[text]
     example = "e.g. 'u**2/2 + eta*u**4/4' or 'u**2/2 + a*u**6/6'"
     try:
         expr = _sympify(text)
     except (sp.SympifyError, SyntaxError, TypeError, ValueError, AttributeError) as exc:
-        raise ValueError(f"unknown medium {text[:80]!r}: give one of {sorted(MEDIA)} or an expression in u, "
-                         f"{example} ({exc})") from None
+        # the parser's reason first (what to change), without its own repetition of the text
+        shown = repr(text) if len(text) <= 60 else repr(text[:57] + "...")
+        reason = str(exc).removeprefix(f"expression {shown}").removeprefix(":").strip()
+        raise ValueError(f"medium {shown} is not a name in {sorted(MEDIA)}, and as an expression in u: {reason} "
+                         f"({example})") from None
     if u not in expr.free_symbols:
         raise ValueError(f"unknown medium {text!r}: a medium must be an expression in u, {example}")
     bad = sorted(str(s) for s in expr.free_symbols - {u, eta, us} if str(s) in RESERVED_NAMES)
     if bad or expr.has(sp.I) or expr.has(sp.zoo, sp.oo, sp.nan):
         raise ValueError(f"medium {text!r} uses {bad or 'complex or infinite numbers'}: a medium is real and its "
                          f"parameters may not be named {sorted(RESERVED_NAMES)}")
-    _check_normalised(text, expr)
+    with time_budget("normalisation check (series of W at u = 0 and its evenness)"):
+        _check_normalised(text, expr)
     return Medium(text, expr)
 
 
@@ -340,8 +382,15 @@ def _check_normalised(text: str, expr: sp.Expr) -> None:
                          f"values {ser} + ...); rescale it so that its small-u form is u**2/2")
     w = sp.lambdify(u, expr.subs(trial), modules="mpmath")
     for x0 in (0.0123, 0.0456, 0.0789):
-        a, b = complex(w(x0)), complex(w(-x0))
-        if abs(a - b) > 1e-12 * max(abs(a), 1e-300):
+        try:
+            a, b = complex(w(x0)), complex(w(-x0))
+            if not (cmath.isfinite(a) and cmath.isfinite(b)):
+                raise ArithmeticError(f"W({x0}) = {a}, W(-{x0}) = {b}")
+            uneven = abs(a - b) > 1e-12 * max(abs(a), 1e-300)
+        except (ArithmeticError, TypeError, ValueError) as exc:  # beyond a double, say
+            raise ValueError(f"medium {text!r} cannot be evaluated at u = ±{x0} at trial parameter values "
+                             f"({type(exc).__name__}: {str(exc)[:60]}); allowed: a W finite near u = 0") from None
+        if uneven:
             raise ValueError(f"medium {text!r} is not even (W({x0}) != W(-{x0}) at trial parameter values): the "
                              "rod has no preferred side; allowed: a W with W(-u) = W(u), e.g. powers of u**2 or Abs(u)")
 

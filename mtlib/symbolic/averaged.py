@@ -35,9 +35,9 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from ..model import eps, phi, u
-from ..model.expression import to_expression
-from ..model.medium import first_term, resolve_abs_positive
+from ..model import eps, eta, phi, u  # noqa: F401  (eta: the examples use it)
+from ..model.expression import BudgetError, budgeted, time_budget, to_expression
+from ..model.medium import LeadingTermError, first_term, resolve_abs_positive
 
 __all__ = ["A", "sine_moment", "averaged_medium", "averaged_kernel", "leading_laws", "medium_laws"]
 
@@ -73,7 +73,6 @@ def _average_term(term: sp.Expr) -> sp.Expr | None:
     return None
 
 
-@lru_cache(maxsize=64)
 def averaged_medium(W: sp.Expr) -> sp.Expr | None:
     """M(A) = ⟨W(A sin θ)⟩_θ in closed form, or None where it is not elementary (see the module docstring).
 
@@ -84,6 +83,12 @@ def averaged_medium(W: sp.Expr) -> sp.Expr | None:
     >>> averaged_medium((sp.cosh(sp.sqrt(6 * eta) * u) - 1) / (6 * eta))
     besseli(0, sqrt(6)*A*sqrt(eta))/(6*eta) - 1/(6*eta)
     """
+    return _averaged_medium(W)
+
+
+@budgeted("averaged nonlinearity <W(A sin θ)> (its closed form)")
+@lru_cache(maxsize=64)
+def _averaged_medium(W: sp.Expr) -> sp.Expr | None:
     try:
         w = sp.expand(resolve_abs_positive(to_expression(W).subs(u, _t), _t).rewrite(sp.exp))
     except ValueError:
@@ -114,6 +119,7 @@ def averaged_kernel(W: sp.Expr, values: dict) -> tuple:
     return _averaged_kernel(to_expression(W), tuple(sorted(values.items(), key=lambda kv: str(kv[0]))))
 
 
+@budgeted("averaged nonlinearity <W(A sin θ)> (its derivatives and their NumPy forms)")
 @lru_cache(maxsize=128)
 def _averaged_kernel(W: sp.Expr, items: tuple) -> tuple:
     """The kernel of :func:`averaged_kernel`, cached by W and the (sorted) parameter values."""
@@ -163,12 +169,26 @@ def leading_laws(c, p) -> dict:
     >>> leading_laws(sp.Rational(1, 3), 3)["force_exponent"]
     2
     """
+    with time_budget("leading-order laws (of its first nonlinear term)"):
+        return _leading_laws(c, p)
+
+
+#: the largest |exponent| 1/(p − 2) of the amplitude law that is simplified as a whole: simplifying a larger power
+#: expands it (p = 2.01: the 100th power of a product of gamma functions, 6 s); beyond it the base is simplified and
+#: raised to the power as it is
+SIMPLIFY_POWER_MAX = 12
+
+
+def _leading_laws(c, p) -> dict:
     c, p = _exact(c), _exact(p)
     K = 2 * c * p * sine_moment(p)            # G(A) − 4 ≈ 4K A^(p−2) = P² − 4, so A^(p−2) ≈ (P − 2)/K near P = 2
     beta = 2 / (p - 2)                        # P'' ≈ (ε/4) ((P − 2)/K)^β
+    exponent = sp.simplify(1 / (p - 2))
+    base = (phi**2 - 4) / (4 * K)
+    small = not (exponent.is_number and abs(exponent) > SIMPLIFY_POWER_MAX)
     out = {"coefficient": c, "power": p, "K": sp.simplify(K), "beta": sp.simplify(beta),
-           "amplitude": sp.simplify(((phi**2 - 4) / (4 * K)) ** (1 / (p - 2))),
-           "exponent": sp.simplify(1 / (p - 2))}
+           "amplitude": sp.simplify(base ** (1 / (p - 2))) if small else sp.simplify(base) ** exponent,
+           "exponent": exponent}
     if beta == 1:
         out.update(tail="exponential", decay_length=sp.simplify(2 * sp.sqrt(4 * K / eps)))
     elif beta < 1:
@@ -212,8 +232,11 @@ def medium_laws(medium, values: dict | None = None) -> dict:
 
 
 def _symbolic_first_term(W):
-    """:func:`mtlib.model.medium.first_term` with the parameters left symbolic (None if SymPy cannot expand W)."""
+    """:func:`mtlib.model.medium.first_term` with the parameters left symbolic (None if SymPy cannot expand W there: a
+    sign that depends on a parameter, say); a W that does not start with a power, or a step out of time, is refused."""
     try:
         return first_term(W)
+    except (BudgetError, LeadingTermError):
+        raise
     except ValueError:
         return None
