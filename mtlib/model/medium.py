@@ -333,8 +333,8 @@ def parse(text: str) -> Medium:
     ('a', 'b')
     """
     if not isinstance(text, str):  # before the cache: a list would fail hashing with a TypeError
-        raise ValueError(f"parameter medium={str(text)[:80]} must be a string: a name {sorted(MEDIA)} or an expression "
-                         f"in u, not {type(text).__name__}")
+        raise ValueError(f"parameter medium={str(text)[:80]} must be a string, not {type(text).__name__}; allowed: a "
+                         f"name in {sorted(MEDIA)} or an expression in u such as 'u**2/2 + eta*u**4/4'")
     return _parse(text)
 
 
