@@ -20,7 +20,7 @@ SUB = "u**2/2 - a*u**4/4 + u**6/6"
 #: a second softening-then-stiffening medium, stiffened by u^8 instead of u^6
 OCTIC = "u**2/2 - a*u**4/4 + b*u**8/8"
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-#: the folds (and the branch point) of the README's call as README.md and docs/physics.md quote them
+#: the folds (and the branch point) of the call docs/usage.md and docs/physics.md quote, as they quote them
 QUOTED_FOLDS, QUOTED_ONSET = ("1.975937", "2.03083765"), "2.000104"
 
 
@@ -108,9 +108,9 @@ def test_the_branch_point_is_the_onset_of_the_hinged_rod_within_its_error(s_curv
 
 
 def test_the_quoted_folds_are_the_computed_ones(s_curve):
-    readme, physics = ((ROOT / f).read_text() for f in ("README.md", "docs/physics.md"))
+    usage, physics = ((ROOT / f).read_text() for f in ("docs/usage.md", "docs/physics.md"))
     for quoted, fold in zip(QUOTED_FOLDS, s_curve.folds):
-        assert quoted in readme and quoted in physics
+        assert quoted in usage and quoted in physics
         assert abs(float(quoted) - fold["value"]) <= fold["error"]
     assert QUOTED_ONSET in physics and abs(float(QUOTED_ONSET) - s_curve.branch_point) <= s_curve.branch_point_error
 

@@ -1,4 +1,4 @@
-"""Numbers quoted in README.md and docs/physics.md that no notebook asserts, each recomputed cheaply and compared
+"""Numbers quoted in docs/findings.md and docs/physics.md that no notebook asserts, each recomputed cheaply and compared
 with the rounding the text uses (and the quoted text itself checked, so that text and number move together)."""
 import math
 import pathlib
@@ -10,7 +10,7 @@ from mtlib.methods.full.scene import _cached_onset
 from mtlib.model import Params
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-README, PHYSICS = ((ROOT / f).read_text() for f in ("README.md", "docs/physics.md"))
+FINDINGS, PHYSICS = ((ROOT / f).read_text() for f in ("docs/findings.md", "docs/physics.md"))
 
 SEXTIC = "u**2/2 + u**6/6"
 QUARTIC_SEXTIC = "u**2/2 + eta*u**4/4 + u**6/6"
@@ -28,10 +28,10 @@ def test_the_sextic_amplitude_exponent_at_eps_1e_4_is_0_253():
 
 
 def test_the_envelope_model_with_only_eta_eff_misses_quartic_plus_sextic_by_91_percent():
-    """README, notebook 10's item: at φ = 2.5, ε = 0.1, quartic + sextic at η = 0.01, the envelope model with the
+    """docs/findings.md, notebook 10's item: at φ = 2.5, ε = 0.1, quartic + sextic at η = 0.01, the envelope model with the
     exact averaged nonlinearity is within 1–2 % of the full numerics' max|u| (measured 1.03 %), and the same model
     seeing only η_eff (the quartic medium at η = 0.01) misses it by 91 % (measured 91.4 %)."""
-    assert "(91 % in max|u| with only η_eff" in README
+    assert "(91 % in max|u| with only η_eff" in FINDINGS
     kw = dict(phi=2.5, eps=0.1, eta=0.01)
     full = mtlib.solve(**kw, medium=QUARTIC_SEXTIC)
     exact = mtlib.solve(**kw, medium=QUARTIC_SEXTIC, method="envelope")
