@@ -102,11 +102,10 @@ def test_variational_values_scale(eta):
     assert sol.converged and abs(amp / ref.amplitude - 1) <= 1e-10 and abs(energy / ref.energy - 1) <= 1e-10
 
 
-@pytest.mark.xfail(reason="the envelope model's own error (envelope._wavenumber_shift_gain) multiplies W, which holds "
-                          "ε already (W = ∫εV), by ε again: its estimate grows as η (6.8e16 scaled at η = 1e10); the "
-                          "variational method adds the envelope's. Not this module's to fix (issue 28, item 4)")
 @pytest.mark.parametrize("method", ("variational", "envelope"))
 def test_ansatz_estimates_scale(method):
+    """The envelope model's own error (envelope._wavenumber_shift_gain) once multiplied εw by ε again, so its estimate
+    grew as η at fixed ε/η (6.8e16 scaled at η = 1e10; the variational method adds the envelope's)."""
     est = [_scaled(mtlib.solve(phi=PHI, eps=RATIO * eta, eta=eta, tol=TOL, method=method), eta)[2:]
            for eta in (1.0, 1e10)]
     assert est[1][0] <= 2 * est[0][0] and est[1][1] <= 2 * est[0][1]

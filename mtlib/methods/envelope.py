@@ -72,10 +72,11 @@ NAME = "envelope"
 #: estimate for its second order): a margin for the stretched grid, whose error constant varies along the rod
 REFINEMENT_SAFETY = 3.0
 #: the model's own truncation enters every field's error estimate as this times the relative energy gain of a
-#: local wavenumber shift, ∫A²(φ − εW − 2)²/16 / |F| (≈ (φ − 2)/2): against the full numerics (φ = 2.05–4,
-#: ε = 0.01 and 0.1; quartic, quartic + sextic, exponential and sextic media; benchmarks/estimate_bounds.py) every
-#: field's actual error is at most 0.33 of the whole estimate (energy; amplitude 0.22, decay length 0.29)
-MODEL_ERROR_SAFETY = 1.0
+#: local wavenumber shift, ∫A²(P − 2)²/16 / |F| (≈ (φ − 2)/2, P = φ − εw): against the full numerics (φ = 2.05–4,
+#: ε = 0.01 and 0.1; quartic, quartic + sextic, exponential and sextic media; benchmarks/estimate_bounds.py) the
+#: largest actual / estimate was 0.98 (energy) with a factor 1 here, and the variational method's, which adds this
+#: estimate, 1.00: a factor 3 keeps both a bound with the margin the envelope's estimate had before P's εw was fixed
+MODEL_ERROR_SAFETY = 3.0
 
 
 # --- kernels from the symbolic envelope energy ------------------------------------------------------------
@@ -690,14 +691,14 @@ def _refinement(params, eta, L, xi, lam, n, coarse, res, ppw, eta_profile=None):
 
 
 def _wavenumber_shift_gain(params, prob, A):
-    """The model's own leading truncation, ∫A²(φ − εW − 2)²/16.
+    """The model's own leading truncation, ∫A²(P − 2)²/16 with the local load P = φ − εw(X).
 
-    A real envelope keeps q = 1, while the local load φ − εW(X) would shift the wavenumber to √((φ − εW)/2)
-    and lower the quadratic density by A²(φ − εW − 2)²/16 — a relative O(φ − 2) effect (measured: the actual
-    energy error is ≈ 0.2–0.35× this).
+    A real envelope keeps q = 1, while the local load P would shift the wavenumber to √(P/2) and lower the quadratic
+    density by A²(P − 2)²/16 — a relative O(φ − 2) effect. ``prob.fields`` returns εw already (W = ∫C'(V), C = εV²/2):
+    multiplying it by ε again made the estimate grow with η at fixed ε/η (tests/test_extreme_magnitudes.py).
     """
-    _, W_nodes = prob.fields(A)
-    return float(np.sum(prob.nodal_weights() * A**2 * (params.phi - params.eps * W_nodes - 2.0) ** 2) / 16)
+    _, eps_w = prob.fields(A)
+    return float(np.sum(prob.nodal_weights() * A**2 * (params.phi - eps_w - 2.0) ** 2) / 16)
 
 
 #: the fastest a profile of η may vary for the envelope model: its local scale |η/η'| at least this (in ℓ0). Measured
