@@ -1,6 +1,6 @@
 """Sphinx configuration of mtlib's documentation site (``make docs`` → build/docs/index.html).
 
-MyST Markdown pages (the README as the index, physics.md, architecture.md), the notebooks rendered from their
+MyST Markdown pages (the README as the index, usage, physics, findings, architecture, development, the benchmarks), the notebooks rendered from their
 stored outputs by myst-nb (nothing is executed: ``make notebooks`` is what refreshes them), and an API reference
 from the docstrings. MathJax is served from the build itself (the jupyter-server-mathjax package carries
 MathJax 2.7), so the equations render without a network.

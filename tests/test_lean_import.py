@@ -1,5 +1,5 @@
 """`import mtlib` and the commands that need no solver stay light: nothing heavy (SymPy, SciPy, matplotlib,
-Dask) is imported before it is needed (issue 15; the numbers are in README.md, "Start-up time")."""
+Dask) is imported before it is needed (issue 15; the numbers are in benchmarks/RESULTS.md, "Build, test and start-up times")."""
 import json
 import subprocess
 import sys
