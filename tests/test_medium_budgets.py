@@ -73,7 +73,7 @@ def test_a_medium_that_is_not_a_string_is_a_value_error():
     ("exp(" * 7 + "u" + ")" * 7, "nested at most 6"),            # function calls
     ("u**(1/1001)", "q <= 1000"), ("u**2.37001", "denominator 100000"),
     ("u**0.30000000000000004", "denominator"),                   # a float SymPy keeps as 3/10 + 4e-17
-    ("exp(1000)*u", "about 1e434"), ("exp(-1000)*u", "about 1e-434"), ("cosh(10)**300*u", "64"),
+    ("exp(1000)*u", "about 1e434"), ("exp(-1000)*u", "about 1e-434"), ("cosh(100)**10*u", "about 1e431"),
     ("(-1)**(1/3)*u", "complex"),
 ])
 def test_the_parser_refuses_beyond_its_limits_saying_the_limit(text, word):
@@ -138,9 +138,11 @@ def _forget_refusals():
     from mtlib.model import medium
     from mtlib.symbolic import averaged
 
-    for fn in (medium._leading_term, medium._singular_strain, medium._parse, averaged._averaged_medium,
-               averaged._averaged_kernel):
-        fn.cache_clear()
+    for module, name in ((medium, "_leading_term"), (medium, "_singular_strain"), (medium, "_parse"),
+                         (averaged, "_averaged_medium"), (averaged, "_averaged_kernel")):
+        clear = getattr(getattr(module, name, None), "cache_clear", None)
+        if clear is not None:
+            clear()
 
 
 def test_a_step_beyond_its_budget_is_refused_naming_the_step(monkeypatch):
@@ -165,6 +167,10 @@ def test_the_leading_term_and_derive_are_budgeted(monkeypatch, capsys):
     with pytest.raises(ValueError, match="did not finish in 0.3 s"):  # remembered: refused at once
         medium.leading_term(mtlib.model.Params(phi=2.5, eps=0.1, medium=SLOW))
     assert time.perf_counter() - t0 < 3.0
+    capsys.readouterr()
+    assert cli.main(["derive", "--medium", SLOW]) == 2  # its symbolic first term: not taken for "no closed form"
+    err = capsys.readouterr().err
+    assert "did not finish in 0.3 s" in err and err.count("\n") == 1, err
 
 
 def test_a_budget_inside_a_budget_names_the_inner_step_and_leaves_no_alarm():

@@ -80,12 +80,12 @@ def effective_eta(W) -> sp.Expr:
         raise ValueError(f"medium {W} must be an expression in u")
     with time_budget("quartic coefficient (series of W at u = 0 and its simplification)"):
         ser = sp.series(remove_abs_near_zero(W), u, 0, 5).removeO()
-        c0, c1, c2, c3, c4 = (sp.simplify(ser.coeff(u, k)) for k in range(5))
-    if c0 != 0 or c1 != 0 or c2 != sp.Rational(1, 2):
-        raise ValueError(f"medium {W} must start as u**2/2 (W(0)=W'(0)=0, W''(0)=1); got {ser}")
-    if c3 != 0:
-        raise ValueError(f"medium {W} has a cubic term {c3}*u**3: it is not symmetric, no quartic η")
-    return sp.simplify(4 * c4)
+        c0, c1, c2, c3 = (sp.simplify(ser.coeff(u, k)) for k in range(4))
+        if c0 != 0 or c1 != 0 or c2 != sp.Rational(1, 2):
+            raise ValueError(f"medium {W} must start as u**2/2 (W(0)=W'(0)=0, W''(0)=1); got {ser}")
+        if c3 != 0:
+            raise ValueError(f"medium {W} has a cubic term {c3}*u**3: it is not symmetric, no quartic η")
+        return sp.simplify(4 * ser.coeff(u, 4))
 
 
 @dataclass(frozen=True)
@@ -231,9 +231,10 @@ def first_term(W: sp.Expr, name: str = "W") -> tuple[sp.Expr, sp.Expr] | None:
         terms = [(c, p) for c, p in terms if c != 0]
     odd = [c * t**p for c, p in terms if c.has(t) or p.has(t)]
     if odd:
-        raise LeadingTermError(f"medium {name!r}: its expansion at u = 0 has the term {str(odd[0].subs(t, u))[:60]}, not a power "
-                         "c*|u|**p (a logarithm of u, say): mtlib's laws need W - u**2/2 to start with c*|u|**p; allowed: "
-                         "powers of u or |u| and functions analytic at u = 0 (exp, cosh, log(1 + u**2), ...)")
+        raise LeadingTermError(f"medium {name!r}: its expansion at u = 0 has the term {str(odd[0].subs(t, u))[:60]}, "
+                               "not a power c*|u|**p (a logarithm of u, say): mtlib's laws need W - u**2/2 to start "
+                               "with c*|u|**p; allowed: powers of u or |u| and functions analytic at u = 0 (exp, "
+                               "cosh, log(1 + u**2), ...)")
     return min(terms, key=lambda cp: cp[1]) if terms else None
 
 
