@@ -17,6 +17,7 @@ import mtlib
 from mtlib.interfaces import cli
 from mtlib.model import MEDIA, parse, u
 from mtlib.model import expression as E
+from mtlib.model.medium import COEFFICIENT_MAGNITUDE
 from mtlib.model.params import MAGNITUDE
 
 SIN_BOMB = "sin(" * 45 + "u" + ")" * 45 + "**2/2 + u**4/4"
@@ -97,7 +98,7 @@ def test_the_limits_hold_what_the_gallery_and_the_tests_need_with_a_margin():
 
 @pytest.mark.parametrize("text", ["u**2/2 + 1e-101*u**4", "u**2/2 + cosh(300)*u**6", "u**2/2 + 2e100*u**6/2"])
 def test_a_mediums_numbers_are_held_to_the_parameters_bounds(text):
-    assert MAGNITUDE == 1e100
+    assert COEFFICIENT_MAGNITUDE == MAGNITUDE == 1e100
     _one_line_refusal(lambda: parse(text), "between 1e-100 and 1e100")
 
 

@@ -315,12 +315,16 @@ def _sympify(text: str) -> sp.Expr:
     """The SymPy expression of ``text`` with ``u``, ``eta``, ``us`` as the model's symbols and every other
     name a real symbol (a parameter of the medium's own), through the whitelisting parser of
     :mod:`.expression` (no Python is evaluated); its numbers, literal (1e101) or evaluated (cosh(300)), are held to
-    the parameters' bounds [1e-100, 1e100] (:data:`mtlib.model.params.MAGNITUDE`): a coefficient is a parameter
-    written in."""
+    the parameters' bounds [1e-100, 1e100] (:data:`COEFFICIENT_MAGNITUDE`): a coefficient is a parameter written
+    in."""
     from .expression import parse_expression  # never sympify: that is eval
-    from .params import MAGNITUDE  # (params imports this module)
 
-    return parse_expression(text, magnitude=MAGNITUDE)
+    return parse_expression(text, magnitude=COEFFICIENT_MAGNITUDE)
+
+
+#: a medium's numbers lie in [1/COEFFICIENT_MAGNITUDE, COEFFICIENT_MAGNITUDE] (or are 0): the parameters' bounds,
+#: :data:`mtlib.model.params.MAGNITUDE` (not imported: params imports this module; the tests hold them equal)
+COEFFICIENT_MAGNITUDE = 1e100
 
 
 def parse(text: str) -> Medium:
