@@ -354,8 +354,8 @@ def _parse(text: str) -> Medium:
         # the parser's reason first (what to change), without its own repetition of the text
         shown = repr(text) if len(text) <= 60 else repr(text[:57] + "...")
         reason = str(exc).removeprefix(f"expression {shown}").removeprefix(":").strip()
-        raise ValueError(f"medium {shown} is not a name in {sorted(MEDIA)}, and as an expression in u: {reason} "
-                         f"({example})") from None
+        raise ValueError(f"medium {shown}: {reason} (a medium is one of {sorted(MEDIA)} or an expression in u, "
+                         f"{example})") from None
     if u not in expr.free_symbols:
         raise ValueError(f"unknown medium {text!r}: a medium must be an expression in u, {example}")
     bad = sorted(str(s) for s in expr.free_symbols - {u, eta, us} if str(s) in RESERVED_NAMES)

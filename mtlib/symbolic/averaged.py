@@ -215,7 +215,7 @@ def medium_laws(medium, values: dict | None = None) -> dict:
                                                              if n in ("eta", "us")},
                     medium_params={n: float(values[s]) for n, s in medium.symbols.items()
                                    if n in medium.own_parameters}) if values else None
-    lead = medium.leading_term(params) if params is not None else _symbolic_first_term(W)
+    lead = medium.leading_term(params) if params is not None else _symbolic_first_term(W, medium.name)
     out = {"W": W, "averaged": averaged_medium(W), "leading_term": None, "laws": None, "note": None}
     if lead is not None:
         c, p = lead
@@ -231,11 +231,11 @@ def medium_laws(medium, values: dict | None = None) -> dict:
     return out
 
 
-def _symbolic_first_term(W):
+def _symbolic_first_term(W, name="W"):
     """:func:`mtlib.model.medium.first_term` with the parameters left symbolic (None if SymPy cannot expand W there: a
     sign that depends on a parameter, say); a W that does not start with a power, or a step out of time, is refused."""
     try:
-        return first_term(W)
+        return first_term(W, name)
     except (BudgetError, LeadingTermError):
         raise
     except ValueError:
