@@ -20,7 +20,8 @@ comprehensions, keyword arguments, unknown functions, and results that are compl
 function calls deeper than :data:`MAX_CALL_DEPTH` (``sin(sin(sin(...)))``: SymPy's series of such a nest
 takes seconds per level); powers of exponent beyond :data:`MAX_EXPONENT` (``9**9**9`` is refused at once,
 never computed) or with a fractional exponent whose denominator exceeds :data:`MAX_DENOMINATOR`
-(``|u|**2.0000000001`` is |u|**(20000000001/10000000000) to SymPy, whose laws then raise numbers to that power);
+(a decimal by its digits: ``|u|**2.0000000001`` is |u|**(20000000001/10000000000), and a medium's laws raise numbers
+to powers of order 1/(p − 2));
 numbers beyond ``magnitude`` (1e300; a medium's numbers are held to its parameters' bounds, 1e100), literal or
 evaluated (``cosh(1000)`` is checked by its value, 1e434).
 
@@ -84,7 +85,8 @@ MAX_NODES = 200
 #: the largest |exponent| of a power accepted (before and after SymPy combines powers)
 MAX_EXPONENT = 64
 #: the largest denominator of a fractional exponent (p/q, or a decimal such as 2.37 = 237/100): SymPy keeps
-#: exponents exact, and a medium's laws raise numbers to powers of order q (|u|**(2 + 1/999999) hung for minutes)
+#: exponents exact, and a medium's laws raise numbers to powers of order q (|u|**(2 + 1/999999) hung for minutes);
+#: the gallery's fractional exponents are halves
 MAX_DENOMINATOR = 1000
 #: the largest magnitude of a number, literal or evaluated (a power of numbers, cosh(1000))
 MAX_MAGNITUDE = 1e300
