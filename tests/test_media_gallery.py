@@ -129,6 +129,8 @@ def test_the_averaged_nonlinearity_matches_a_direct_average_of_the_medium(name):
     theta = np.linspace(0.0, 2 * math.pi, 20001)[:-1]
     for a in (0.1, 0.7, 1.3):
         direct = np.mean(W(a * np.sin(theta))) - a**2 / 4
-        assert float(N(a)) == pytest.approx(direct, rel=1e-12, abs=1e-16)
+        # abs: Fung's closed form exp(kA²/2)I0(kA²/2)/(2k) − 1/(2k) − A²/4 subtracts terms of order one, so its
+        # absolute accuracy is a few ulps of 1 (1.5e-16 at A = 0.1, relative 3e-11: 1e-16 failed on round-off)
+        assert float(N(a)) == pytest.approx(direct, rel=1e-12, abs=1e-15)
         slope = (np.mean(W((a + 1e-5) * np.sin(theta))) - np.mean(W((a - 1e-5) * np.sin(theta)))) / 2e-5 - a / 2
         assert float(dN(a)) == pytest.approx(slope, rel=1e-7)

@@ -223,33 +223,33 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     msgs = _messages(seq, starts, tol, length) + err_msgs
     stab = (_morse(run, seq.d_f, seq.r_f, msgs) if options.get("equilibrium")
             else _stability(run, d_s, starts["best"], seq.d_f, seq.r_f, msgs))
-    exhausted = run.exhausted()
-    if exhausted:
-        msgs.insert(0, f"time budget time_limit={budget:g} s exhausted ({exhausted}): the best state so far is "
-                       "reported, its values depend on the machine's speed (raise time_limit or tol)")
-    # converged: the reported grid's minimiser stopped on its own test, the far end is quiet (or the length is the
-    # rod's own), the time budget held and every TOL_FIELDS estimate is <= tol (NaN, refine=False, is not checked)
-    converged = bool(seq.r_f["converged"] and (_quiet(seq.far, tol) or length is not None) and not exhausted
-                     and not _worst_relative(err, qf) > tol)
-    if stab["lambda_min"] is not None and stab["lambda_min"] < -1e-8 and not options.get("equilibrium"):
-        converged = False
-        msgs.append(f"the state found is unstable (smallest Hessian eigenvalue {stab['lambda_min']:.2e})")
+    converged, exhausted = _verdict(run, seq, err, qf, stab, tol, length, budget, msgs)
     try:
         observed = _observed_order(run, seq) if options.get("observed_order") and not run.out_of_time() else None
     except DeadlinePassed:
         observed = None
-    info = _info(run, onset, scene, starts, seq, stab, qf, levels, observed)
-    info["budget_exhausted"] = bool(exhausted)
-    if options.get("profile"):
-        info["profile"] = dict(options["profile"])
-    if options.get("stretch_modulus") is not None:
-        info["stretch_modulus"] = float(options["stretch_modulus"])
-        info["compression_decay_length"] = math.sqrt(info["stretch_modulus"] / params.eps)
-    d_f = seq.d_f
+    info = dict(_info(run, onset, scene, starts, seq, stab, qf, levels, observed), budget_exhausted=bool(exhausted))
     return Solution.from_profile(params, method, seq.d_f.x, seq.u_f, ext["v"], energy=qf["energy"], measured=qf,
                                  error_estimate=err, converged=converged, message="; ".join(msgs), info=info,
-                                 budget_exhausted=bool(exhausted),
-                                 grid_points=d_f.N + 1, domain_length=seq.L, started=t0)
+                                 budget_exhausted=bool(exhausted), grid_points=seq.d_f.N + 1, domain_length=seq.L,
+                                 started=t0)
+
+
+def _verdict(run, seq, err, qf, stab, tol, length, budget, msgs) -> tuple[bool, str]:
+    """(converged, why the budget ran out or ""), with the messages for both appended to ``msgs``. Converged: the
+    reported grid's minimiser stopped on its own test, the far end is quiet (or the length is the rod's own), the time
+    budget held, every TOL_FIELDS estimate is <= tol (NaN, refine=False, is not checked) and, outside equilibrium
+    mode, the state is stable."""
+    exhausted = run.exhausted()
+    if exhausted:
+        msgs.insert(0, f"time budget time_limit={budget:g} s exhausted ({exhausted}): the best state so far is "
+                       "reported, its values depend on the machine's speed (raise time_limit or tol)")
+    converged = bool(seq.r_f["converged"] and (_quiet(seq.far, tol) or length is not None) and not exhausted
+                     and not _worst_relative(err, qf) > tol)
+    if stab["lambda_min"] is not None and stab["lambda_min"] < -1e-8 and not run.options.get("equilibrium"):
+        converged = False
+        msgs.append(f"the state found is unstable (smallest Hessian eigenvalue {stab['lambda_min']:.2e})")
+    return converged, exhausted
 
 
 @dataclass(frozen=True)
@@ -861,7 +861,20 @@ def _info(run: _Run, onset, scene, starts, seq: _Sequence, stab, qf, levels, obs
                 gradient_norm=seq.r_f["gradient_norm"], newton_step=seq.r_f.get("newton_step"), **stab,
                 starts=starts["info"], ended_elsewhere=starts["elsewhere"], unfinished_starts=starts["unfinished"],
                 best_start=starts["best_name"], far_end_ratio=seq.far, domain_doublings=seq.doublings,
-                fit_window=qf["fit_window"], n_peaks=qf["n_peaks"], levels=levels, observed_order=observed)
+                fit_window=qf["fit_window"], n_peaks=qf["n_peaks"], levels=levels, observed_order=observed,
+                **_scene_info(run))
+
+
+def _scene_info(run: _Run) -> dict:
+    """The scene's own fields in ``info``: the profile of a varying medium, a compressible rod's stretch modulus and
+    its compression decay length."""
+    out, options = {}, run.options
+    if options.get("profile"):
+        out["profile"] = dict(options["profile"])
+    if options.get("stretch_modulus") is not None:
+        out["stretch_modulus"] = float(options["stretch_modulus"])
+        out["compression_decay_length"] = math.sqrt(out["stretch_modulus"] / run.params.eps)
+    return out
 
 
 for _rank, (_name, (_, _, _summary)) in enumerate(MINIMISERS.items()):
