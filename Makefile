@@ -29,9 +29,12 @@ reproduce: $(STAMP)
 notebooks: $(STAMP)
 	$(BIN)/mtlib reproduce --save
 
+# the suite on TEST_WORKERS processes (pytest-xdist; --dist loadfile keeps each file, and so each notebook's cells, in
+# one worker)
+TEST_WORKERS ?= 2
 test: $(STAMP)
 	$(BIN)/ruff check mtlib tests benchmarks
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile
 
 # the whole suite again with another OpenBLAS kernel (a CI step of its own, about 8 minutes with the pass below): a
 # result that round-off decides fails here. Sandybridge (AVX, no FMA) runs on every x86-64 machine of this kind and differs from the kernel OpenBLAS
@@ -41,8 +44,8 @@ PORTABLE_CORETYPE ?= Sandybridge
 # Then the notebooks once more with every parameter moved by ~1e-14 (MTLIB_PERTURB_INPUTS, mtlib/model/params.py): a
 # printed number or an assert that changes under it depends on round-off.
 test-portable: $(STAMP)
-	OPENBLAS_CORETYPE=$(PORTABLE_CORETYPE) $(BIN)/python -m pytest
-	MTLIB_PERTURB_INPUTS=1 $(BIN)/python -m pytest notebooks
+	OPENBLAS_CORETYPE=$(PORTABLE_CORETYPE) $(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile
+	MTLIB_PERTURB_INPUTS=1 $(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile notebooks
 
 # the property-based tests on new random inputs (tests/conftest.py's "explore" profile; `make test` draws the same
 # inputs every run)

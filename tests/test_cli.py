@@ -88,10 +88,28 @@ def _mtlib(*argv, timeout=120):
     return r.returncode, r.stdout, r.stderr, time.perf_counter() - t0
 
 
+def _main(*argv):
+    """``mtlib`` in this process (cli.main, the function the console script calls): (return code, stdout, stderr).
+    For the many refusals; the behaviour of the command itself, a separate process, is checked by ``_mtlib``."""
+    import contextlib
+    import io
+
+    from mtlib.interfaces import cli
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            rc = cli.main(list(argv))
+        except SystemExit as exc:  # argparse's own refusals
+            rc = exc.code
+    return rc, out.getvalue(), err.getvalue()
+
+
 @pytest.mark.parametrize("pair, option", [("tol=1", "--tol"), ("phi=2", "--phi"), ("time_limit=3", "--time-limit")])
 def test_a_param_named_like_an_option_exits_2_naming_it(pair, option):
-    # measured before: tol=1 and phi=2 were internal errors (exit 70, "multiple values for keyword argument")
-    rc, out, err, _ = _mtlib("solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--param", pair)
+    # measured before: tol=1 and phi=2 were internal errors (exit 70, "multiple values for keyword argument");
+    # in this process (one case as the command, in test_a_medium_parameter_named_like_an_option_exits_2)
+    rc, out, err = _main("solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--param", pair)
     assert rc == 2 and out == "" and err.count("\n") == 1 and err.startswith("mtlib: error:"), err
     assert "is an option" in err and option in err
 
@@ -105,8 +123,8 @@ def test_a_medium_parameter_named_like_an_option_exits_2():
 @pytest.mark.parametrize("argv, word", [(["--eta", "1e308"], "eta"), (["--beta", "1e99", "--eta", "1"], "beta"),
                                         (["--force-ratio", "1e7"], "phi")])
 def test_units_hold_the_dimensionless_numbers_to_params_bounds(argv, word):
-    # measured before: --eta 1e308 exited 0 with "beta": null
-    rc, out, err, _ = _mtlib("units", "--kappa", "2e-23", "--G", "1", *argv, "--json")
+    # measured before: --eta 1e308 exited 0 with "beta": null (as a command: tests/test_strict_json.py)
+    rc, out, err = _main("units", "--kappa", "2e-23", "--G", "1", *argv, "--json")
     assert rc == 2 and out == "" and err.count("\n") == 1 and word in err, err
 
 
@@ -131,5 +149,5 @@ def test_states_and_branch_take_a_time_limit_on_the_command_line():
                                 "u**2/2 - a*u**4/4 + u**6/6", "--param", "a=1", "--length", "120", "--spacing", "0.05",
                                 "--time-limit", "1")
     assert rc == 0 and "ended: time limit reached" in out and wall <= 1.1 + 4, err
-    rc, _, err, _ = _mtlib("states", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--param", "n_max=2")
+    rc, _, err = _main("states", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--param", "n_max=2")
     assert rc == 2 and "--n-max" in err, err

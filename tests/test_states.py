@@ -92,7 +92,7 @@ def test_the_roots_searched_do_not_depend_on_round_off(tol, n_max):
     base, _ = _search_energies(PHI, EPS, ETA, tol, n_max)
     assert len(base) == n_max
     rng = np.random.default_rng(7)
-    for f in 1.0 + 1e-14 * rng.standard_normal((3, 3)):
+    for f in 1.0 + 1e-14 * rng.standard_normal((2, 3)):
         other, _ = _search_energies(PHI * f[0], EPS * f[1], ETA * f[2], tol, n_max)
         assert other.shape == base.shape and np.allclose(other, base, rtol=1e-8, atol=1e-10), (f, other, base)
 

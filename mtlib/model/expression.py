@@ -424,8 +424,15 @@ _RUNNING: list = []  # the main thread's budgeted steps running (outermost first
 _FIRED: list = []  # the steps that were running when the alarm fired
 
 
+#: after the budget's alarm, it fires again every this many seconds until the block has ended: an exception raised in a
+#: garbage-collector callback or a __del__ is printed and dropped by Python, and the step would run on unbounded
+REARM_SECONDS = 0.05
+
+
 def _alarm(signum, frame):
-    _FIRED[:] = _RUNNING
+    if not _FIRED:
+        _FIRED[:] = _RUNNING
+    signal.setitimer(signal.ITIMER_REAL, REARM_SECONDS)
     raise _OutOfTime()
 
 
