@@ -11,7 +11,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.mtlib-installed
 DOCS_STAMP := $(VENV)/.mtlib-docs-installed
 
-.PHONY: reproduce test test-portable fuzz test-ui docs docs-deps lab bench clean venv notebooks
+.PHONY: reproduce test test-portable fuzz test-ui docs docs-deps lab bench clean venv notebooks golden
 
 venv: $(STAMP)
 
@@ -92,3 +92,7 @@ bench: $(STAMP)
 clean:
 	rm -rf figures results .mtlib-cache build *.egg-info
 	find . -name __pycache__ -prune -exec rm -rf {} +
+
+# the golden calls (issue 29): ~35 calls recomputed against tests/golden/calls.json, within their error estimates (~1 min)
+golden: $(STAMP)
+	$(BIN)/python benchmarks/golden_calls.py --check
