@@ -324,3 +324,97 @@ def test_python_dash_m_mtlib_sweep_refuses_a_name_outside_its_root(tmp_path):
                          cwd=tmp_path, timeout=60)
     assert run.returncode == 2 and run.stderr.count("\n") == 1 and "name='../../..'" in run.stderr
     assert not (tmp_path / "spec.json").exists() and not list(tmp_path.parent.glob("*.csv"))
+
+
+# ------------------------------------------------------------------ the output folder may hold anything (issue 28, item 6)
+def _deep():
+    return "[" * 100_000
+
+
+#: name -> how to make it in the output directory (before: the sweep crashed, hung or read gigabytes)
+FOREIGN = {
+    "bad_utf8": lambda p: p.write_bytes(b'{"version": 1, "key": "\xff\xfe"}'),     # before: UnicodeDecodeError
+    "deep": lambda p: p.write_text(_deep()),                                      # before: RecursionError (exit 70)
+    "key_list": lambda p: p.write_text('{"version": 1, "key": [1, 2]}'),          # before: TypeError (unhashable)
+    "no_fields": lambda p: p.write_text('{"version": 1, "key": "abc"}'),          # before: KeyError later on
+    "fifo": lambda p: os.mkfifo(p),                                               # before: hung forever
+    "dev_zero": lambda p: p.symlink_to("/dev/zero"),                              # before: read 2.7 GB
+    "huge": lambda p: os.truncate(p, 64 * 2**20) if p.touch() is None else None,  # sparse 64 MB: never read
+    "a_dir": lambda p: p.mkdir(),
+    "list": lambda p: p.write_text("[1, 2]"),
+}
+
+
+def _in_thread(fn, timeout):
+    """fn() in a daemon thread: (finished, its result or exception); a hang is a failure, not a stuck suite."""
+    import threading
+
+    box = {}
+
+    def target():
+        try:
+            box["value"] = fn()
+        except BaseException as exc:  # noqa: BLE001 — handed to the test
+            box["value"] = exc
+
+    thread = threading.Thread(target=target, daemon=True)
+    thread.start()
+    thread.join(timeout)
+    return not thread.is_alive(), box.get("value")
+
+
+@pytest.mark.parametrize("kind", list(FOREIGN))
+def test_a_foreign_file_in_the_output_folder_is_skipped_with_one_warning(tmp_path, toy, kind):
+    import warnings
+
+    spec = SweepSpec(**dict(TOY_SPEC, grid={"phi": [2.1, 2.2]}))
+    out = tmp_path / "out"
+    out.mkdir()
+    sweep.run(spec, out, progress=False)  # two real records beside the foreign file: they are resumed
+    foreign = out / f"{kind}.json"
+    FOREIGN[kind](foreign)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            finished, value = _in_thread(lambda: sweep.run(spec, out, progress=False), timeout=20)
+    finally:
+        if kind == "fifo":  # release a reader blocked on the FIFO (the old code), if any
+            try:
+                os.close(os.open(foreign, os.O_WRONLY | os.O_NONBLOCK))
+            except OSError:
+                pass
+    assert finished, "the sweep hung on a foreign file"
+    assert not isinstance(value, BaseException), repr(value)
+    assert [r["status"] for r in value] == ["ok", "ok"] and all(r["resumed"] for r in value)
+    mine = [str(w.message) for w in caught if foreign.name in str(w.message)]
+    assert len(mine) == 1 and "\n" not in mine[0] and "skipped" in mine[0], [str(w.message) for w in caught]
+    assert foreign.exists() or foreign.is_symlink()  # left alone
+
+
+def test_unknown_option_names_are_refused_before_any_point_runs(tmp_path):
+    out = tmp_path / "out"
+    for method in ("variational", "newton"):  # keywords from the signature; mtlib's **options method
+        with pytest.raises(ValueError, match=r"sweep options \['bogus'\] are unknown for method") as exc:
+            sweep.run(dict(SMALL, method=method, options={"bogus": 1}), out, progress=False)
+        assert "\n" not in str(exc.value)
+    assert not out.exists()  # nothing written, not even the directory
+    SweepSpec(**dict(SMALL, method="newton", options={"time_limit": 5.0}))._check_option_names()  # known names pass
+    SweepSpec(**dict(SMALL, fixed={"phi": 2.5, "eps": 0.01, "medium": "u**2/2 + a*u**4/4"}, method="variational",
+                     options={"a": 0.5, "points_per_wavelength": 32}))._check_option_names()
+
+
+def test_cli_an_unreachable_scheduler_is_exit_2_with_the_reason(tmp_path, monkeypatch, capsys):
+    from mtlib.interfaces import cli
+
+    monkeypatch.setattr(sweep, "SCHEDULER_TIMEOUT_S", 2)
+    spec_file = tmp_path / "s.json"
+    spec_file.write_text(json.dumps(dict(SMALL, method="asymptotic")))
+    t0 = time.monotonic()
+    code = cli.main(["sweep", str(spec_file), "--no-progress", "--scheduler", "tcp://127.0.0.1:9",
+                     "--out", str(tmp_path / "out")])
+    elapsed = time.monotonic() - t0
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("mtlib: error:") and err.count("\n") == 1, (code, err)
+    assert "cannot be reached" in err and "127.0.0.1:9" in err
+    assert elapsed < 12  # before: exit 1 after 31 s
+    assert not _record_files(tmp_path / "out")

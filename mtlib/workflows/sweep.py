@@ -58,10 +58,12 @@ import os
 import re
 import reprlib
 import signal
+import stat
 import sys
 import tempfile
 import threading
 import time
+import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -178,6 +180,36 @@ class SweepSpec:
                              f"{sorted(self.grid)} or null")
         if not (isinstance(self.chunk_size, int) and not isinstance(self.chunk_size, bool) and self.chunk_size >= 1):
             raise ValueError(f"sweep chunk_size={_short(self.chunk_size)} is out of range; allowed: an integer >= 1")
+
+    def _check_option_names(self):
+        """Refuse an ``options`` name the method does not take, once, before any point is solved (each point
+        would be refused the same way; called by :func:`run`): for a method whose ``run`` lists its keywords, those, the scene's and
+        the media's own parameters; for one of mtlib's that takes ``**options``, every option any method of
+        mtlib takes (:func:`mtlib.methods.registry.option_names`; the method refines it point by point); a
+        method registered from outside with ``**options`` checks its own."""
+        import inspect
+
+        from ..methods import registry
+        from ..model.scene import SCENE_KEYWORDS
+
+        bad = sorted(_short(k) for k in self.options if not isinstance(k, str))
+        if bad:
+            raise ValueError(f"sweep options {bad} must be named by strings")
+        m = registry.get(self.method)
+        try:
+            params = inspect.signature(m.run).parameters.values()
+        except (TypeError, ValueError):  # pragma: no cover - a builtin: it checks its own
+            return
+        allowed = set(SCENE_KEYWORDS) | set(self._own_parameters())
+        allowed |= {p.name for p in params if p.kind is p.KEYWORD_ONLY and not p.name.startswith("_")} - {"tol"}
+        if any(p.kind is p.VAR_KEYWORD for p in params):
+            if not (getattr(m.run, "__module__", None) or "").startswith("mtlib."):
+                return
+            allowed |= set(registry.option_names()) - set(POINT_PARAMETERS) - {"method"}
+        unknown = sorted(k for k in self.options if k not in allowed)
+        if unknown:
+            raise ValueError(f"sweep options {_short(unknown)} are unknown for method {self.method!r}; "
+                             f"allowed: {sorted(allowed)}")
 
     def points(self) -> list[dict]:
         """Every point's parameters (fixed ones first), in grid order."""
@@ -303,23 +335,96 @@ def write_record(out: Path, record: dict) -> Path:
     return path
 
 
+#: the largest record file read back: a record is 1-4 kB (measured: variational 1.2 kB, newton 3.8 kB), so
+#: anything larger in the output directory is no record of a sweep and is skipped unread
+MAX_RECORD_BYTES = 4 * 2**20
+
+
 def load_records(out) -> dict:
-    """key -> record for every complete record in ``out`` (temporary files and unreadable ones are ignored)."""
+    """key -> record for every complete record in ``out``.
+
+    The directory may hold anything: temporary files are not looked at, and a ``*.json`` that is no
+    record is skipped with a one-line :class:`RuntimeWarning` naming it and why — one that is not a
+    regular file (a FIFO, a device, a directory, a symlink to anything but a regular file: never
+    opened), one larger than :data:`MAX_RECORD_BYTES` (never read), one that is not UTF-8, not JSON
+    (nested too deeply included) or not shaped like a record (:func:`_record_problem`).
+    """
     out = Path(out)
     records = {}
     if not out.is_dir():
         return records
-    for path in out.glob("*.json"):
+    for path in sorted(out.glob("*.json")):
         if path.name == "spec.json":
             continue
-        try:
-            with open(path) as fh:
-                rec = json.load(fh)
-        except (OSError, json.JSONDecodeError):
-            continue  # cannot happen with atomic writes, but a hand-edited file must not stop a sweep
-        if isinstance(rec, dict) and rec.get("version") == RECORD_VERSION and "key" in rec:
-            records[rec["key"]] = rec
+        rec, why = _read_record(path)
+        if why is not None:
+            warnings.warn(f"sweep: skipped {str(path)!r}: {why}", RuntimeWarning, stacklevel=2)
+            continue
+        records[rec["key"]] = rec
     return records
+
+
+def _read_record(path: Path) -> tuple[dict | None, str | None]:
+    """(the record in ``path``, None) or (None, why it is not one). Opens only a regular file (a symlink is
+    followed only to one), reads at most :data:`MAX_RECORD_BYTES` + 1 bytes, never blocks."""
+    try:
+        st = os.stat(path)  # no open: a FIFO or a device is looked at, never opened
+        if not stat.S_ISREG(st.st_mode):
+            return None, "not a regular file"
+        if st.st_size > MAX_RECORD_BYTES:
+            return None, f"larger than {MAX_RECORD_BYTES // 2**20} MB (a record is a few kB)"
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+        with os.fdopen(fd, "rb") as fh:
+            now = os.fstat(fh.fileno())  # the file opened is the one looked at (not swapped in between)
+            if not stat.S_ISREG(now.st_mode) or (now.st_dev, now.st_ino) != (st.st_dev, st.st_ino):
+                return None, "replaced while being read"
+            raw = fh.read(MAX_RECORD_BYTES + 1)
+    except OSError as exc:
+        return None, f"cannot be read: {exc.strerror or exc}"
+    if len(raw) > MAX_RECORD_BYTES:
+        return None, f"larger than {MAX_RECORD_BYTES // 2**20} MB (a record is a few kB)"
+    try:
+        rec = json.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        return None, "not UTF-8 text"
+    except RecursionError:
+        return None, "nested too deeply to be a record"
+    except ValueError as exc:  # JSONDecodeError, an integer of more than 4300 digits
+        return None, f"not valid JSON ({str(exc).splitlines()[0][:80]})"
+    problem = _record_problem(rec)
+    return (None, problem) if problem else (rec, None)
+
+
+def _record_problem(rec) -> str | None:
+    """Why ``rec`` (parsed JSON) is not a sweep record of this version, or None: the fields and types the
+    sweep reads back (resuming, warm starts, tables) are checked here, so a foreign file cannot stop it.
+
+    >>> _record_problem({"version": 1, "key": [1, 2]})
+    "field 'key' is not a string"
+    """
+    if not isinstance(rec, dict):
+        return f"a JSON {type(rec).__name__}, not a record (an object)"
+    if rec.get("version") != RECORD_VERSION:
+        return f"not a record of version {RECORD_VERSION} (version={_short(rec.get('version'))})"
+    for name, kind, label in (("key", str, "a string"), ("method", str, "a string"), ("params", dict, "an object")):
+        if name not in rec:
+            return f"no field {name!r}"
+        if not isinstance(rec[name], kind):
+            return f"field {name!r} is not {label}"
+    if not isinstance(rec.get("index"), int) or isinstance(rec.get("index"), bool):
+        return "field 'index' is missing or not an integer"
+    if rec.get("status") not in ("ok", "error"):
+        return f"field 'status' is {_short(rec.get('status'))}, not 'ok' or 'error'"
+    if not isinstance(rec.get("options", {}), dict):
+        return "field 'options' is not an object"
+    result = rec.get("result")
+    if rec["status"] == "ok" and not isinstance(result, dict):
+        return "a solved record without a 'result' object"
+    if result is not None and not isinstance(result, dict):
+        return "field 'result' is not an object"
+    if isinstance(result, dict) and not isinstance(result.get("info", {}), dict):
+        return "field 'result.info' is not an object"
+    return None
 
 
 # --- in a worker -------------------------------------------------------------------------------
@@ -339,7 +444,10 @@ def solve_chain(method: str, points: list, options: dict, seed: dict | None = No
     for pt in points:
         kwargs = dict(pt["params"], **options)
         if warm is not None and _is_buckled(prev):
-            kwargs.update(warm(prev))
+            try:
+                kwargs.update(warm(prev))
+            except (KeyError, IndexError, TypeError, ValueError):  # a seed read from disk without the fields
+                pass  # a cold start: slower, never wrong
         t0 = time.perf_counter()
         rec = {"version": RECORD_VERSION, "key": pt["key"], "index": pt["index"], "method": method,
                "params": pt["params"], "options": options, "warm_start": "guess" in kwargs}
@@ -435,9 +543,7 @@ def _make_executor(workers, client, scheduler):
             raise ValueError("give either client or scheduler, not both")
         owned = None
         if client is None:
-            from dask.distributed import Client
-
-            client = owned = Client(scheduler)
+            client = owned = _connect(scheduler)
         return client.get_executor(), owned, 2 * max(1, sum(client.nthreads().values()))
     _check_workers(workers)
     if workers is None or workers == 1:
@@ -447,6 +553,25 @@ def _make_executor(workers, client, scheduler):
                                 initargs=(os.getpid(), ctx.get_start_method()))
     ex.submit(os.getpid).result()  # forks every worker now, before the progress bar starts a thread
     return ex, ex, 2 * workers
+
+
+#: how long a sweep waits for its ``scheduler`` to answer before it refuses it
+SCHEDULER_TIMEOUT_S = 10
+
+
+def _connect(scheduler):
+    """A ``dask.distributed.Client`` of the scheduler at ``scheduler``; a ValueError with the reason if there is
+    none (no answer within :data:`SCHEDULER_TIMEOUT_S`, a bad address, no dask.distributed installed)."""
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise ValueError(f"sweep scheduler={_short(scheduler)} needs dask.distributed, which is not "
+                         f"installed; install it or give workers= instead") from None
+    try:
+        return Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
+    except (OSError, ValueError, TypeError) as exc:  # OSError: timed out, refused, unknown host
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ValueError(f"sweep scheduler {_short(scheduler)} cannot be reached: {reason}") from None
 
 
 def _check_workers(workers) -> None:
@@ -506,6 +631,7 @@ def run(spec: SweepSpec, out, *, workers: int | None = 1, executor=None, client=
     """
     if not isinstance(spec, SweepSpec):
         spec = SweepSpec.from_dict(spec)
+    spec._check_option_names()  # before anything is written: every point would be refused the same way
     if executor is None and client is None and scheduler is None:
         _check_workers(workers)  # before anything is written
     out = _output_directory(out)
