@@ -331,12 +331,17 @@ def _deep():
     return "[" * 100_000
 
 
+def _key_of_first_point():
+    """The key of the first point of the foreign-file tests' sweep: a record without fields under it is read."""
+    return sweep.point_key("slowtoy", {"phi": 2.1, "eps": 0.1, "eta": 1.0}, {})
+
+
 #: name -> how to make it in the output directory (before: the sweep crashed, hung or read gigabytes)
 FOREIGN = {
     "bad_utf8": lambda p: p.write_bytes(b'{"version": 1, "key": "\xff\xfe"}'),     # before: UnicodeDecodeError
     "deep": lambda p: p.write_text(_deep()),                                      # before: RecursionError (exit 70)
     "key_list": lambda p: p.write_text('{"version": 1, "key": [1, 2]}'),          # before: TypeError (unhashable)
-    "no_fields": lambda p: p.write_text('{"version": 1, "key": "abc"}'),          # before: KeyError later on
+    "no_fields": lambda p: p.write_text(json.dumps({"version": 1, "key": _key_of_first_point()})),  # KeyError
     "fifo": lambda p: os.mkfifo(p),                                               # before: hung forever
     "dev_zero": lambda p: p.symlink_to("/dev/zero"),                              # before: read 2.7 GB
     "huge": lambda p: os.truncate(p, 64 * 2**20) if p.touch() is None else None,  # sparse 64 MB: never read
