@@ -68,7 +68,7 @@ __all__ = ["solve_full", "choose_scene", "asymptotic_estimates", "onset_load", "
 
 
 #: Below this tol every minimisation of a solve stops only on a full Newton step below xtol, never on the gradient norm
-#: alone (gtol 1e-9): with a soft mode of curvature λ_min the gradient test leaves an error ~ g/λ_min in the state, up
+#: alone (gtol 1e-9·‖u‖): with a soft mode of curvature λ_min the gradient test leaves an error ~ g/λ_min in the state, up
 #: to 1e-5 relative near onset (λ_min = 4e-3 at φ = 2.01, max|u| = 0.033). Measured there, at tol 1e-7: the doubled
 #: rod's decay length differed from level 0's by 4e-7 relative at L = 656 (by 1e-13 once both were converged), an
 #: apparent domain error that lengthened the rod twice (64 065 points, 0.29 s; strict: 28 473 points, 0.12 s); strict
