@@ -80,21 +80,24 @@ def test_states_honour_their_time_limit():
 
 def test_states_keep_what_they_refined_within_the_budget():
     t0 = time.perf_counter()
-    found = states(2.5, 0.1, 1.0, tol=1e-3, time_limit=1.0)
+    # tol 1e-8: 14.6 s unlimited on the fastest machine seen (AMD EPYC, where tol 1e-3 took 0.54 s and met a 1 s budget)
+    found = states(2.5, 0.1, 1.0, tol=1e-8, time_limit=1.0)
     _within(t0, 1.0)
     assert found.budget_exhausted and found.found_on_start_grid >= len(found)
 
 
 def test_barrier_honours_its_time_limit():
     t0 = time.perf_counter()
-    b = barrier(2.5, 0.1, 1.0, tol=1e-3, images=13, time_limit=1.0)
+    # eps 0.01 and 101 images: 14.9 s unlimited on the fastest machine seen (eps 0.1 and 13 images took 0.97 s there)
+    b = barrier(2.5, 0.01, 1.0, tol=1e-3, images=101, time_limit=1.0)
     _within(t0, 1.0)
     assert b.budget_exhausted and "time budget" in b.message
 
 
 def test_branch_honours_its_time_limit():
     t0 = time.perf_counter()
-    b = branch("phi", 1.99, 1.9, spacing=0.05, time_limit=1.0, **S_CURVE)
+    # a rod of 400: 5.8 s unlimited on the fastest machine seen (length 120 took 0.8 s there and met a 1 s budget)
+    b = branch("phi", 1.99, 1.9, spacing=0.05, time_limit=1.0, **dict(S_CURVE, length=400.0))
     _within(t0, 1.0)
     assert b.stop == TIME_LIMIT_STOP and b.budget_exhausted and any("time budget" in m for m in b.messages)
 

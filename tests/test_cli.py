@@ -146,8 +146,8 @@ def test_states_and_branch_take_a_time_limit_on_the_command_line():
                                 "--json")
     assert rc == 0 and json.loads(out)["budget_exhausted"] is True and wall <= 1.1 + 4, err
     rc, out, err, wall = _mtlib("branch", "phi", "1.99", "1.9", "--eps", "0.1", "--medium",
-                                "u**2/2 - a*u**4/4 + u**6/6", "--param", "a=1", "--length", "120", "--spacing", "0.05",
-                                "--time-limit", "1")
+                                "u**2/2 - a*u**4/4 + u**6/6", "--param", "a=1", "--length", "400", "--spacing", "0.05",
+                                "--time-limit", "1")  # 5.8 s unlimited on the fastest machine seen
     assert rc == 0 and "ended: time limit reached" in out and wall <= 1.1 + 4, err
     rc, _, err = _main("states", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--param", "n_max=2")
     assert rc == 2 and "--n-max" in err, err
