@@ -48,13 +48,23 @@ def test_stored_errors_are_reproduced_by_a_fresh_measurement():
 
 
 def test_loose_tol_picks_a_closed_form_model_and_meets_it(reference):
-    r = mtlib.solve(method="auto", tol=0.1, **HELD_OUT)
+    r = mtlib.solve(method="auto", tol=0.2, **HELD_OUT)
     a = r.info["auto"]
-    assert a["picked"] in ("asymptotic", "variational") and not a["fallback"]
+    assert a["picked"] in ("asymptotic", "variational") and not a["fallback"] and r.converged
     assert r.method == a["picked"]  # the result names the method whose numbers these are
-    assert worst_rel_error(r, reference) <= 0.1
+    assert worst_rel_error(r, reference) <= 0.2
     # the error estimate carries the model error, not just the sampling error
     assert r.error_estimate["decay_length"] >= a["predicted"][a["picked"]]["errors"]["decay_length"] * r.decay_length * 0.999
+
+
+def test_a_candidate_whose_own_estimate_exceeds_tol_is_rejected(reference):
+    # the asymptotic formulas are predicted (measured model) to meet 0.1 here, but their own truncation estimate is
+    # 0.17: auto runs the next candidate, so that what it calls converged carries estimates within tol
+    r = mtlib.solve(method="auto", tol=0.1, **HELD_OUT)
+    a = r.info["auto"]
+    assert a["tried"][0]["candidate"] == "asymptotic" and "exceeds tol" in a["tried"][0]["rejected"]
+    assert r.converged and worst_rel_error(r, reference) <= 0.1
+    assert all(r.error_estimate[f] <= 0.1 * abs(getattr(r, f)) for f in a["fields"])
 
 
 def test_tight_tol_picks_newton_and_meets_it(reference):

@@ -135,7 +135,7 @@ def test_envelope_agrees_with_the_full_numerics_to_first_order_in_phi_minus_2(ne
     errs = {}
     for phi, res in near_threshold.items():
         env, full = res["envelope"], res["newton"]
-        assert full.converged and env.converged
+        assert full.converged and env.solved
         t = phi - 2
         errs[phi] = {k: _rel(env, full, k) for k in ("energy", "amplitude", "decay_length", "envelope_prefactor")}
         assert errs[phi]["energy"] < 0.2 * t
@@ -166,13 +166,13 @@ def test_grid_points_do_not_grow_with_the_number_of_wavelengths():
     increments = np.diff(points)  # ... the grid gains a constant number of nodes per decade of ε: O(log)
     assert np.all(increments >= 0) and np.max(increments) <= 1.3 * np.min(increments) + 4
     assert points[-1] < 1.3 * points[0]
-    assert all(r.converged and r.info["lambda_min"] > 0 for r in runs)
+    assert all(r.solved and r.info["lambda_min"] > 0 for r in runs)
 
 
 # --- states, fields and refusals ---------------------------------------------------------------------------------
 def test_fields_are_filled_and_mean_what_the_analysis_means():
     r = mtlib.solve(phi=2.5, eps=0.01, eta=1.0, method="envelope")
-    assert r.method == "envelope" and r.info["state"] == "buckled" and r.converged
+    assert r.method == "envelope" and r.info["state"] == "buckled" and r.solved
     for k in SCALAR_FIELDS:
         assert getattr(r, k) is not None
     assert set(r.error_estimate) == {"energy", "amplitude", "envelope_prefactor", "decay_length", "wavenumber"}

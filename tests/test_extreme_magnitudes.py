@@ -99,7 +99,8 @@ def test_variational_values_scale(eta):
     sol = mtlib.solve(phi=PHI, eps=RATIO * eta, eta=eta, tol=TOL, method="variational")
     ref = mtlib.solve(phi=PHI, eps=RATIO, eta=1.0, tol=TOL, method="variational")
     amp, energy, _, _ = _scaled(sol, eta)
-    assert sol.converged and abs(amp / ref.amplitude - 1) <= 1e-10 and abs(energy / ref.energy - 1) <= 1e-10
+    assert sol.solved and sol.status == ref.status  # the ansatz's own error is above TOL at every scale alike
+    assert abs(amp / ref.amplitude - 1) <= 1e-10 and abs(energy / ref.energy - 1) <= 1e-10
 
 
 @pytest.mark.parametrize("method", ("variational", "envelope"))

@@ -84,7 +84,8 @@ def test_a_grid_beyond_the_memory_budget_is_refused_with_its_size(method):
 def test_tol_below_what_a_double_can_verify_is_refused_and_1e_13_is_not():
     with pytest.raises(ValueError, match="1e-13 <= tol < 1"):
         mtlib.solve(**FIG1, method="asymptotic", tol=1e-14)
-    assert mtlib.solve(**FIG1, method="asymptotic", tol=1e-13).converged
+    s = mtlib.solve(**FIG1, method="asymptotic", tol=1e-13)
+    assert s.solved and s.status == "error above tol" and "use method='newton'" in s.message
 
 
 @pytest.mark.parametrize("name, value", [("phi", 2e6), ("eps", 1e101), ("eps", 1e-101), ("eta", 1e101),

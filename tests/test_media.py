@@ -207,7 +207,7 @@ def test_user_medium_asymptotic_and_envelope_see_eta_effective(user_newton):
     assert d["Lambda"] == pytest.approx(math.sqrt(12 / 0.1), rel=1e-12)
     assert d["methods"] == ["newton", "cg", "lbfgs", "variational", "asymptotic", "envelope"]
     e = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, medium=USER, method="envelope", tol=1e-3)
-    assert e.converged and "exact averaged nonlinearity" in e.message
+    assert e.solved and "exact averaged nonlinearity" in e.message
     assert e.decay_length == pytest.approx(user_newton.decay_length, rel=0.05)
 
 

@@ -71,7 +71,7 @@ def test_the_envelope_model_takes_a_profile_of_eta_and_its_estimate_bounds_the_f
     prof = {"eta": f"1 + 9*exp(-x/{ell})"}
     e = mtlib.solve(phi=PHI, eps=EPS, eta=1.0, method="envelope", tol=1e-4, profile=prof)
     n = mtlib.solve(phi=PHI, eps=EPS, eta=1.0, tol=1e-6, profile=prof)
-    assert e.converged and e.info["state"] == "buckled"
+    assert e.solved and e.info["state"] == "buckled"
     for field in ("amplitude", "energy"):
         assert abs(getattr(e, field) - getattr(n, field)) <= e.error_estimate[field]
     uniform = mtlib.solve(phi=PHI, eps=EPS, eta=1.0, method="envelope", tol=1e-4)

@@ -10,7 +10,8 @@ from functools import lru_cache
 
 import pytest
 
-from mtlib.methods.full.solve import TOL_FIELDS, solve_full
+from mtlib.methods.full.solve import solve_full
+from mtlib.methods.solution import TOL_FIELDS
 from mtlib.model import Params
 
 FIG1 = Params(phi=2.5, eps=0.1, eta=1.0)

@@ -87,7 +87,9 @@ def test_cli_json_prints_one_object_with_the_design_fields():
     data = json.loads(out.stdout)
     assert out.stdout.count("\n") == 1
     assert set(SCALAR_FIELDS) | {"phi", "eps", "eta"} <= set(data)
-    assert data["method"] == "variational" and data["converged"] is True and data["decay_length"] > 0
+    # solved; at the default tol 1e-4 the ansatz's own error (≈ 0.29 in the decay length) is above tol, and it says so
+    assert data["method"] == "variational" and data["status"] == "error above tol" and data["converged"] is False
+    assert "use method='newton'" in data["message"] and data["decay_length"] > 0
 
 
 def test_the_estimate_bounds_the_ansatz_own_error_through_the_envelope_model():

@@ -20,7 +20,9 @@ single timings of a shared machine scatter by ±50 %, the fit much less.
 
 **Choice.** ``tol`` bounds the worst relative error over ``fields`` (default: amplitude, decay length,
 energy). Among the candidates predicted to meet it, the cheapest predicted is run; if it does not converge,
-finds the straight state, or (newton) reports its own refinement error above ``tol``, the next is tried.
+finds the straight state, or its error estimate — its own (a reduced model's own bound, newton's refinement
+estimate), raised to the measured model error where that is larger — exceeds ``tol`` in one of ``fields``, the next
+is tried: a result auto calls ``converged`` carries estimates within ``tol``.
 Outside the measured range (δ, ε/η), for another medium, the geometric nonlinearity, ``eps = 0``, or any
 solver option (``problem=``, ``spacing=``, ...), and when no candidate is predicted to meet ``tol``, auto
 runs ``newton`` at ``tol`` itself (its refinement estimate is then the error it carries) and says so.
@@ -34,9 +36,9 @@ method's own estimate is kept in ``info["auto"]["method_error_estimate"]``); ``w
 choice.
 
 >>> from mtlib.model import Params
->>> r = solve_auto(Params(phi=2.15, eps=0.003, eta=1.0), tol=0.1)
->>> r.info["auto"]["picked"] in ("asymptotic", "variational"), r.info["auto"]["fallback"]
-(True, False)
+>>> r = solve_auto(Params(phi=2.15, eps=0.003, eta=1.0), tol=0.2)
+>>> r.info["auto"]["picked"] in ("asymptotic", "variational"), r.info["auto"]["fallback"], r.converged
+(True, False, True)
 >>> solve_auto(Params(phi=2.5, eps=0.01, eta=1.0, geometric=True), tol=1e-3).info["auto"]["fallback"]
 True
 """
@@ -50,6 +52,7 @@ from pathlib import Path
 
 from ..model import Params, check_tol
 from . import registry
+from .solution import ABOVE_TOL, CONVERGED
 
 __all__ = ["solve_auto", "predict", "predict_all", "load_models", "candidates", "FIELDS", "MODELS_PATH"]
 
@@ -176,6 +179,15 @@ def predict_all(params: Params, *, tol: float, fields=FIELDS, models=None) -> di
     return out
 
 
+def _raise_to_model_error(sol, predicted: dict) -> None:
+    """Every number carries its error: the measured model error (``predicted["errors"]``) where it exceeds the
+    method's own estimate."""
+    for f in FIELDS:
+        e, val, own = predicted["errors"][f], getattr(sol, f), sol.error_estimate.get(f)
+        if own is not None and math.isfinite(e) and math.isfinite(val):
+            sol.error_estimate[f] = max(own if math.isfinite(own) else 0.0, e * abs(val))
+
+
 def _relative_estimate(sol, fields) -> float:
     out = 0.0
     for f in fields:
@@ -230,18 +242,22 @@ def solve_auto(params: Params, *, tol: float = 1e-4, fields=FIELDS, models=None,
                 tried.append({"candidate": name, "rejected": f"refused: {str(exc).splitlines()[0][:160]}"})
                 continue
             problem = None
-            if not s.converged:
+            own = dict(s.error_estimate)
+            _raise_to_model_error(s, predicted[name])
+            if s.status not in (CONVERGED, ABOVE_TOL):  # above its run tol is judged against tol below
                 problem = "did not converge"
             elif s.info.get("state", "buckled") != "buckled":
                 # the measured range is all above the onset: the reference is buckled there
                 problem = f"found the {s.info.get('state')} state, while the measured range is buckled"
-            elif registry.get(method).family == "full" and _relative_estimate(s, fields) > tol:
-                problem = f"its own refinement estimate {_relative_estimate(s, fields):.2g} exceeds tol"
+            elif _relative_estimate(s, fields) > tol:
+                problem = (f"its estimate {_relative_estimate(s, fields):.2g} (its own, or the measured model error "
+                           "where larger) exceeds tol")
             if problem:
                 tried.append({"candidate": name, "rejected": problem})
                 continue
             tried.append({"candidate": name, "accepted": True})
             sol, picked = s, name
+            sol.status = CONVERGED  # every estimate over ``fields`` is <= tol (checked above)
             p = predicted[name]
             n_meet = len(meeting)
             cheaper = [n for n, q in predicted.items() if q["time_s"] < p["time_s"] and not q["meets"]]
@@ -261,15 +277,8 @@ def solve_auto(params: Params, *, tol: float = 1e-4, fields=FIELDS, models=None,
         picked = _fallback()
         sol = _run(picked, params, tol, options)
         reason = f"fallback to {picked} at tol {tol:g} (its refinement estimate is the error it carries): {why_not}"
-    own = dict(sol.error_estimate)
-    if not fallback:
-        # every number carries its error: the measured model error where it exceeds the method's own estimate
-        for f in FIELDS:
-            e = predicted[picked]["errors"][f]
-            val = getattr(sol, f)
-            if f in own and math.isfinite(e) and math.isfinite(val):
-                own_f = own[f] if math.isfinite(own[f]) else 0.0
-                sol.error_estimate[f] = max(own_f, e * abs(val))
+    if fallback:
+        own = dict(sol.error_estimate)
     sol.info["auto"] = {"picked": picked, "method": sol.method, "tol": tol, "fields": list(fields),
                         "reason": reason, "fallback": fallback, "predicted": predicted, "tried": tried,
                         "method_error_estimate": own, **provenance}

@@ -22,22 +22,29 @@ import numpy as np
 from ..analysis import profile as analysis
 from ..model import Params
 
-__all__ = ["Solution", "SCALAR_FIELDS", "ERROR_FIELDS", "CONVERGED", "NOT_CONVERGED", "BUDGET_EXHAUSTED", "STATUSES",
-           "refinement_error"]
+__all__ = ["Solution", "SCALAR_FIELDS", "ERROR_FIELDS", "TOL_FIELDS", "CONVERGED", "NOT_CONVERGED", "ABOVE_TOL",
+           "BUDGET_EXHAUSTED", "STATUSES", "refinement_error", "worst_relative"]
 
 #: the scalar fields every result carries; ``summary()`` returns these
 SCALAR_FIELDS = ("energy", "amplitude", "envelope_prefactor", "decay_length", "wavenumber", "converged",
                  "error_estimate", "method", "grid_points", "domain_length", "wall_time_s")
 #: the quantities that carry an error estimate
 ERROR_FIELDS = ("energy", "amplitude", "envelope_prefactor", "decay_length", "wavenumber")
-#: ``status``: the method met its own convergence criteria (and, where it checks, the state is stable)
+#: the fields whose relative error estimate ``tol`` bounds: a result is ``converged`` only when none exceeds tol (the
+#: envelope prefactor, a fit's intercept, carries its estimate but is not held to tol)
+TOL_FIELDS = ("energy", "amplitude", "decay_length", "wavenumber")
+#: ``status``: the method met its own convergence criteria, every TOL_FIELDS estimate is <= tol relative (and, where
+#: it checks, the state is stable)
 CONVERGED = "converged"
 #: ``status``: it did not (an iteration or time cap, an unstable state, a loud far end: see ``message``)
 NOT_CONVERGED = "not converged"
 #: ``status``: the time budget (``time_limit``) ran out; the best state so far is reported, and its values depend on
 #: the machine's speed (never ``converged``)
 BUDGET_EXHAUSTED = "budget exhausted"
-STATUSES = (CONVERGED, NOT_CONVERGED, BUDGET_EXHAUSTED)
+#: ``status``: the method solved its own equations, but its error estimate exceeds tol (a reduced model's own error,
+#: which no setting of the method removes: ``message`` says which field and what to use instead)
+ABOVE_TOL = "error above tol"
+STATUSES = (CONVERGED, NOT_CONVERGED, BUDGET_EXHAUSTED, ABOVE_TOL)
 
 
 def refinement_error(fine: float, coarse: float, order: int = 2, safety: float = 1.0) -> float:
@@ -48,6 +55,17 @@ def refinement_error(fine: float, coarse: float, order: int = 2, safety: float =
     0.08333333333333333
     """
     return safety * abs(fine - coarse) / (2**order - 1)
+
+
+def worst_relative(err: dict, values: dict, fields=TOL_FIELDS) -> float:
+    """The largest relative estimate err[k]/|values[k]| over ``fields`` (NaN where none is finite, e.g. a solve
+    without refinement; a zero value, the straight rod's, is not relative to anything and is skipped).
+
+    >>> worst_relative({"energy": 1e-6, "amplitude": 3e-3}, {"energy": -0.5, "amplitude": 0.3}, ("energy", "amplitude"))
+    0.01
+    """
+    rel = [err[k] / abs(values[k]) for k in fields if values[k] and math.isfinite(err.get(k, math.nan))]
+    return max(rel) if rel else math.nan
 
 
 def _plain(value):
@@ -87,8 +105,8 @@ class Solution:
     wavenumber : float
         π / mean peak spacing.
     status : str
-        ``"converged"``, ``"not converged"`` or ``"budget exhausted"`` (why: ``message``); ``converged`` is
-        ``status == "converged"``.
+        ``"converged"``, ``"not converged"``, ``"budget exhausted"`` or ``"error above tol"`` (the method solved its
+        equations but its estimate exceeds tol; why: ``message``); ``converged`` is ``status == "converged"``.
     error_estimate : dict
         Estimated absolute errors of the fields in ``ERROR_FIELDS``.
     grid_points, domain_length, wall_time_s
@@ -124,8 +142,14 @@ class Solution:
 
     @property
     def converged(self) -> bool:
-        """True when ``status`` is ``"converged"``."""
+        """True when ``status`` is ``"converged"``: solved, and every estimate within tol."""
         return self.status == CONVERGED
+
+    @property
+    def solved(self) -> bool:
+        """True when the method solved its own equations (``"converged"`` or ``"error above tol"``): the state is the
+        method's answer, whether or not its estimate meets tol."""
+        return self.status in (CONVERGED, ABOVE_TOL)
 
     @classmethod
     def straight(cls, params: Params, method: str, x, *, onset_load: float, message: str = "", info=None,

@@ -54,7 +54,7 @@ from ...model import Params, check_tol
 from ...model.scene import MIN_LENGTH, Scene
 from .. import registry
 from ..conditions import stiffening
-from ..solution import ERROR_FIELDS, Solution, refinement_error
+from ..solution import ERROR_FIELDS, Solution, refinement_error, worst_relative
 from .deflation import equilibrium_newton
 from .discretisation import PROBLEMS, Discretisation
 from .minimise import newton_minimise, scipy_minimise
@@ -245,7 +245,7 @@ def _verdict(run, seq, err, qf, stab, tol, length, budget, msgs) -> tuple[bool, 
         msgs.insert(0, f"time budget time_limit={budget:g} s exhausted ({exhausted}): the best state so far is "
                        "reported, its values depend on the machine's speed (raise time_limit or tol)")
     converged = bool(seq.r_f["converged"] and (_quiet(seq.far, tol) or length is not None) and not exhausted
-                     and not _worst_relative(err, qf) > tol)
+                     and not worst_relative(err, qf) > tol)
     if stab["lambda_min"] is not None and stab["lambda_min"] < -1e-8 and not run.options.get("equilibrium"):
         converged = False
         msgs.append(f"the state found is unstable (smallest Hessian eigenvalue {stab['lambda_min']:.2e})")
@@ -702,8 +702,8 @@ def _resolve(run: _Run, d_s, best, scene, tol, length, spacing, max_length, refi
         levels["refinements"] = refinements
         done = seq, ext, err, levels, msgs
         run.budget["fallback"] = True
-        grid_part, domain_part = (_worst_relative(p, ext["fields"]) for p in parts)
-        if not (refine and _worst_relative(err, ext["fields"]) > tol) or run.out_of_time():
+        grid_part, domain_part = (worst_relative(p, ext["fields"]) for p in parts)
+        if not (refine and worst_relative(err, ext["fields"]) > tol) or run.out_of_time():
             break
         if domain_part > grid_part:  # a finer grid cannot cut a domain error: lengthen the rod if it is the scene's
             if length is not None or 1.5 * seq.L > max_length:
@@ -722,19 +722,6 @@ def _resolve(run: _Run, d_s, best, scene, tol, length, spacing, max_length, refi
             break
         grid, state = seq.d_f, seq.r_f
     return done
-
-
-#: the fields whose relative error estimate the solve holds to tol (refining while one exceeds it; ``converged`` only
-#: when none does). The wavenumber joined in issue 27: over 30 solves (ten parameter sets, tol 1e-2, 1e-4, 1e-6) its
-#: estimate was at most 0.58 tol, so no result changed. The envelope prefactor, a fit's intercept, carries its estimate
-#: but is not held to tol (up to 0.97 tol in the same solves, 2 tol on a clamped rod of length 40 at tol 1e-4)
-TOL_FIELDS = ("energy", "amplitude", "decay_length", "wavenumber")
-
-
-def _worst_relative(err, q) -> float:
-    """The largest relative estimate err[k]/|q[k]| over TOL_FIELDS (NaN where none is finite, e.g. refine=False)."""
-    rel = [err[k] / abs(q[k]) for k in TOL_FIELDS if q[k] and math.isfinite(err[k])]
-    return max(rel) if rel else math.nan
 
 
 def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs, own_length=False):
@@ -783,7 +770,7 @@ def _refinement(run: _Run, seq: _Sequence, ext, tol, refine, msgs, own_length=Fa
     for name, r in checked:
         if not r["converged"]:
             msgs.append(f"{name}: {r['message']}")
-    worst = _worst_relative(err, qf)
+    worst = worst_relative(err, qf)
     if worst > tol:
         msgs.append(f"estimated relative error {worst:.1e} exceeds tol={tol:g}")
     return err, levels, (grid, domain)
