@@ -121,3 +121,30 @@ def test_amplitude_is_the_highest_crest_not_the_crest_at_the_largest_sample():
     exact = np.max(np.abs((1 - 1e-4 * xd) * np.sin(1.018 * xd)))
     for a in (analysis.amplitude(x, u), analysis.analyse(x, u)["amplitude"]):
         assert abs(a - exact) <= 1e-6 * exact
+
+
+@pytest.mark.parametrize("tilt", [0.0, 1e-14, -1e-14])
+def test_a_profile_loaded_at_both_ends_is_fitted_from_the_first_load_on_every_machine(tilt):
+    # u(x) = ψ (e^{-x/Λ} + e^{-(L-x)/Λ}) sin(qx) with sin(qL) = 0: two highest crests equal to round-off. argmax alone
+    # picked either (on a rod loaded at both ends, L = 40, the decay length was inf on one CPU and NaN on another)
+    lam, q, n = 25.0, 1.0, 60
+    length = n * math.pi / q
+    x = np.linspace(0, length, 60001)
+    u = 0.4 * (np.exp(-x / lam) + np.exp(-(length - x) / lam)) * np.sin(q * x)
+    r = analysis.analyse(x, u * (1 + tilt * x / length))
+    lo, hi = r["fit_window"]
+    assert hi <= length / 2 + math.pi and r["n_peaks"] >= 3  # the crests falling from x = 0 to the middle
+    # the second load's tail makes the fitted decay longer than Λ, never an increase (inf) or a fit of the other end
+    assert lam < r["decay_length"] < 2 * lam
+
+
+def test_a_rod_loaded_at_both_ends_gives_the_same_fields_under_round_off():
+    import mtlib
+
+    sols = [mtlib.solve(phi=2.5 * (1 + d), eps=0.1, eta=1.0, tol=1e-4, length=40.0, far_end="loaded")
+            for d in (0.0, 1e-14, -1e-14)]
+    for s in sols[1:]:
+        for k in ("decay_length", "wavenumber", "envelope_prefactor"):
+            a, b = getattr(s, k), getattr(sols[0], k)
+            assert (math.isnan(a) and math.isnan(b)) or a == pytest.approx(b, rel=1e-9), k
+        assert s.info["fit_window"] == pytest.approx(sols[0].info["fit_window"], nan_ok=True)

@@ -8,8 +8,9 @@ so that their numbers are comparable.
   and 10 put that crest apart (how well the samples fix it between nodes).
 - ``peaks``: the local maxima of |u| (the crests of the oscillation), refined the same way.
 - The envelope fit |u|_peak ≈ A0 exp(−x/Λ) is a least-squares line through log |u| at the peaks
-  in the **fit window** ``DEFAULT_WINDOW``: the peaks beyond the global maximum whose height lies
-  between e^{-4} and e^{-1} of the amplitude. The upper bound leaves out the boundary layer at
+  in the **fit window** ``DEFAULT_WINDOW``: the peaks from the global maximum (the first, where two are equal to
+  round-off: ``TOP_TIE``) to the lowest crest past it whose height lies between e^{-4} and e^{-1} of the amplitude
+  (crests that rise again toward a second load at the far end are not part of the decay). The upper bound leaves out the boundary layer at
   the load (where the nonlinearity and the hinge bend the envelope; it takes about one decay
   length to become exponential); the lower bound leaves out the far field, where the far
   boundary (and, deeper still, round-off) change the tail. The window actually used is
@@ -211,10 +212,18 @@ def fit_window(x, u, fractions=DEFAULT_WINDOW):
     return _fit_window(xp, ap, _amplitude(x, u, (ap, i)), fractions)
 
 
+#: crests within this relative distance of the highest count as the highest; the first of them starts the window (a rod
+#: loaded at both ends has two, equal to round-off, and argmax alone picked either on different CPUs)
+TOP_TIE = 1e-9
+
+
 def _fit_window(xp, ap, amp, fractions=DEFAULT_WINDOW):
     if xp.size == 0 or amp == 0.0:
         return (math.nan, math.nan)
-    beyond = xp >= xp[int(np.argmax(ap))]
+    top = int(np.flatnonzero(ap >= float(np.max(ap)) * (1.0 - TOP_TIE))[0])
+    low = top + int(np.argmin(ap[top:]))  # the lowest crest past the top: crests rising beyond it (toward a second
+    k = np.arange(xp.size)  # load at the far end) are no part of the decay from the load
+    beyond = (k >= top) & (k <= low)
     lo, hi = fractions
     sel = beyond & (ap >= lo * amp) & (ap <= hi * amp)
     if np.count_nonzero(sel) < MIN_PEAKS:
