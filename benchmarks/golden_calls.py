@@ -11,7 +11,9 @@ correction), ``states``, ``barrier``, ``branch``, a small sweep and the CLI.
 
 A number with an error estimate passes when |new - recorded| <= recorded estimate + new estimate + 1e-12·|value|;
 one without (counts, Morse indices, grid sizes, strings, flags) must be equal, and so must the CLI's text output
-(wall times replaced by TIME, ``wall_time_s`` dropped from its JSON). ``--check`` prints the calls with the largest
+(wall times replaced by TIME, ``wall_time_s`` dropped from its JSON, floats printed at full precision rounded to 12
+digits). A result that is "not converged" or "budget exhausted" is compared by its status only: where its iteration
+stopped depends on the machine (lbfgs at Fig 1 moved 5e-5 in the decay length, twice its estimate, between two CPUs). ``--check`` prints the calls with the largest
 |difference| / allowed and exits 1 on any violation.
 """
 from __future__ import annotations
@@ -33,6 +35,8 @@ RECORD = ROOT / "tests" / "golden" / "calls.json"
 FIG1 = dict(phi=2.5, eps=0.1, eta=1.0)
 FULL_TOL, REDUCED_TOL = 1e-4, 1e-3
 SOLUTION_FIELDS = ("energy", "amplitude", "decay_length", "wavenumber", "envelope_prefactor")
+#: statuses whose numbers are where an iteration or a budget stopped: only the status is compared
+UNSOLVED = ("not converged", "budget exhausted")
 
 
 def _num(x):
@@ -58,6 +62,9 @@ def solution_values(s, prefix=""):
     d = s if isinstance(s, dict) else s.summary()
     err = d.get("error_estimate") or {}
     out = {prefix + f: _entry(d.get(f), err.get(f)) for f in SOLUTION_FIELDS}
+    if d.get("status") in UNSOLVED:  # where a minimiser stopped short depends on the machine: its status is compared
+        for f in SOLUTION_FIELDS:
+            out[prefix + f]["free"] = True
     for f in ("converged", "status", "grid_points", "domain_length"):
         out[prefix + f] = _entry(d.get(f))
     return out
@@ -127,6 +134,7 @@ def _sweep():
 
 
 _TIME = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?\s?m?s\b")
+_LONG = re.compile(r"(?<![\w.])[-+]?\d+\.\d{13,}(?:[eE][-+]?\d+)?")
 _WALL = re.compile(r"(wall_time_s\W*)[-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
 
 
@@ -147,6 +155,8 @@ def _cli(*args):
         if "--json" in args:
             text = json.dumps(_drop_wall(json.loads(text)), ensure_ascii=False, indent=1)
         text = _TIME.sub("TIME", _WALL.sub(r"\1TIME", text))
+        # a float printed at full precision differs in its last digits between CPUs (1e-16 relative, measured)
+        text = _LONG.sub(lambda m: f"{float(m.group(0)):.12g}", text)
         return {"returncode": _entry(proc.returncode), "stdout": _entry(text)}
     return call
 
@@ -230,6 +240,8 @@ def compare(old: dict, new: dict):
                 bad.append((call, key, a and a["v"], b and b["v"], "", "", math.inf))
                 continue
             va, vb = a["v"], b["v"]
+            if a.get("free") and b.get("free"):
+                continue
             if isinstance(va, float) and isinstance(vb, float) and (a["e"] is not None or b["e"] is not None):
                 diff = abs(vb - va)
                 allowed = (a["e"] or 0.0) + (b["e"] or 0.0) + 1e-12 * max(abs(va), abs(vb))
