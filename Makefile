@@ -51,7 +51,7 @@ test-portable: $(STAMP)
 # inputs every run)
 fuzz: $(STAMP)
 	HYPOTHESIS_PROFILE=explore $(BIN)/python -m pytest tests/test_input_safety.py tests/test_expression_safety.py \
-		tests/test_cache_safety.py
+		tests/test_cache_safety.py tests/test_hostile_properties.py
 
 # the documentation site in build/docs (open build/docs/index.html): Sphinx + myst-nb, the notebooks with their
 # stored outputs (none is executed), the API from the docstrings. Its tools are pinned in docs/requirements.txt

@@ -133,3 +133,19 @@ def test_eigen_solves_stop_at_their_deadline():
     with pytest.raises(DeadlinePassed):
         morse_index(d, y, deadline=passed)
     assert morse_index(d, y)[0] >= 1  # without a deadline as before (the straight rod above onset is unstable)
+
+
+def test_sweep_points_honour_the_time_limit_in_their_options(tmp_path):
+    from mtlib.workflows import sweep
+
+    spec = {"grid": {"phi": [2.5, 2.6]}, "fixed": {"eps": 1e-3, "eta": 1.0, "tol": 1e-8}, "method": "newton",
+            "options": {"time_limit": 0.5}}
+    t0 = time.perf_counter()
+    records = sweep.run(spec, tmp_path / "out", progress=False)
+    _within(t0, 2 * 0.5)  # two points in this process, each within its own budget
+    for r in records:  # refused up front by the cost law, or solved within the budget and flagged if it ran out
+        if r["status"] == "error":
+            assert "time_limit" in r["error"], r["error"]
+        else:
+            res = r["result"]
+            assert res["wall_time_s"] <= 0.5 * 1.1 and res["status"] in ("converged", "budget exhausted"), res

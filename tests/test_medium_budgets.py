@@ -209,3 +209,17 @@ def test_another_alarm_and_another_thread_are_left_alone():
     thread.start()
     thread.join()
     assert out == [u**2 / 2] and not fired
+
+
+def test_the_variational_ansatz_energy_of_a_users_medium_is_budgeted(monkeypatch, capsys):
+    # measured before: u**2/2 + u**4/4 + u**64/64 took 57 s in the closed-form ansatz integration, with no budget
+    high = "u**2/2 + u**4/4 + u**62/62"  # a medium of its own here: a refusal is remembered for the process
+    monkeypatch.setattr(E, "STEP_SECONDS", 0.3)
+    monkeypatch.setenv("MTLIB_NO_CACHE", "1")
+    message = _one_line_refusal(lambda: mtlib.solve(2.5, 0.1, 1.0, medium=high, method="variational"),
+                                "did not finish in 0.3 s", seconds=5.0)
+    assert "ansatz energy" in message and "method='newton'" in message
+    capsys.readouterr()
+    assert cli.main(["solve", "--phi", "2.5", "--eps", "0.1", "--medium", high, "--method", "variational"]) == 2
+    err = capsys.readouterr().err
+    assert "ansatz energy" in err and err.count("\n") == 1, err

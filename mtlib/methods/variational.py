@@ -212,16 +212,31 @@ def _solve(params: Params, tol, points_per_wavelength, guess) -> Solution:
                             points_per_wavelength, info, t0, parameter_error=_parameter_error(params, eta, best))
 
 
+@lru_cache(maxsize=None)
+def _ansatz_kernel():
+    """:func:`mtlib.symbolic.kernels.ansatz_energy_kernel` under a time budget (a user's medium of high degree drives
+    the SymPy integration: u**2/2 + u**4/4 + u**64/64 took 57 s unbounded); a refusal is remembered."""
+    from ..model.expression import budgeted
+    from ..symbolic.kernels import ansatz_energy_kernel
+
+    return budgeted("ansatz energy (the closed-form integral of each term of W over the ansatz, and its gradient)")(
+        ansatz_energy_kernel)
+
+
 def _solve_polynomial(params: Params, tol, ppw, t0, onset) -> Solution:
     """A polynomial medium of any degree: E(ψ, Λ, q) = Σ a_2k ψ^2k in closed form (``symbolic.exact_energy``
     integrates every term), minimised over (ln ψ, ln Λ, q) by Newton on the exact gradient kernel with a
     finite-difference Hessian of it, from the medium's adiabatic state (its amplitude at the load and
     e-folding length) and q = 1; the last Newton correction
     is the parameter error (the minimiser's, not the ansatz's own)."""
-    from ..symbolic.kernels import ansatz_energy_kernel
     from .adiabatic import adiabatic_state
 
-    energy, gradient = ansatz_energy_kernel(params.medium, params.geometric)
+    from ..model.expression import BudgetError
+
+    try:
+        energy, gradient = _ansatz_kernel()(params.medium, params.geometric)
+    except BudgetError as exc:
+        raise BudgetError(f"{exc}; or use method='newton', which needs no closed form") from None
     pars = tuple(params.parameter(n) for n in energy.args[3:])
     st = adiabatic_state(params)  # the local wave's amplitude at the load and its e-folding length
     z = [math.log(float(st.A[0])), math.log(st.length_to(math.exp(-1))), 1.0]
