@@ -32,12 +32,9 @@ def save_figure(fig, name: str) -> list[Path]:
 
 
 def save_table(rows: list[dict], name: str) -> Path:
-    """Write a list of flat dicts as results/<name>.csv; return the path."""
-    import csv
+    """Write a list of flat dicts as results/<name>.csv (the columns: the first row's keys); return the path."""
+    from .io import write_csv
 
     path = output_dir("results") / f"{name}.csv"
-    with open(path, "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else [])
-        writer.writeheader()
-        writer.writerows(rows)
+    write_csv(rows, path, fieldnames=list(rows[0]) if rows else [])
     return path

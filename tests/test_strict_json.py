@@ -39,6 +39,6 @@ def test_a_straight_rod_solve_json_is_strict_with_undefined_lengths_as_null():
     ({"a": [float("nan"), (1.0, float("inf"))]}, {"a": [None, [1.0, None]]}),
 ])
 def test_non_finite_numbers_become_null(value, expected):
-    from mtlib.interfaces.cli import _dumps
+    from mtlib.io import dumps_strict as _dumps
 
     assert _strict(_dumps(value)) == expected

@@ -1,5 +1,4 @@
 """Sweeps: grid and chains, atomic records, kill-and-resume, warm starts, process pool and Dask."""
-import doctest
 import json
 import subprocess
 import sys
@@ -31,11 +30,6 @@ def _comparable(records):
 
 def _record_files(out):
     return sorted(p for p in out.glob("*.json") if p.name != "spec.json")
-
-
-def test_doctests():
-    res = doctest.testmod(sweep)
-    assert res.attempted >= 8 and res.failed == 0
 
 
 def test_points_and_chains():

@@ -411,7 +411,7 @@ def test_unknown_option_names_are_refused_before_any_point_runs(tmp_path):
 def test_cli_an_unreachable_scheduler_is_exit_2_with_the_reason(tmp_path, monkeypatch, capsys):
     from mtlib.interfaces import cli
 
-    monkeypatch.setattr(sweep, "SCHEDULER_TIMEOUT_S", 2)
+    monkeypatch.setattr(sweep.executors, "SCHEDULER_TIMEOUT_S", 2)  # read where it is used
     spec_file = tmp_path / "s.json"
     spec_file.write_text(json.dumps(dict(SMALL, method="asymptotic")))
     t0 = time.monotonic()

@@ -5,16 +5,16 @@ Bad input prints one line on stderr and exits with status 2; anything unexpected
 a NaN or an infinite number (an unbounded scale, an error estimate a method cannot give) is ``null``.
 The interface is described in ``docs/architecture.md``; the physics in ``docs/physics.md``.
 
->>> _dumps({"beta": float("inf"), "eta": 1.0, "errors": [float("nan"), 2.0]})
+>>> dumps_strict({"beta": float("inf"), "eta": 1.0, "errors": [float("nan"), 2.0]})
 '{"beta": null, "eta": 1.0, "errors": [null, 2.0]}'
 """
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import sys
 import time
+
+from ..io import dumps_strict
 
 
 class _Parser(argparse.ArgumentParser):
@@ -23,27 +23,11 @@ class _Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
-def _strict(value):
-    """``value`` with every NaN and infinity replaced by None (strict JSON has neither)."""
-    if isinstance(value, float):
-        return float(value) if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: _strict(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_strict(v) for v in value]
-    return value
-
-
-def _dumps(data) -> str:
-    """``data`` as strict JSON: NaN and infinities as null."""
-    return json.dumps(_strict(data), allow_nan=False)
-
-
 def _report(data: dict, as_json: bool, sep: str = ":") -> int:
     """One JSON object (``--json``, strict: NaN and infinities as null) or one aligned ``key: value`` line
     per entry."""
     if as_json:
-        print(_dumps(data))
+        print(dumps_strict(data))
     else:
         width = max((len(k) for k in data), default=0)
         for k, val in data.items():
@@ -94,7 +78,7 @@ def _cmd_states(args) -> int:
                    time_limit=args.time_limit, **own)
     rows = found.table()
     if args.json:
-        print(_dumps(dict(states=rows, domain_modes=found.domain_modes, found_on_start_grid=found.found_on_start_grid,
+        print(dumps_strict(dict(states=rows, domain_modes=found.domain_modes, found_on_start_grid=found.found_on_start_grid,
                           budget_exhausted=found.budget_exhausted, message=found.message)))
         return 0
     for k, r in enumerate(rows):
@@ -116,7 +100,7 @@ def _cmd_branch(args) -> int:
                 branch_point=b.branch_point, branch_point_error=b.branch_point_error, stop=b.stop, length=b.length,
                 spacing=b.spacing, budget_exhausted=b.budget_exhausted)
     if args.json:
-        print(_dumps(data))
+        print(dumps_strict(data))
         return 0
     print(f"{len(b.points)} points in {b.parameter}; ended: {b.stop}")
     for f in b.folds:
@@ -209,7 +193,7 @@ def _cmd_units(args) -> int:
                          youngs_modulus=args.youngs_modulus, radius=args.radius)
     out = dict(p.pop("scales").summary(), **p)  # SI units throughout (lengths in m, forces in N, moduli in Pa)
     if args.json:
-        print(_dumps(out))
+        print(dumps_strict(out))
     else:
         for key, (label, scale, unit) in _UNIT_ROWS.items():
             if key in out:
