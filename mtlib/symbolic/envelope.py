@@ -45,7 +45,7 @@ def _harmonics(expr):
     return out
 
 
-def _local_fields():
+def local_fields():
     Af = A(X)
     D = lambda f: sp.diff(f, x) + _nu * sp.diff(f, X)  # noqa: E731  (two-scale derivative)
     U = Af * sp.sin(x)
@@ -56,7 +56,7 @@ def _local_fields():
 
 
 def _compute():
-    fields, symbolise = _local_fields()
+    fields, symbolise = local_fields()
     # local densities: bending + medium + the work −φ v(0) = ∫ WORK_COEFFICIENT·g dx
     local = model.BENDING + model.FOUNDATION + model.NONLINEARITY + model.WORK_COEFFICIENT * model.SHORTENING
     harm = _harmonics(symbolise(local.subs(fields)))

@@ -1,0 +1,51 @@
+"""One level of the envelope model: its grid solved by Newton, u = A(x) sin x reconstructed and analysed."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...analysis import profile as analysis
+from .discrete_energy import EnvelopeProblem
+from .grid import envelope_grid
+from .kernels import shortening_kernel
+
+__all__ = ["level", "quantities"]
+
+
+def level(params, eta, length, xi, lam, n, guess=None, refinements=0, eta_profile=None):
+    """(problem, A, Newton info) of one level: the grid of ``n`` nodes per scale refined ``refinements`` times, Newton
+    from ``guess`` = (X, A) carried to it, or from the exponential start."""
+    X = envelope_grid(length, xi, lam, n, refinements)
+    prob = EnvelopeProblem(params, X, eta, eta_profile)
+    A0 = prob.initial_guess() if guess is None else np.interp(X, guess[0], guess[1], right=0.0)
+    A, info = prob.newton(A0)
+    return prob, A, info
+
+
+def _reconstruct(prob: EnvelopeProblem, A, ppw: int, geometric: bool):
+    """(x, u, v) of u = A(x) sin x on a uniform grid, A by a clamped cubic spline (A'(0) = 0)."""
+    from scipy.interpolate import CubicSpline
+
+    k = prob.k
+    L = prob.X[-1]
+    spline = CubicSpline(prob.X, A, bc_type=((1, 0.0), "not-a-knot"))
+    n = int(math.ceil(L / (2 * math.pi) * ppw)) + 1
+    x = np.linspace(0.0, L, n)
+    Ax, A1x = spline(x), spline(x, 1)
+    u = k["u"](x, Ax)
+    ux = k["u_x"](x, Ax, A1x)
+    g = shortening_kernel(geometric)(ux)
+    # v(x) = ∫_x^L g: trapezoid, accumulated from the far end
+    seg = 0.5 * (g[1:] + g[:-1]) * np.diff(x)
+    v = np.zeros_like(x)
+    v[:-1] = np.cumsum(seg[::-1])[::-1]
+    return x, u, v
+
+
+def quantities(prob, A, ppw, geometric, window=None):
+    """(the analysed fields with the discrete energy, (x, u, v)) of the envelope ``A``, reconstructed."""
+    x, u, v = _reconstruct(prob, A, ppw, geometric)
+    res = analysis.analyse(x, u, window=window)
+    res["energy"] = prob.energy(A)
+    return res, (x, u, v)
