@@ -422,9 +422,9 @@ def _result(stdout):
 
 def _clear_memory(monkeypatch):
     """Forget every derivation and kernel this process holds, so that the next solve reads the cache."""
-    from mtlib.symbolic import ansatz_energy
+    from mtlib.symbolic import ansatz_terms
 
-    monkeypatch.setattr(ansatz_energy, "_MEMORY", {})
+    monkeypatch.setattr(ansatz_terms, "_MEMORY", {})
     for name, module in list(sys.modules.items()):
         if name == "mtlib" or name.startswith("mtlib."):
             for obj in list(vars(module).values()):
