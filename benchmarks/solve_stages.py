@@ -25,36 +25,38 @@ from scipy.linalg import lapack  # noqa: E402
 
 import mtlib  # noqa: E402
 from mtlib.methods import newton  # noqa: E402
-from mtlib.methods.full import discretisation, minimise, scene, solve  # noqa: E402
+from mtlib.methods.full import (codegen, discretisation, estimate, minimise, options, scene, sequencing,  # noqa: E402
+                                solve, verdict)
 
 from common import report  # noqa: E402
 
-#: (label, module or class, attribute): what is timed
+#: (label, where it is looked up (modules or a class), attribute): what is timed; a function imported into several
+#: modules is wrapped in each of them
 STAGES = [
-    ("minimisations (Newton, with the start's Lanczos)", solve, "_minimise"),
-    ("  Newton steps", newton, "_iteration"),
-    ("    Newton step (factorisation + banded solve)", minimise.NewtonProblem, "newton_step"),
-    ("    factorisation (Newton matrix + LU)", discretisation.Discretisation, "factor"),
-    ("      Newton matrix", discretisation.Discretisation, "newton_system"),
-    ("      banded LU (LAPACK dgbtrf)", lapack, "dgbtrf"),
-    ("    energy (trial point)", discretisation.Discretisation, "energy"),
-    ("    energy and gradient", discretisation.Discretisation, "energy_and_gradient"),
-    ("  Lanczos (start grid)", minimise, "smallest_eigenvalue"),
-    ("banded solves (LAPACK dgbtrs: Newton's, Lanczos's, the stability check's)", lapack, "dgbtrs"),
-    ("profile analyses", solve, "_quantities"),
-    ("moving profiles between grids", solve, "_resample"),
-    ("extending profiles to other grids", solve, "_extend"),
-    ("stability on the reported grid", solve, "_stability"),
-    ("onset load", solve, "_cached_onset"),
-    ("extrapolation", solve, "_extrapolate"),
+    ("minimisations (Newton, with the start's Lanczos)", (options,), "newton_minimise"),
+    ("  Newton steps", (newton,), "_iteration"),
+    ("    Newton step (factorisation + banded solve)", (minimise.NewtonProblem,), "newton_step"),
+    ("    factorisation (Newton matrix + LU)", (discretisation.Discretisation,), "factor"),
+    ("      Newton matrix", (discretisation.Discretisation,), "newton_system"),
+    ("      banded LU (LAPACK dgbtrf)", (lapack,), "dgbtrf"),
+    ("    energy (trial point)", (discretisation.Discretisation,), "energy"),
+    ("    energy and gradient", (discretisation.Discretisation,), "energy_and_gradient"),
+    ("  Lanczos (start grid)", (minimise,), "smallest_eigenvalue"),
+    ("banded solves (LAPACK dgbtrs: Newton's, Lanczos's, the stability check's)", (lapack,), "dgbtrs"),
+    ("profile analyses", (estimate,), "_quantities"),
+    ("moving profiles between grids", (estimate, sequencing, verdict), "resample"),
+    ("extending profiles to other grids", (estimate, sequencing), "extend"),
+    ("stability on the reported grid", (solve,), "stability"),
+    ("onset load", (solve,), "cached_onset"),
+    ("extrapolation", (estimate,), "_extrapolate"),
 ]
 
 
 def _instrument():
     """Wrap every stage with a timer; returns (totals, counts, undo)."""
     totals, counts, undo = collections.defaultdict(float), collections.Counter(), []
-    for label, owner, name in STAGES:
-        original = getattr(owner, name)
+    for label, owners, name in STAGES:
+        original = getattr(owners[0], name)
 
         def timed(*a, _f=original, _label=label, **k):
             t = time.perf_counter()
@@ -64,14 +66,15 @@ def _instrument():
                 totals[_label] += time.perf_counter() - t
                 counts[_label] += 1
 
-        setattr(owner, name, timed)
-        undo.append((owner, name, original))
+        for owner in owners:
+            undo.append((owner, name, getattr(owner, name)))
+            setattr(owner, name, timed)
     return totals, counts, undo
 
 
 def _fig1():
     scene._onset_of.cache_clear()
-    discretisation.build_kernels.cache_clear()
+    codegen.build_kernels.cache_clear()
     return mtlib.solve(phi=2.5, eps=0.1, eta=1.0, tol=0.1)
 
 

@@ -69,14 +69,14 @@ def test_the_converged_onset_lies_0_31_percent_above_the_airy_law_at_l_c_1000():
     ℓc = 1000 and 0.67 % at ℓc = 316: the onset of the linear eigenproblem Richardson-extrapolated over h = 0.1, 0.05,
     0.025 (converged to < 1e-8; a solve's own grid onset at tol 1e-6 lies 2.6e-5 lower, which read as 0.21 %), with the
     ratio of the two corrections that of ℓc^(−2/3)."""
-    from mtlib.methods.full.scene import _cached_onset
+    from mtlib.methods.full.scene import cached_onset
     from mtlib.model import Params
 
     coefficient = float(compression_results()["onset_coefficient"])
     corrections = []
     for mu in (1e4, 1e5):
         ell = math.sqrt(mu / EPS)
-        on = [_cached_onset(Params(phi=1.0, eps=EPS, eta=1.0), 150.0, int(150 / h), "one_end", mu)
+        on = [cached_onset(Params(phi=1.0, eps=EPS, eta=1.0), 150.0, int(150 / h), "one_end", mu)
               for h in (0.1, 0.05, 0.025)]
         rich = [b + (b - a) / 3 for a, b in zip(on, on[1:])]
         assert abs(rich[1] - rich[0]) < 1e-8, rich

@@ -6,7 +6,7 @@ import pathlib
 import numpy as np
 
 import mtlib
-from mtlib.methods.full.scene import _cached_onset
+from mtlib.methods.full.scene import cached_onset
 from mtlib.model import Params
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -46,7 +46,7 @@ def test_a_compressible_solves_grid_onset_lies_2_6e_5_below_the_converged_onset(
     tests/test_compressible.py."""
     assert "lies $2.6\\cdot10^{-5}$ lower" in PHYSICS
     mu, eps = 1e5, 0.1
-    on = [_cached_onset(Params(phi=1.0, eps=eps, eta=1.0), 150.0, int(150 / h), "one_end", mu)
+    on = [cached_onset(Params(phi=1.0, eps=eps, eta=1.0), 150.0, int(150 / h), "one_end", mu)
           for h in (0.1, 0.05, 0.025)]
     rich = [b + (b - a) / 3 for a, b in zip(on, on[1:])]
     assert abs(rich[1] - rich[0]) < 1e-8, rich

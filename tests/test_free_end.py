@@ -17,7 +17,7 @@ from mtlib import analysis
 from mtlib.analysis.threshold import linear_threshold
 from mtlib.methods.full.discretisation import Discretisation
 from mtlib.methods.full.minimise import newton_minimise
-from mtlib.methods.full.scene import _resample
+from mtlib.methods.full.scene import resample
 from mtlib.methods.full.stability import onset_load
 from mtlib.model import Params
 
@@ -86,7 +86,7 @@ def test_the_free_end_is_second_order_and_extrapolates_at_fourth(mu):
     x0, u0, E, uL = s.x, s.u, [], []
     for N in (200, 400, 800, 1600):
         d = Discretisation(p, L, N, "free_end", stretch_modulus=mu)
-        r = newton_minimise(d, _resample(x0, u0, d))
+        r = newton_minimise(d, resample(x0, u0, d))
         x0, u0 = d.x, d.full_u(r["y"])
         E.append(r["energy"])
         uL.append(u0[-1])

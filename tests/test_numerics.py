@@ -11,7 +11,7 @@ import pytest
 import mtlib
 from mtlib.model import Params
 from mtlib.methods.full.scene import asymptotic_estimates, choose_scene
-from mtlib.methods.full.solve import solve_full
+from mtlib.methods.full.solve import MINIMISERS, solve_full
 from mtlib.methods.full.discretisation import Discretisation, build_kernels
 from mtlib.methods.full.minimise import newton_minimise, scipy_minimise
 from mtlib.methods.full.stability import onset_load, smallest_eigenvalue
@@ -308,14 +308,14 @@ def test_a_coarser_grids_quadratic_constant_ends_a_first_step_that_leaves_an_err
 
     from mtlib.methods import newton
     from mtlib.methods.full.minimise import NewtonProblem
-    from mtlib.methods.full.scene import _resample
+    from mtlib.methods.full.scene import resample
 
     params = Params(phi=2.5, eps=0.1, eta=1.0)
     coarse, fine = Discretisation(params, 120.0, 1200), Discretisation(params, 120.0, 2400)
     base = newton.NewtonOptions(gtol=0.0, check_stability=False)
     rc = newton.minimise(NewtonProblem(coarse), coarse.initial_guess(0.7, 11.0), base)
     assert np.isfinite(rc.omega) and 0 < rc.omega < 1e4
-    plain = newton.minimise(NewtonProblem(fine), _resample(coarse.x, coarse.full_u(rc.y), fine), base)
+    plain = newton.minimise(NewtonProblem(fine), resample(coarse.x, coarse.full_u(rc.y), fine), base)
     # a start within ~1e-7 of the minimum, smooth as a Richardson prediction's error: one step leaves ~ω·1e-14
     xi = fine.x[1:-1]
     y0 = plain.y + 1e-7 * np.sin(xi / 3) * np.exp(-xi / 30)
@@ -330,13 +330,14 @@ def test_a_coarser_grids_quadratic_constant_ends_a_first_step_that_leaves_an_err
 
 
 def test_two_grids_predict_a_finer_grids_minimum_better_than_the_finer_one_carried_over():
-    """solve._predicted: the Richardson prediction U_b + (U_b − U_a)(h_b² − h²)/(h_a² − h_b²) of two solved grids (each
-    carried with its phase warp) is far nearer the minimum on a grid 4x finer than the finer state carried alone."""
-    from mtlib.methods.full import solve as S
+    """sequencing._predicted: the Richardson prediction U_b + (U_b − U_a)(h_b² − h²)/(h_a² − h_b²) of two solved grids
+    (each carried with its phase warp) is far nearer the minimum on a grid 4x finer than the finer state carried
+    alone."""
+    from mtlib.methods.full import sequencing as S
     from mtlib.methods.full.minimise import newton_minimise
 
     params = Params(phi=2.5, eps=0.1, eta=1.0)
-    run = S._Run(params, "one_end", "newton", {}, S.asymptotic_estimates(params))
+    run = S.Run(params, "one_end", MINIMISERS["newton"], {}, asymptotic_estimates(params))
     prev = []
     for n in (300, 600):  # h = 0.4, 0.2
         d = Discretisation(params, 120.0, n)
@@ -351,10 +352,10 @@ def test_two_grids_predict_a_finer_grids_minimum_better_than_the_finer_one_carri
 
 
 def test_a_fine_given_spacing_bridges_the_start_grid_to_level_0(monkeypatch):
-    """solve._bridge: at a spacing far below the start grid's (Fig 1 at h = 0.002: level 0 at 0.008, the start at 0.2)
-    a grid of four times level 0's spacing is solved in between, and level 0 then takes few Newton steps from the
+    """sequencing._bridge: at a spacing far below the start grid's (Fig 1 at h = 0.002: level 0 at 0.008, the start at
+    0.2) a grid of four times level 0's spacing is solved in between, and level 0 then takes few Newton steps from the
     prediction of the two."""
-    from mtlib.methods.full import solve as S
+    from mtlib.methods.full import sequencing as S
 
     s = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, spacing=0.002)
     monkeypatch.setattr(S, "BRIDGE_RATIO", math.inf)

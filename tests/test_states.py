@@ -119,14 +119,14 @@ def test_the_roots_searched_are_the_same_with_another_blas_kernel():
 def test_the_roots_searched_do_not_depend_on_the_band_assembly_rounding(monkeypatch):
     """The same roots when the band assembly groups its products otherwise (w·(ca·cb) for (w·ca)·cb: a change of
     1e-16 in the Newton matrix)."""
-    from mtlib.methods.full import discretisation as D
+    from mtlib.methods.full import banded
 
     base, _ = _search_energies(PHI, EPS, ETA, 1e-6, 6)
 
     def regrouped(B, plan, w):
         for row, cols, sl, ca, cb in plan:
             B[row, cols] += w[sl] * (ca * cb)
-    monkeypatch.setattr(D, "_add_stencil_pair", regrouped)
+    monkeypatch.setattr(banded, "add_stencil_pair", regrouped)
     other, _ = _search_energies(PHI, EPS, ETA, 1e-6, 6)
     assert len(base) == 6 and np.allclose(other, base, rtol=1e-8, atol=1e-10), (other, base)
 

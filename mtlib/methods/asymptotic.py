@@ -16,6 +16,7 @@ from functools import lru_cache
 
 from ..model import Params, check_points_per_wavelength
 from . import registry
+from .registry import held_to_tol
 from .conditions import coupled, first, quartic_first_term, stiffening
 from .variational import POINTS_PER_WAVELENGTH, sampled_solution, straight_ansatz
 
@@ -42,6 +43,7 @@ def _asymptotic_kernels():
     return fns, first
 
 
+@held_to_tol
 def solve_asymptotic(params: Params, *, tol: float = 1e-4, points_per_wavelength: int = POINTS_PER_WAVELENGTH):
     """The closed asymptotic formulas, sampled as a profile ψ e^{−x/Λ} sin x.
 

@@ -180,6 +180,25 @@ def run(method: str, params: Params, *, tol: float = 1e-4, **options):
     return sol
 
 
+def held_to_tol(run: Callable) -> Callable:
+    """Decorate a method's ``run(params, *, tol, ...)`` so that its result is held to its tol (:func:`hold_to_tol`)
+    when it is called directly too, not only through :func:`run`."""
+    import functools
+    import inspect
+
+    signature = inspect.signature(run)
+
+    @functools.wraps(run)
+    def held(*args, **kwargs):
+        sol = run(*args, **kwargs)
+        bound = signature.bind(*args, **kwargs)
+        bound.apply_defaults()
+        hold_to_tol(sol, bound.arguments["tol"])
+        return sol
+
+    return held
+
+
 def hold_to_tol(sol, tol: float, fields=None) -> None:
     """A result whose error estimate exceeds ``tol`` is not converged: a ``"converged"`` status becomes
     ``"error above tol"`` (:data:`mtlib.methods.solution.ABOVE_TOL`) and the message says which field and what to

@@ -25,6 +25,7 @@ import numpy as np
 from ..analysis import profile as analysis
 from ..model import Params, check_grid, check_points_per_wavelength
 from . import registry
+from .registry import held_to_tol
 from .conditions import coupled, first, polynomial, stiffening
 from .solution import Solution
 
@@ -139,6 +140,7 @@ def _scan_guess(phi: float, eps: float, eta: float, geometric: bool):
     return float(lam[i]), float(q[i])
 
 
+@held_to_tol
 def solve_variational(params: Params, *, tol: float = 1e-4, points_per_wavelength: int = POINTS_PER_WAVELENGTH,
                       guess=None, model_error: bool = True) -> Solution:
     """Minimise the exact ansatz energy over (ψ, Λ, q); ``info`` holds ``psi``, ``Lambda``, ``q``.

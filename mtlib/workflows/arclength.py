@@ -40,7 +40,7 @@ from ..methods.full.deflation import equilibrium_newton
 from ..methods.full.discretisation import Discretisation
 from ..methods.full.minimise import newton_minimise
 from ..methods.full.path import string_method
-from ..methods.full.scene import _resample, choose_scene
+from ..methods.full.scene import choose_scene, resample
 from ..methods.full.solve import check_time_limit
 from ..methods.full.stability import lowest_eigenpairs, morse_index, onset_load
 from ..methods.registry import split_medium_parameters
@@ -287,7 +287,7 @@ def _start_state(d: Discretisation, initial, deadline=None):
         return deadline - time.perf_counter()
     if initial is not None:
         x, u = (np.asarray(a, dtype=float) for a in initial)
-        r = newton_minimise(d, _resample(x, u, d), time_limit=left())
+        r = newton_minimise(d, resample(x, u, d), time_limit=left())
         return r["y"]
     best = None
     for amp in (0.5, 1.0, 1.5):
@@ -388,8 +388,8 @@ def snap_barrier(phi, eps, eta=None, medium="quartic", us=None, *, length=None, 
     saddle = equilibrium_newton(d, path["saddle"])
     E_b, E_s = [d.energy(yb)], [saddle["energy"]]
     for dc in grids[1:]:
-        E_b.append(float(dc.energy(newton_minimise(dc, _resample(d.x, d.full_u(yb), dc))["y"])))
-        E_s.append(equilibrium_newton(dc, _resample(d.x, d.full_u(saddle["y"]), dc))["energy"])
+        E_b.append(float(dc.energy(newton_minimise(dc, resample(d.x, d.full_u(yb), dc))["y"])))
+        E_s.append(equilibrium_newton(dc, resample(d.x, d.full_u(saddle["y"]), dc))["energy"])
     (eb, eb_err), (es, es_err) = _richardson3(E_b), _richardson3(E_s)
     return SnapBarrier(phi=float(phi), buckled_energy=eb, buckled_energy_error=eb_err, saddle_energy=es,
                        saddle_energy_error=es_err, height=es, release=es - eb,

@@ -55,8 +55,8 @@ from ..methods.full.deflation import deflated_newton, equilibrium_newton
 from ..methods.full.discretisation import Discretisation
 from ..methods.full.minimise import newton_minimise
 from ..methods.full.path import string_method
-from ..methods.full.scene import START_SPACING, _adiabatic_start, _cached_onset, _intervals, _profile, _resample, \
-    asymptotic_estimates, choose_scene
+from ..methods.full.scene import START_SPACING, adiabatic_start, adiabatic_start_profile, asymptotic_estimates, \
+    cached_onset, choose_scene, intervals, resample
 from ..methods.full.scene import predicted_seconds
 from ..methods.full.solve import DeadlinePassed, check_time_limit, solve_full
 from ..methods.registry import split_medium_parameters
@@ -198,8 +198,8 @@ def _start_grid(params: Params, tol):
     """(the start grid of the scene, the onset load of its coarse grid)."""
     scene = choose_scene(params, tol)
     L = scene["length"]
-    d = Discretisation(params, L, _intervals(L, START_SPACING))
-    return d, _cached_onset(params, L, _intervals(L, scene["coarse_spacing"]), d.problem)
+    d = Discretisation(params, L, intervals(L, START_SPACING))
+    return d, cached_onset(params, L, intervals(L, scene["coarse_spacing"]), d.problem)
 
 
 def _search(params: Params, tol, n_max, random_starts=RANDOM_STARTS, deadline=None):
@@ -297,8 +297,8 @@ def _random_starts(d: Discretisation, params: Params, count):
 def _starts(d: Discretisation, params: Params, onset):
     """The adiabatic profile; at half amplitude; with twice the decay length; with its first half-wave removed."""
     est = asymptotic_estimates(params)
-    base = _adiabatic_start(d, params, est, onset)
-    longer = _adiabatic_start(d, params, est, onset, stretch=2.0)
+    base = adiabatic_start(d, params, est, onset)
+    longer = adiabatic_start(d, params, est, onset, stretch=2.0)
     u = d.full_u(base)
     crest = int(np.argmax(np.abs(u)))
     # the first zero beyond the first crest: everything before it removed (a node at the load)
@@ -425,7 +425,7 @@ def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, t
     if deadline is not None and (_out_of_time(deadline) or ground.info.get("budget_exhausted")):
         return cut_short("in the ground state's solve")
     d, onset = _start_grid(params, tol)
-    ya = newton_minimise(d, _resample(ground.x, ground.u, d), check_stability=False, **_budget(deadline))["y"]
+    ya = newton_minimise(d, resample(ground.x, ground.u, d), check_stability=False, **_budget(deadline))["y"]
     try:
         path = string_method(d if deadline is None else _Timed(d, deadline), ya, -ya, images=images,
                              initial_path=_sliding_wave(d, params, onset, images))
@@ -447,7 +447,7 @@ def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, t
 def _sliding_wave(d: Discretisation, params: Params, onset, images):
     """The adiabatic wave with its phase shifted by 0 … π: a path from u to −u along which the crests slide away
     from the load (half-way, a node sits at the load)."""
-    prof = _profile(params, asymptotic_estimates(params), d.x, d.h, d.length, onset=onset)
+    prof = adiabatic_start_profile(params, asymptotic_estimates(params), d.x, d.h, d.length, onset=onset)
     out = []
     for s in np.linspace(0.0, 1.0, images):
         u = prof["A"] * np.sin(prof["theta"] - s * math.pi)

@@ -25,7 +25,7 @@ Two problems (``problem=``):
 
 The local densities F_loc (terms in u, u_x, u_xx) and F_v (terms in v), the shortening g and the
 work coefficient c_w all come from ``mtlib.model`` (one source of truth): they are lambdified
-with their first and second derivatives, never retyped.
+with their first and second derivatives, never retyped (:mod:`.codegen`).
 
 Exact derivatives. With λ_j = ∂E/∂g_j = h Σ_{i ≤ j} q_i + c_w h, q_i = h ω_i F_v'(v_i) (the
 axial force carried by the rod between nodes j and j+1, a cumulative sum), the gradient is
@@ -40,9 +40,9 @@ is solved exactly through the sparse augmented (saddle-point) system
 
 which, with s and z interleaved, is a banded matrix of half-bandwidth 4: O(N) to factor.
 
-The stencils are written once, as per-node tables (:func:`node_stencils`, :func:`midpoint_stencil`), and
-applied by slices (:func:`apply_stencil` and its transpose, no sparse matrices): the energy and gradient,
-the band of H_B (:meth:`Discretisation.local_band`, shared by the Hessian-vector product, the stability
+The stencils are written once, as per-node tables (:mod:`.stencils`), and applied by slices
+(:func:`.stencils.apply_stencil` and its transpose, no sparse matrices): the energy and gradient, the band of H_B
+(:meth:`Discretisation.local_band`, assembled in :mod:`.banded` and shared by the Hessian-vector product, the stability
 certificate and the Newton system) are all read from them. The sparse operators D_u, D_x, D_xx, D1 are
 still there, built on demand, for inspection.
 
@@ -55,339 +55,24 @@ still there, built on demand, for inspection.
 """
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-from functools import cached_property, lru_cache
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sps
 from scipy.linalg import lapack
 
-import sympy as sp
-from sympy.printing.numpy import NumPyPrinter
-from sympy.printing.precedence import precedence
-
-import mtlib.model as M
 from ...model import Params
-from .banded import band_storage
+from .banded import assemble_local_band, newton_band, pair_plan
+from .codegen import Kernels, build_kernels, profile_kernels  # noqa: F401  (Kernels: re-exported)
 from .compression import Compression, coupling_curvature
+from .stencils import (apply_stencil, apply_stencil_transposed, midpoint_stencil, node_stencils, padded_nodes,
+                       stencil_matrix)
 
 #: one_end: loaded at x = 0, hinged at both ends; symmetric: the paper's loads at both ends; clamped_end: loaded and
 #: hinged at x = 0, clamped at x = L (u(L) = u'(L) = 0); free_end: loaded and hinged at x = 0, free at x = L (no moment,
 #: no shear, no axial force: u(L) and v(L) are unknowns)
 PROBLEMS = ("one_end", "symmetric", "clamped_end", "free_end")
-_LOCAL_SYMBOLS = (M.u, M.u_x, M.u_xx)
-
-
-def _drop_delta(expr: sp.Expr) -> sp.Expr:
-    # Derivatives of |·| produce DiracDelta at the medium's singular strain |u| = us, where the
-    # energy is infinite anyway; away from it they vanish.
-    return expr.replace(sp.DiracDelta, lambda *args: sp.Integer(0))
-
-
-class _PowerPrinter(NumPyPrinter):
-    """NumPy code with small integer powers as squarings and products: u**4 -> (u**2)**2, u**3 -> u**2*u,
-    u**-3 -> 1/(u**2*u). NumPy's ``**`` with another exponent than 2 calls pow, which on arrays of either sign is
-    10-30x slower than the products (measured: 17-33 µs against 1 µs for u**4 on 333 nodes of a buckled rod); the
-    squaring has its own fast path. Other powers print as before."""
-
-    def _print_Pow(self, expr, rational=False):
-        base, exp = expr.as_base_exp()
-        if exp.is_Integer and 2 < abs(int(exp)) <= 16 or exp.is_Integer and int(exp) in (-1, -2):
-            b = self.parenthesize(base, precedence(expr), strict=False)
-            chain = _square_multiply(b, abs(int(exp)))
-            return f"(1/({chain}))" if exp < 0 else f"({chain})"
-        return super()._print_Pow(expr, rational=rational)
-
-
-def _square_multiply(b: str, n: int) -> str:
-    """b**n as squarings and products of the code ``b`` (n >= 1)."""
-    if n == 1:
-        return b
-    if n % 2:
-        return f"{_square_multiply(b, n - 1)}*{b}"
-    return f"({_square_multiply(b, n // 2)})**2" if n > 2 else f"{b}**2"
-
-
-def _lambdify(args, exprs):
-    """A numpy function returning one float array per expression, all of the arguments' shape.
-
-    SymPy returns plain numbers for constant expressions (e.g. ∂²(½u_xx²)/∂u_xx² = 1), so the
-    outputs are broadcast to the arguments' shape here. Integer powers are printed as products
-    (:class:`_PowerPrinter`).
-    """
-    printer = _PowerPrinter({"fully_qualified_modules": False, "inline": True, "allow_unknown_functions": True,
-                             "user_functions": {}})
-    f = sp.lambdify(args, exprs, modules="numpy", cse=True, printer=printer)
-    constants: dict = {}  # (value, shape) -> a read-only array of that value (np.broadcast_to costs 4 µs a call)
-
-    def constant(o, shape):
-        key = (float(o), shape)
-        arr = constants.get(key)
-        if arr is None:
-            if len(constants) > 64:
-                constants.clear()
-            arr = constants[key] = np.full(shape, key[0])
-            arr.flags.writeable = False
-        return arr
-
-    def call(*values):
-        shape = np.shape(values[0])
-        out = f(*values)
-        return [o if (type(o) is np.ndarray and o.shape == shape and o.dtype == np.float64)
-                else (constant(o, shape) if np.ndim(o) == 0 else np.broadcast_to(np.asarray(o, dtype=float), shape))
-                for o in out]
-
-    return call
-
-
-@dataclass(frozen=True)
-class Kernels:
-    """Numeric kernels of one parameter set, all lambdified from ``mtlib.model``.
-
-    ``local(u, ux, uxx)`` -> [F]; ``local_grad`` -> [F_u, F_ux, F_uxx]; ``local_hess`` -> the
-    3x3 second derivatives as a list of (a, b, values) for the non-zero pairs; ``coupling(v)``
-    -> [F_v, F_v', F_v'']; ``shortening(d)`` -> [g, g', g'']; ``work`` the coefficient c_w of v(0).
-    ``uses`` says which of (u, u_x, u_xx) the local density depends on.
-    """
-
-    local: object
-    local_grad: object
-    local_hess_pairs: tuple
-    local_hess: object
-    coupling: object
-    shortening: object
-    work: float
-    uses: tuple
-    has_coupling: bool
-    #: |u| at which the medium's energy is singular (None: none); the discrete energy is +∞ there
-    strain_limit: float | None = None
-
-
-@dataclass(frozen=True)
-class _Compiled:
-    """The lambdified densities of one model structure (medium, shortening), the parameters as arguments."""
-
-    local: object
-    local_grad: object
-    local_hess_pairs: tuple
-    local_hess: object
-    coupling: object
-    shortening: object
-    uses: tuple
-    #: the v-dependent density with the parameters as symbols (whether it vanishes depends on their values)
-    v_expr: sp.Expr
-    #: the parameters ``v_expr`` depends on
-    v_parameters: frozenset
-    #: the work coefficient c_w of v(0), of the parameters
-    work: object
-    #: the parameter symbols every kernel takes after its fields, in this order
-    parameters: tuple
-
-
-def _parameter_symbols(exprs) -> tuple:
-    """The parameters of the expressions (every symbol but the fields u, u_x, u_xx, v), the model's named ones
-    first, then any of the medium's own by name."""
-    free = set().union(*(sp.sympify(e).free_symbols for e in exprs)) - set(_LOCAL_SYMBOLS) - {M.v}
-    named = [s for s in M.PARAMETER_SYMBOLS.values() if s in free]
-    return tuple(named + sorted(free - set(named), key=str))
-
-
-@lru_cache(maxsize=16)
-def _compile(terms: tuple, shortening: sp.Expr) -> _Compiled:
-    """Lambdify the model's densities (``terms``: (name, expression) pairs) and their derivatives once per model
-    structure, the parameters as arguments: a new parameter set of the same medium costs no SymPy work."""
-    total = sum((t for _, t in terms), sp.Integer(0))
-    local_expr = sum((t for _, t in terms if M.v not in t.free_symbols), sp.Integer(0))
-    v_expr = sum((t for _, t in terms if M.v in t.free_symbols), sp.Integer(0))
-    if sp.simplify(total - local_expr - v_expr) != 0 or (v_expr.free_symbols & set(_LOCAL_SYMBOLS)):
-        raise NotImplementedError("the discretisation needs every energy term to depend either on (u, u_x, u_xx) "
-                                  "or on v alone; a term mixing v with u is not supported")
-    local_d1 = [_drop_delta(sp.diff(local_expr, s)) for s in _LOCAL_SYMBOLS]
-    pairs, local_d2 = [], []
-    for a in range(3):
-        for b in range(a, 3):
-            e = _drop_delta(sp.diff(local_expr, _LOCAL_SYMBOLS[a], _LOCAL_SYMBOLS[b]))
-            if e != 0:
-                pairs.append((a, b))
-                local_d2.append(e)
-    g = shortening
-    params = _parameter_symbols([local_expr, v_expr, g, M.WORK_COEFFICIENT])
-    largs = _LOCAL_SYMBOLS + params
-    return _Compiled(
-        local=_lambdify(largs, [local_expr]),
-        local_grad=_lambdify(largs, local_d1),
-        local_hess_pairs=tuple(pairs),
-        local_hess=_lambdify(largs, local_d2 or [sp.Integer(0)]),
-        coupling=_lambdify((M.v,) + params, [v_expr, sp.diff(v_expr, M.v), sp.diff(v_expr, M.v, 2)]),
-        shortening=_lambdify((M.u_x,) + params, [g, sp.diff(g, M.u_x), sp.diff(g, M.u_x, 2)]),
-        uses=tuple(bool(sp.diff(local_expr, s) != 0) for s in _LOCAL_SYMBOLS),
-        v_expr=v_expr,
-        v_parameters=frozenset(v_expr.free_symbols & set(params)),
-        work=sp.lambdify(params, M.WORK_COEFFICIENT, modules="math"),
-        parameters=params,
-    )
-
-
-def _bind(f, values):
-    return lambda *fields: f(*fields, *values)
-
-
-@lru_cache(maxsize=32)
-def build_kernels(params: Params) -> Kernels:
-    """The model's densities (and their derivatives) for ``params``: lambdified once per model structure
-    (``_compile``) and bound to the parameter values.
-
-    >>> k = build_kernels(Params(phi=2.5, eps=0.1, eta=1.0))
-    >>> float(k.local(np.array(1.0), np.array(0.0), np.array(2.0))[0])  # ½·2² + ½·1² + ¼·1⁴
-    2.75
-    >>> k.work
-    -2.5
-    """
-    subs = params.substitutions()
-    c = _compile(tuple(M.model_terms(params).items()), M.shortening_density(params))
-    values = tuple(float(subs.get(s, math.nan)) for s in c.parameters)
-    return Kernels(
-        local=_bind(c.local, values),
-        local_grad=_bind(c.local_grad, values),
-        local_hess_pairs=c.local_hess_pairs,
-        local_hess=_bind(c.local_hess, values),
-        coupling=_bind(c.coupling, values),
-        shortening=_bind(c.shortening, values),
-        work=float(c.work(*values)),
-        uses=c.uses,
-        has_coupling=bool(c.v_expr.xreplace({s: sp.Float(subs[s]) for s in c.v_parameters if s in subs}) != 0),
-        strain_limit=_strain_limit(params),
-    )
-
-
-def profile_kernels(params: Params, profile: dict, x: np.ndarray) -> Kernels:
-    """The kernels of ``params`` with some of the medium's parameters varying along the rod: ``profile`` maps a
-    parameter's name (``eta`` or one of the medium's own) to an expression in x, evaluated at the nodes ``x`` and
-    bound as node arrays (the local densities are evaluated at the nodes, so they broadcast). A constant profile
-    binds the same numbers as the scalar, so it reproduces the uniform medium to the last digit.
-
-    Refused with the reason: a name that is not one of the medium's parameters (φ, ε, us: the load, the coupling
-    and the strain scale stay uniform), an expression in anything but x, values that are not finite or for which
-    the medium would not be a valid medium (checked at the profile's smallest and largest values).
-    """
-    from ...model.scene import profile_values
-
-    base = build_kernels(params)
-    subs = params.substitutions()
-    c = _compile(tuple(M.model_terms(params).items()), M.shortening_density(params))
-    allowed = {str(s) for s in c.parameters} & ({"eta"} | set(params.medium_type.own_parameters))
-    arrays = profile_values(params, profile, x, allowed)
-    if any(str(s) in arrays for s in c.v_parameters):
-        raise ValueError("a profile may not change the coupling term (it is evaluated between the nodes)")
-    values = tuple(arrays.get(str(s), float(subs.get(s, math.nan))) for s in c.parameters)
-    return Kernels(local=_bind(c.local, values), local_grad=_bind(c.local_grad, values),
-                   local_hess_pairs=c.local_hess_pairs, local_hess=_bind(c.local_hess, values),
-                   coupling=base.coupling, shortening=base.shortening, work=base.work, uses=c.uses,
-                   has_coupling=base.has_coupling, strain_limit=base.strain_limit)
-
-
-def _strain_limit(params: Params):
-    return params.medium_type.strain_limit(params)
-
-
-def node_stencils(N: int, h: float, clamped_end: bool = False, free_end: bool = False):
-    """The local stencils (u, u_x, u_xx) at the nodes i = 0..N, each as {offset: coefficient per node}.
-
-    (D_a U)_i = Σ_o coef[o][i] U_{i+o} over the node values U (U_0 = 0, and U_N = 0 unless the far end is free); the
-    hinged ends' ghosts (odd reflection) are folded into the end rows; a clamped far end (``clamped_end``) has the even
-    ghost U_{N+1} = U_{N−1} (u'(L) = 0), so u_xx(L) = 2U_{N−1}/h². A free far end (``free_end``) has the linear ghost
-    U_{N+1} = 2U_N − U_{N−1}: no moment, u_xx(L) = 0 (the hinged row), and u'(L) = (U_N − U_{N−1})/h. Its shear
-    condition is natural: the half weight of node N in the trapezoid rule makes it second order (docs/physics.md §7c).
-    """
-    one = np.ones(N + 1)
-    inner = one.copy()
-    inner[[0, -1]] = 0.0
-    du = {0: one}
-    dxx = {-1: inner / h**2, 0: -2 * inner / h**2, 1: inner / h**2}
-    dx_m, dx_p = -inner / (2 * h), inner / (2 * h)
-    dx_p[0] = 1 / h  # u'(0) = u_1/h   (ghost u_{-1} = -u_1)
-    dx_m[-1] = -1 / h  # u'(L) = -u_{N-1}/h
-    dx = {-1: dx_m, 1: dx_p}
-    if clamped_end:
-        dx_m[-1] = 0.0  # u'(L) = 0
-        dxx[-1] = dxx[-1].copy()
-        dxx[-1][-1] = 2 / h**2  # u_xx(L) = 2 u_{N-1}/h²
-    if free_end:
-        dx[0] = np.zeros(N + 1)
-        dx[0][-1] = 1 / h  # u'(L) = (u_N − u_{N−1})/h
-    return (du, dx, dxx)
-
-
-def midpoint_stencil(N: int, h: float):
-    """The slope (U_{j+1} − U_j)/h at the midpoints j = 0..N−1, as a stencil over rows j."""
-    return {0: -np.ones(N + 1) / h, 1: np.ones(N + 1) / h}
-
-
-def _stencil_matrix(stencil, nrows: int, N: int):
-    """The sparse (nrows × (N−1)) matrix of a stencil on the interior unknowns u_1..u_{N−1} (for inspection:
-    the numerics apply the stencils directly, :func:`apply_stencil`)."""
-    rows, cols, vals = [], [], []
-    i = np.arange(nrows)
-    for o, coef in stencil.items():
-        node = i + o
-        keep = (node >= 1) & (node <= N - 1) & (coef[:nrows] != 0)
-        rows.append(i[keep])
-        cols.append(node[keep] - 1)
-        vals.append(coef[:nrows][keep])
-    return sps.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nrows, N - 1))
-
-
-def padded_nodes(ui) -> np.ndarray:
-    """The node values U_0..U_N (U_0 = 0, U_N = 0 unless it is an unknown) of the unknowns u_1.., padded by zeros
-    each side: P[i + 1] = U_i, so that a stencil's offsets −1..1 read P by slices."""
-    P = np.zeros(ui.size + 4)
-    P[2:-2] = ui
-    return P
-
-
-def apply_stencil(stencil, P, nrows: int) -> np.ndarray:
-    """(D U)_i = Σ_o coef[o][i] U_{i+o} for the rows i = 0..nrows−1, from ``P`` of :func:`padded_nodes`
-    (the offsets in ascending order, the order of a sparse row product)."""
-    out = None
-    for o in sorted(stencil):
-        term = stencil[o][:nrows] * P[1 + o: 1 + o + nrows]
-        out = term if out is None else out + term
-    return out
-
-
-def apply_stencil_transposed(stencil, w, last: int) -> np.ndarray:
-    """(Dᵀ w)_k on the unknown nodes k = 1..last (N − 1, or N at a free far end), w given on the stencil's rows
-    (row j feeds node j + o)."""
-    nrows = w.size
-    out = np.zeros(last)
-    for o in sorted(stencil, reverse=True):
-        lo, hi = max(1, o), min(last, nrows - 1 + o)  # the unknown nodes k whose row k − o exists
-        if hi >= lo:
-            out[lo - 1: hi] += stencil[o][lo - o: hi - o + 1] * w[lo - o: hi - o + 1]
-    return out
-
-
-def _pair_plan(sa, sb, nrows: int, last: int) -> tuple:
-    """The terms of Σ_i w_i (D_a)_{i, i+oa} (D_b)_{i, i+ob} in node-band storage (B[2 + r − c, c] is entry (r, c)),
-    unknown nodes 1..last only: (band row, its columns, the rows' slice, ca and cb on it: views) per pair of offsets.
-    (The products ca·cb were stored once: on a grid of 10⁶ points, assembled once, that took 0.14 s of fresh memory.)"""
-    plan = []
-    for oa, ca in sa.items():
-        for ob, cb in sb.items():
-            i0 = max(0, 1 - oa, 1 - ob)
-            i1 = min(nrows - 1, last - oa, last - ob)
-            if i1 >= i0:
-                sl = slice(i0, i1 + 1)
-                plan.append((2 + oa - ob, slice(i0 + ob, i1 + ob + 1), sl, ca[sl], cb[sl]))
-    return tuple(plan)
-
-
-def _add_stencil_pair(B, plan, w):
-    """B += the pair of stencils of ``plan`` (:func:`_pair_plan`) weighted by w."""
-    for row, cols, sl, ca, cb in plan:
-        B[row, cols] += w[sl] * ca * cb
 
 
 class AxialForce(NamedTuple):
@@ -464,7 +149,7 @@ class Discretisation:
     @cached_property
     def stencils(self):
         """The sparse operators (D_u, D_x, D_xx) of the node stencils (for inspection)."""
-        return tuple(_stencil_matrix(st, self.N + 1, self.N) for st in self.node_stencils)
+        return tuple(stencil_matrix(st, self.N + 1, self.N) for st in self.node_stencils)
 
     D_u = property(lambda self: self.stencils[0])
     D_x = property(lambda self: self.stencils[1])
@@ -473,7 +158,7 @@ class Discretisation:
     @cached_property
     def D1(self):
         """The sparse operator of the midpoint slopes (for inspection)."""
-        return _stencil_matrix(self.midpoint_stencil, self.N, self.N)
+        return stencil_matrix(self.midpoint_stencil, self.N, self.N)
 
     # ---------------------------------------------------------------- helpers
     def split(self, y):
@@ -602,15 +287,7 @@ class Discretisation:
         return self._assemble_band(state, af)
 
     def _assemble_band(self, state, af):
-        hw = self.h * self.omega
-        N = self.N
-        B = np.zeros((5, N + 1))
-        for (a, b), val in zip(self.k.local_hess_pairs, self.k.local_hess(*state.fields)):
-            _add_stencil_pair(B, self._plan(a, b), hw * val)
-            if a != b:
-                _add_stencil_pair(B, self._plan(b, a), hw * val)
-        _add_stencil_pair(B, self._plan("d", "d"), af.lam * af.g2)
-        return B
+        return assemble_local_band(self, state.fields, af, self._plan)
 
     def _plan(self, a, b):
         """The band-assembly plan of the stencil pair (a, b) (0, 1, 2: u, u_x, u_xx at the nodes; "d": the midpoint
@@ -619,7 +296,7 @@ class Discretisation:
         if key not in self._plans:
             st = {0: self.node_stencils[0], 1: self.node_stencils[1], 2: self.node_stencils[2], "d": self.midpoint_stencil}
             nrows = self.N if a == "d" else self.N + 1
-            self._plans[key] = _pair_plan(st[a], st[b], nrows, self.n_u)
+            self._plans[key] = pair_plan(st[a], st[b], nrows, self.n_u)
         return self._plans[key]
 
     def local_hessian(self, y, lam=None, g2=None):
@@ -695,7 +372,7 @@ class Discretisation:
         af = self.axial_force(y)
         if self.compression is not None:
             return self.compression.newton_band(self, self.local_band(y, af), af, shift)
-        return _newton_band(self, self.local_band(y, af), af, shift)
+        return newton_band(self, self.local_band(y, af), af, shift)
 
     def factor(self, y, shift=0.0):
         """LU factors of the banded augmented system; returns a function b -> (H + shift h I)^{-1} b."""
@@ -785,69 +462,3 @@ class _State:
             lam = np.full(d.N, d.k.work * h)
             dEdc, m = 0.0, None
         return AxialForce(ax.d, ax.g, ax.g1, ax.g2, ax.v, lam, dEdc, m)
-
-
-# ---------------------------------------------------------------- assembly of the banded Newton system
-def _newton_band(d: Discretisation, B, af: AxialForce, shift):
-    """LAPACK band storage of the augmented Newton matrix: H_B (node-band ``B``) plus the shift and, with
-    coupling, the blocks J, Jᵀ and −(h²SᵀMS)⁻¹.
-
-    With coupling the unknowns are interleaved z_0, u_1, z_1, u_2, … (node k at 2k−1, z_j at 2j; then c and
-    z_N for the free shift, c at 2N − 1, or at a free far end u_N at 2N − 1, z_N at 2N and c at 2N + 1):
-    half-bandwidth 4. Without it, the u block alone (node k at k−1): 2. Returns (ab, kl, ku, perm, n_total)."""
-    N, n = d.N, d.n_u
-    coupled = d.k.has_coupling
-    s = 2 if coupled else 1  # node k at position s·k − 1
-    kl = ku = 2 * s
-    # the last position: z_{N−1} (2N − 2), u_N (2N − 1) at a free end, z_N and c with the free shift
-    ntot = (max(2 * N - 2, 2 * n - 1, *((2 * N, _shift_position(d)) if d.free_shift else ())) + 1) if coupled else n
-    ab = band_storage(2 * kl + ku + 1, ntot)
-    top = kl + ku
-    for o in range(-2, 3):  # entry (c + o, c) of nodes -> ab[top + s·o, s·c − 1]
-        ab[top + s * o, s - 1: s * n: s] = B[2 + o, 1: n + 1]
-    if shift:
-        ab[top, s - 1: s * n: s] += shift * d.h
-    if coupled:
-        _add_coupling_terms(ab, top, d, af, shift)
-    perm = s * np.arange(1, n + 1) - 1
-    if d.free_shift:
-        perm = np.r_[perm, _shift_position(d)]
-    return ab, kl, ku, perm, ntot
-
-
-def _shift_position(d: Discretisation) -> int:
-    """The position of the axial translation c in the interleaved band: after z_N (2N), or before it (2N − 1, where a
-    free far end has u_N)."""
-    return 2 * d.N + 1 if d.n_u == d.N else 2 * d.N - 1
-
-
-def _add_coupling_terms(ab, top, d: Discretisation, af: AxialForce, shift):
-    """The blocks J, Jᵀ and −(h²SᵀMS)⁻¹ (tridiagonal) of the nonlocal coupling, and the free shift's rows, into
-    the interleaved band (entry (p, q) at ab[top + p − q, q])."""
-    N, h = d.N, d.h
-    nz = N + 1 if d.free_shift else N
-    mm = af.m[:nz]
-    if np.any(~(mm > 0)):
-        raise NotImplementedError("the exact banded Newton system needs F_v'' > 0 at every node "
-                                  "(the coupling must be convex in v); use method='lbfgs'")
-    # J: z_j <- g'(d_j)(u_{j+1} - u_j)/h (u_j at 2j - 1, z_j at 2j), and its transpose
-    n = d.n_u
-    minus = -af.g1[1:N] / h  # u_j in row z_j, j = 1..N-1
-    plus = af.g1[:n] / h  # u_{j+1} in row z_j, j = 0..n-1
-    ab[top + 1, 1: 2 * N - 2: 2] += minus  # (z_j, u_j)
-    ab[top - 1, 2: 2 * N - 1: 2] += minus  # (u_j, z_j)
-    ab[top - 1, 1: 2 * n: 2] += plus  # (z_j, u_{j+1})
-    ab[top + 1, 0: 2 * n - 1: 2] += plus  # (u_{j+1}, z_j)
-    # -R = -(S^{-1} M^{-1} S^{-T})/h²: tridiagonal in the z_j (at 2j)
-    inv = 1.0 / mm / h**2
-    diag = inv.copy()
-    diag[:-1] += inv[1:]
-    ab[top, 0: 2 * nz - 1: 2] -= diag
-    ab[top - 2, 2: 2 * nz - 1: 2] += inv[1:]
-    ab[top + 2, 0: 2 * nz - 3: 2] += inv[1:]
-    if d.free_shift:  # z_N at 2N, c next to it
-        c = _shift_position(d)
-        ab[top + c - 2 * N, 2 * N] += 1.0 / h  # (c, z_N)
-        ab[top + 2 * N - c, c] += 1.0 / h  # (z_N, c)
-        if shift:
-            ab[top, c] += shift * h

@@ -242,17 +242,17 @@ def _closed_form_r(x, phi, eps, eta, onset=2.0, stretch=1.0):
     return excess / (4.0 + excess) * np.exp(-x / ell), ell
 
 
-def _adiabatic_start(d: Discretisation, params: Params, est: dict, onset: float, stretch=1.0):
+def adiabatic_start(d: Discretisation, params: Params, est: dict, onset: float, stretch=1.0):
     """The adiabatic profile on d's grid as an optimisation vector (mirrored for the symmetric problem)."""
     limit = params.medium_type.strain_limit(params)
     cap = 0.8 * limit if limit is not None else None
-    prof = _profile(params, est, d.x, d.h, d.length, onset=onset, stretch=stretch, amplitude_cap=cap)["u"]
+    prof = adiabatic_start_profile(params, est, d.x, d.h, d.length, onset=onset, stretch=stretch, amplitude_cap=cap)["u"]
     if d.problem == "symmetric":
         prof = prof + prof[::-1]
     return d.unknowns(prof, d.straight()[-1] if d.free_shift else 0.0)
 
 
-def _profile(params, est, x, spacing, length, *, onset=2.0, stretch=1.0, amplitude_cap=None) -> dict:
+def adiabatic_start_profile(params, est, x, spacing, length, *, onset=2.0, stretch=1.0, amplitude_cap=None) -> dict:
     """The adiabatic profile at ``x``: the quartic closed form, or the medium's tabulated adiabatic state."""
     if not est["adiabatic"]:
         return adiabatic_profile(x, params.phi, _eps_for_scene(params, est, length), est["eta"], spacing,
@@ -280,7 +280,7 @@ def _grid_wavenumber(P, spacing):
 
 
 def _compression(params, est, x, length):
-    """The adiabatic compression P(x) alone (of :func:`_profile`, without its amplitude and phase)."""
+    """The adiabatic compression P(x) alone (of :func:`profile`, without its amplitude and phase)."""
     if not est["adiabatic"]:
         r, _ = _closed_form_r(x, params.phi, _eps_for_scene(params, est, length), est["eta"])
         return 2 * (1 + r) / (1 - r)
@@ -295,7 +295,7 @@ def _eps_for_scene(params, est, length):
     return 12 * (est["eta"] if not est["adiabatic"] else 1.0) / (length / 4) ** 2
 
 
-def _phase_warp(params, est, h_from, h_to):
+def phase_warp(params, est, h_from, h_to):
     """A map X(x) with u_to(x) ≈ u_from(X(x)): the same phase on two grids whose discrete waves differ.
 
     Each grid's wave obeys (4/h²)sin²(qh/2) = Q(x) (see ``adiabatic_profile``), so a profile copied
@@ -338,7 +338,7 @@ AIRY_TURNING = 1.0187929716474710
 AIRY_NEAR = 4.0
 
 
-def _intervals(length, spacing):
+def intervals(length, spacing):
     return max(8, int(math.ceil(length / spacing)))
 
 
@@ -347,7 +347,7 @@ def _onset_of(params_at_zero_load: Params, length: float, intervals: int, proble
     return onset_load(Discretisation(params_at_zero_load, length, intervals, problem, stretch_modulus=stretch_modulus))
 
 
-def _cached_onset(params: Params, length, intervals, problem, stretch_modulus=None) -> float:
+def cached_onset(params: Params, length, intervals, problem, stretch_modulus=None) -> float:
     """``onset_load`` of a grid, cached: it does not depend on φ (H(φ) = A − φK at u = 0), so a load
     sweep or a continuation on one scene computes it once."""
     return _onset_of(replace(params, phi=0.0), float(length), int(intervals), problem, stretch_modulus)
@@ -355,7 +355,7 @@ def _cached_onset(params: Params, length, intervals, problem, stretch_modulus=No
 
 def discrete_onset(params: Params, length: float, spacing: float, problem="one_end") -> float:
     """The onset load of the straight rod on the grid (length, spacing): see ``onset_load``."""
-    return onset_load(Discretisation(params, length, _intervals(length, spacing), problem))
+    return onset_load(Discretisation(params, length, intervals(length, spacing), problem))
 
 
 def natural_spline(x, u):
@@ -385,10 +385,10 @@ def natural_spline(x, u):
     return evaluate
 
 
-def _resample(x_from, u_from, d: Discretisation, warp=None, *, from_both_ends=True):
+def resample(x_from, u_from, d: Discretisation, warp=None, *, from_both_ends=True):
     """Interpolate a profile onto d's grid (zero beyond its end: the far field is quiet).
 
-    ``warp`` (from ``_phase_warp``) maps d's nodes to the points of the source profile that carry
+    ``warp`` (from ``phase_warp``) maps d's nodes to the points of the source profile that carry
     the same phase; for the symmetric problem it is applied from each end towards the middle.
     """
     spline = natural_spline(x_from, u_from)
@@ -406,15 +406,13 @@ def _resample(x_from, u_from, d: Discretisation, warp=None, *, from_both_ends=Tr
     return d.unknowns(u)
 
 
-def _extend(x_from, u_from, d: Discretisation, warp=None):
+def extend(x_from, u_from, d: Discretisation, warp=None):
     """Start for a longer domain: the one-end profile continued by zero; for the symmetric problem
     the half at x = 0 placed at both ends with the original parity (mirror-symmetric or not)."""
     if d.problem != "symmetric":
-        return _resample(x_from, u_from, d, warp)
+        return resample(x_from, u_from, d, warp)
     length = x_from[-1]
     half = x_from <= length / 2
     parity = 1.0 if np.sum(u_from * u_from[::-1]) >= 0 else -1.0
-    left = d.full_u(_resample(x_from[half], u_from[half], d, warp, from_both_ends=False))
+    left = d.full_u(resample(x_from[half], u_from[half], d, warp, from_both_ends=False))
     return d.unknowns(left + parity * left[::-1])
-
-
