@@ -12,8 +12,9 @@ correction), ``states``, ``barrier``, ``branch``, a small sweep and the CLI.
 A number with an error estimate passes when |new - recorded| <= recorded estimate + new estimate + 1e-12·|value|;
 one without (counts, Morse indices, grid sizes, strings, flags) must be equal, and so must the CLI's text output
 (wall times replaced by TIME, ``wall_time_s`` dropped from its JSON, floats printed at full precision rounded to 12
-digits). A result that is "not converged" or "budget exhausted" is compared by its status only: where its iteration
-stopped depends on the machine (lbfgs at Fig 1 moved 5e-5 in the decay length, twice its estimate, between two CPUs). ``--check`` prints the calls with the largest
+digits). Of a result that is "not converged" or "budget exhausted" only that it is unsolved is compared: where its
+iteration or its budget stopped depends on the machine and its load (lbfgs at Fig 1 moved 5e-5 in the decay length,
+twice its estimate, between two CPUs; on a loaded machine it ran out of its 60 s budget). ``--check`` prints the calls with the largest
 |difference| / allowed and exits 1 on any violation.
 """
 from __future__ import annotations
@@ -62,8 +63,9 @@ def solution_values(s, prefix=""):
     d = s if isinstance(s, dict) else s.summary()
     err = d.get("error_estimate") or {}
     out = {prefix + f: _entry(d.get(f), err.get(f)) for f in SOLUTION_FIELDS}
-    if d.get("status") in UNSOLVED:  # where a minimiser stopped short depends on the machine: its status is compared
-        for f in SOLUTION_FIELDS:
+    out[prefix + "solved"] = _entry(d.get("status") not in UNSOLVED)
+    if d.get("status") in UNSOLVED:  # where an iteration or a budget stopped depends on the machine's speed and load:
+        for f in SOLUTION_FIELDS + ("converged", "status", "grid_points", "domain_length"):  # only "solved" is compared
             out[prefix + f]["free"] = True
     for f in ("converged", "status", "grid_points", "domain_length"):
         out[prefix + f] = _entry(d.get(f))

@@ -16,7 +16,7 @@ from mtlib.methods.solution import Solution
 
 ROOT = pathlib.Path(mtlib.__file__).resolve().parent
 #: the layers, lowest first; a module may import from its own layer and the layers before it
-LAYERS = ["paths", "cache", "model", "symbolic", "analysis", "methods", "workflows", "interfaces"]
+LAYERS = ["io", "paths", "cache", "model", "symbolic", "analysis", "methods", "workflows", "interfaces"]
 TOP = {"mtlib", "mtlib.__main__"}  # the package's face: it may import from any layer
 
 
@@ -186,3 +186,16 @@ def test_the_architecture_document_lists_every_module():
     missing = [str(p.relative_to(ROOT)) for p in ROOT.rglob("*.py")
                if p.name != "__init__.py" and p.name not in doc]
     assert not missing, f"docs/architecture.md does not list: {missing}"
+
+
+def test_no_private_name_is_imported_from_another_module():
+    """A helper another module needs is public in the module that owns it (``from x import _helper`` couples two
+    modules through a name the owner may change freely)."""
+    wrong = []
+    for path in ROOT.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module != "__future__" and not (node.module or "").startswith(
+                    ("sympy", "numpy", "scipy")):
+                wrong += [f"{path.relative_to(ROOT)}: {a.name}" for a in node.names
+                          if a.name.startswith("_") and not a.name.startswith("__")]
+    assert not wrong, wrong

@@ -119,6 +119,9 @@ def _medium(chain, power, outer):
     return f"u**2/2 + u**4/4 + {outer}*({expr})**{power}"
 
 
+# the budget's alarm may land in Hypothesis's own gc callback, where Python ignores (and reports) it; the alarm fires
+# again 50 ms later in the SymPy step (mtlib.model.expression.time_budget), which is what this test checks
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
 @_fast(25)
 @given(chain=st.lists(_CHAIN_FUNCTIONS, min_size=1, max_size=E.MAX_CALL_DEPTH + 2),
        power=st.sampled_from(["2", "3", "4", "6", "1/2", "2.0000000001"]), outer=st.sampled_from(["1", "1/10", "a"]))
