@@ -11,7 +11,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.mtlib-installed
 DOCS_STAMP := $(VENV)/.mtlib-docs-installed
 
-.PHONY: reproduce test test-portable fuzz test-ui docs docs-deps lab bench clean venv notebooks golden
+.PHONY: reproduce test test-fast test-portable fuzz test-ui docs docs-deps lab bench clean venv notebooks golden
 
 venv: $(STAMP)
 
@@ -36,6 +36,11 @@ test: $(STAMP)
 	$(BIN)/ruff check mtlib tests benchmarks
 	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile
 
+# the quick check while editing (under a minute): ruff, the tests not marked slow and the doctests, no notebooks
+test-fast: $(STAMP)
+	$(BIN)/ruff check mtlib tests benchmarks
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile -m "not slow" tests mtlib
+
 # the whole suite again with another OpenBLAS kernel (a CI step of its own, about 8 minutes with the pass below): a
 # result that round-off decides fails here. Sandybridge (AVX, no FMA) runs on every x86-64 machine of this kind and differs from the kernel OpenBLAS
 # picks for it (Haswell or Zen; SkylakeX where AVX-512 is present); PORTABLE_CORETYPE picks another. pytest's header
@@ -50,7 +55,7 @@ test-portable: $(STAMP)
 # the property-based tests on new random inputs (tests/conftest.py's "explore" profile; `make test` draws the same
 # inputs every run)
 fuzz: $(STAMP)
-	HYPOTHESIS_PROFILE=explore $(BIN)/python -m pytest tests/test_input_safety.py tests/test_expression_safety.py \
+	HYPOTHESIS_PROFILE=explore $(BIN)/python -m pytest tests/test_input_safety.py tests/model/test_expression_safety.py \
 		tests/test_cache_safety.py tests/test_hostile_properties.py
 
 # the documentation site in build/docs (open build/docs/index.html): Sphinx + myst-nb, the notebooks with their

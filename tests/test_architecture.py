@@ -160,6 +160,7 @@ def test_an_unknown_method_lists_the_known_ones():
         mtlib.solve(phi=2.5, eps=0.1, eta=1.0, method="nope")
 
 
+@pytest.mark.slow
 def test_python_dash_m_mtlib_is_the_mtlib_command():
     out = subprocess.run([sys.executable, "-m", "mtlib", "solve", "--help"], capture_output=True, text=True)
     assert out.returncode == 0 and "variational" in out.stdout and "envelope" in out.stdout

@@ -97,6 +97,7 @@ def test_random_srepr_like_text_raises_nothing_but_value_error(text):
     assert time.perf_counter() - t0 < 1.0, text
 
 
+@pytest.mark.slow
 def test_every_value_the_derivations_cache_reads_back_exactly(derived):
     result, directory = derived
     assert result["stored"] >= 15 and not result["mismatched"], result
@@ -193,6 +194,7 @@ def test_an_oversized_entry_is_not_read(cache_dir, monkeypatch):
     assert cache.disk_cached("t", (u**2,), compute) == sp.Symbol("r") and len(calls) == 2
 
 
+@pytest.mark.slow
 def test_a_tampered_cache_neither_runs_nor_misleads_mtlib_derive(derived, tmp_path):
     """Every entry the derivations wrote is replaced by a malicious pickle or a foreign/tampered JSON, with a
     malicious .pkl beside each: ``mtlib derive`` runs nothing and prints the right Λ."""
@@ -351,6 +353,7 @@ def test_a_function_name_the_derivations_do_not_use_is_refused(name):
     "Function('A', real=True)(Symbol('x'), evaluate=False)", "Rational(1, 0)", "Rational(0, 0)",
     "Pow(Integer(0), Integer(-1))", "Mul(Integer(0), oo)", "Add(Symbol('x'), Pow(Integer(0), Integer(-1)))",
 ])
+@pytest.mark.slow
 def test_non_finite_huge_or_too_deep_values_are_refused(text):
     t0 = time.perf_counter()
     with pytest.raises(ValueError):
@@ -432,6 +435,7 @@ def _clear_memory(monkeypatch):
                     obj.cache_clear()
 
 
+@pytest.mark.slow
 def test_the_issue_28_attack_in_process(cache_dir, tmp_path, monkeypatch, capsys):
     """A cache entry whose expressions carry Symbol("(__import__('os').system('touch MARK') and 0)"), its sha256
     recomputed, ran that code on the next solve (and printed the right result): now it is re-derived."""
@@ -463,6 +467,7 @@ def solved(tmp_path_factory):
 
 
 @pytest.mark.parametrize("kind", ["Symbol"])
+@pytest.mark.slow
 def test_the_issue_28_attack_on_mtlib_solve(solved, tmp_path, kind):
     """``mtlib solve`` on a cache whose every expression carries a name that is code (sha256 recomputed): the
     marker file never appears and the printed result is the same. (The Function('… or sign') variant ran code the

@@ -18,7 +18,7 @@ QUARTIC_SEXTIC = "u**2/2 + eta*u**4/4 + u**6/6"
 
 def test_the_sextic_amplitude_exponent_at_eps_1e_4_is_0_253():
     """docs/physics.md §5b: the exponent 1/4 of u⁶ is 0.263 at ε = 1e-3 (notebook 10) and 0.253 at 1e-4 (measured
-    0.2534), the fit of log max|u| against log(φ² − 4) over φ = 2.1, 2.2, 2.4 as in tests/test_media_gallery.py (tol 1e-2: the
+    0.2534), the fit of log max|u| against log(φ² − 4) over φ = 2.1, 2.2, 2.4 as in tests/model/test_media_gallery.py (tol 1e-2: the
     slope is the same to 1e-6 at tol 1e-4)."""
     assert "0.253 at $10^{-4}$" in PHYSICS
     loads = np.array([2.1, 2.2, 2.4])
@@ -43,7 +43,7 @@ def test_the_envelope_model_with_only_eta_eff_misses_quartic_plus_sextic_by_91_p
 def test_a_compressible_solves_grid_onset_lies_2_6e_5_below_the_converged_onset():
     """docs/physics.md §7d: at ℓc = 1000 (μ = 1e5, ε = 0.1) a solve's own grid onset (tol 1e-6) lies 2.6e-5 below the
     onset of the linear eigenproblem extrapolated from h = 0.1, 0.05, 0.025 (measured 2.58e-5), as in
-    tests/test_compressible.py."""
+    tests/methods/test_compressible.py."""
     assert "lies $2.6\\cdot10^{-5}$ lower" in PHYSICS
     mu, eps = 1e5, 0.1
     on = [cached_onset(Params(phi=1.0, eps=eps, eta=1.0), 150.0, int(150 / h), "one_end", mu)

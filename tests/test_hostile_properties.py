@@ -127,6 +127,7 @@ def _medium(chain, power, outer):
        power=st.sampled_from(["2", "3", "4", "6", "1/2", "2.0000000001"]), outer=st.sampled_from(["1", "1/10", "a"]))
 @example(chain=["tanh", "sinh"] * 3, power="2", outer="1")
 @example(chain=["sin"] * E.MAX_CALL_DEPTH, power="2", outer="1")
+@pytest.mark.slow
 def test_a_nested_medium_is_described_or_refused_within_its_budget(chain, power, outer, monkeypatch):
     monkeypatch.setattr(E, "STEP_SECONDS", 0.3)  # each SymPy step a user's medium drives: 0.3 s here, 10 s by default
     monkeypatch.setenv("MTLIB_NO_CACHE", "1")

@@ -64,6 +64,7 @@ def test_a_subnormal_strain_scale_is_refused(method):
     assert "us=1e-320" in err
 
 
+@pytest.mark.slow
 def test_the_envelope_at_phi_1e308_neither_grows_nor_crashes():
     # it grew to 8.4 GB and died with SIGSEGV in SuperLU: a subprocess, so that a crash cannot take pytest with it
     out = subprocess.run([sys.executable, "-m", "mtlib", "solve", "--phi", "1e308", "--eps", "0.1", "--eta", "1",
@@ -319,6 +320,7 @@ MEDIUM_TEXT = st.one_of(st.text(alphabet="u0123456789+-*/()., etasbAxpcoh_", max
 
 @settings(max_examples=60, **SETTINGS)
 @given(medium=MEDIUM_TEXT, value=NUMBERS, geometric=st.booleans(), method=st.sampled_from(CHEAP))
+@pytest.mark.slow
 def test_random_medium_strings_answer_or_refuse(medium, value, geometric, method):
     try:
         own = mtlib.model.parse(medium).own_parameters

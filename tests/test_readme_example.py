@@ -6,10 +6,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
 
 
+@pytest.mark.slow
 def test_the_python_example_prints_what_the_readme_says(tmp_path):
     code = re.search(r"```python\n(.*?)```", README, re.S).group(1)
     shown = re.search(r"```\n\nprints\n\n((?:    .*\n)+)", README).group(1)

@@ -275,7 +275,7 @@ def solve(phi, eps, eta=None, medium="quartic", us=None, geometric=False, method
         decay length and the wavenumber is <= tol relative. That estimate was measured at 2.7-4x the actual error
         (Fig 1, tol 1e-3 … 1e-8), so the delivered error is below tol/2: typically tol/6 in the worst field at
         tol <= 1e-5, and far below tol at loose tol, where the grid's spacing floor (h <= 0.1) holds it near 2e-6
-        (docs/physics.md §7, tests/test_tol_contract.py).
+        (docs/physics.md §7, tests/methods/test_tol_contract.py).
     **options
         The medium's own parameters by name (``medium="u**2/2 + a*u**4/4", a=0.5``); every other keyword is
         passed to the method. The scene (:class:`mtlib.model.scene.Scene`): ``length=`` and ``far_end=`` ("hinged",

@@ -15,7 +15,7 @@
    is robust**: the start perturbed by 1e-9 and by −1e-8 (relative) reaches the same root (:func:`_robust_root`). A
    start on the fractal boundary between Newton's basins, where round-off decides the outcome, is counted in
    ``States.undecided_starts`` and adds nothing: so the list is the same on any machine and any BLAS kernel
-   (tests/test_states.py checks it under relative perturbations of 1e-14 of φ, ε, η and under a second OpenBLAS
+   (tests/workflows/test_states.py checks it under relative perturbations of 1e-14 of φ, ε, η and under a second OpenBLAS
    core type).
 4. **Refinement**: each state is carried to ``tol`` by the full numerics' own pipeline in equilibrium mode
    (``solve_full(initial=..., warm_only=True, equilibrium=True)``: Newton on ∇E = 0 on every grid, Richardson

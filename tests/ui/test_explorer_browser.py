@@ -1,7 +1,7 @@
 """The explorer of notebooks/11_explorer.ipynb in a real browser: JupyterLab in headless Chromium runs the
 notebook's widget cell, a person drags the φ slider and types a value into its readout, and the figure follows.
 
-Kernel-side tests (tests/test_explorer.py) see the Output widget's data change; only a browser sees whether the
+Kernel-side tests (tests/interfaces/test_explorer.py) see the Output widget's data change; only a browser sees whether the
 front end shows it (issue 15: the figure once stayed at φ = 2.5 while the status line moved on).
 """
 from __future__ import annotations

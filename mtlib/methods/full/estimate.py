@@ -170,7 +170,7 @@ def _crest_part(q2, q1, q0) -> float:
     d2, d1, d0 = (q.get("amplitude_spread", 0.0) for q in (q2, q1, q0))
     own, below = (4 * d2 + d1) / 3, (4 * d1 + d0) / 3
     # δ is itself a near-exact point estimate (0.42-1.08 of the sextic's actual crest error on an analytic profile at
-    # h = 0.1-0.4, tests/test_analysis.py): the same safety factor as the grid part's
+    # h = 0.1-0.4, tests/analysis/test_analysis.py): the same safety factor as the grid part's
     return EXTRAPOLATION_SAFETY * ((own + below) / (2**EXTRAPOLATED_ORDER - 1) + own)
 
 

@@ -128,7 +128,7 @@ def _reach_in_decay_lengths(tol, onset_share=0.0):
     later in units of Λ: at 4.5Λ at φ = 2.01, ε = 0.1 and at φ = 2.003, ε = 0.01, against 3.9Λ at φ = 2.5, ε = 0.1.
     At tol 0.1 the rod of ln(10/tol)·Λ ended 0.5Λ beyond it, the decay length's domain part exceeded tol and the
     solve lengthened the rod (φ = 2.01, ε = 0.1: 2285 points and 25 ms; with the weighing 1729 and 14 ms; tested in
-    tests/test_hard_cases.py)."""
+    tests/methods/test_hard_cases.py)."""
     law = REACH_OFFSET + math.log(10 / tol) / REACH_RATE
     return onset_share * law + (1.0 - onset_share) * min(math.log(10 / tol), law)
 

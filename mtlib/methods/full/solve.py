@@ -105,7 +105,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     ``tol`` guarantees: when ``converged``, ``error_estimate[k] <= tol·|Q_k|`` for every field of ``TOL_FIELDS``
     (energy, amplitude, decay_length, wavenumber; the envelope prefactor carries its estimate but is not held to tol).
     Measured (Fig 1, φ = 2.5, ε = 0.1, η = 1, tol 1e-3 … 1e-8, against tol 1e-10 in the same fit window,
-    tests/test_tol_contract.py): the estimate is 2.7-4x the actual error (actual/estimate 0.25-0.37), so the
+    tests/methods/test_tol_contract.py): the estimate is 2.7-4x the actual error (actual/estimate 0.25-0.37), so the
     delivered error is below tol/2; typically the worst field delivers tol/6 where the spacing law sets the grid
     (tol <= 1e-5 there) and far less at loose tol, where the spacing floor 2h <= 0.2 holds it near 2e-6 (tol/50 at
     1e-4, tol/500 at 1e-3). ``refine=False`` gives NaN estimates, and ``converged`` then checks no estimate.

@@ -117,6 +117,7 @@ _SLOW_SWEEP = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 def test_killed_sweep_resumes_and_matches_an_uninterrupted_run(tmp_path):
     out = tmp_path / "killed"
     proc = subprocess.Popen([sys.executable, "-c", _SLOW_SWEEP, json.dumps(SPEC), str(out)])
@@ -147,6 +148,7 @@ def test_process_pool_matches_serial(tmp_path):
     assert _comparable(pooled) == _comparable(serial)
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_matches_serial(tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     serial = sweep.run(SweepSpec(**SMALL), tmp_path / "serial", progress=False)

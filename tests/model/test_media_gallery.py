@@ -48,6 +48,7 @@ def case(request):
     return request.param, medium, kw, newton
 
 
+@pytest.mark.slow
 def test_newton_converges_and_agrees_with_an_independent_euler_lagrange_solve(case):
     name, medium, kw, newton = case
     assert newton.converged, newton.message
@@ -62,6 +63,7 @@ def test_newton_converges_and_agrees_with_an_independent_euler_lagrange_solve(ca
     assert grid_part < (1e-5 if name == "|u|^3" else 1e-6) * newton.amplitude
 
 
+@pytest.mark.slow
 def test_the_max_u_estimate_bounds_where_the_crest_at_the_load_is_coarsely_sampled():
     """At loose tol the estimate's coarsest level has h = 0.4, where the crest next to the load is 3.5 samples from
     it and its height between them is known to ~5e-6: the estimate carries that spread (solve._crest_part). Without

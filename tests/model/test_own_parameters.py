@@ -37,6 +37,7 @@ def _cli(*args):
     return subprocess.run([sys.executable, "-m", "mtlib", *args], capture_output=True, text=True, timeout=120)
 
 
+@pytest.mark.slow
 def test_the_command_line_takes_param_and_derive_prints_the_laws(capsys):
     from mtlib.interfaces.cli import main
 

@@ -153,6 +153,7 @@ def test_a_step_beyond_its_budget_is_refused_naming_the_step(monkeypatch):
     assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0) and signal.getsignal(signal.SIGALRM) == signal.SIG_DFL
 
 
+@pytest.mark.slow
 def test_the_leading_term_and_derive_are_budgeted(monkeypatch, capsys):
     from mtlib.model.medium import first_term
 

@@ -29,6 +29,7 @@ def _euler_lagrange(s):
     return euler_lagrange(s, PHI, EPS, lambda x, u: u + ETA * u**3, lambda x, u: 0.5 * u**2 + 0.25 * ETA * u**4)
 
 
+@pytest.mark.slow
 def test_states_at_fig1_are_the_ground_state_and_a_ladder_of_saddles(found):
     # one stable state; the others are saddles whose Morse index grows with their energy, each with one more
     # crest slid off the load
@@ -47,6 +48,7 @@ def test_states_at_fig1_are_the_ground_state_and_a_ladder_of_saddles(found):
     assert found.domain_modes == 0 and found.found_on_start_grid >= len(found)
 
 
+@pytest.mark.slow
 def test_the_saddles_are_equilibria_of_the_continuum_problem(found):
     for saddle in found[1:3]:
         amp, energy = _euler_lagrange(saddle)
@@ -55,6 +57,7 @@ def test_the_saddles_are_equilibria_of_the_continuum_problem(found):
         assert saddle.error_estimate["energy"] <= 1e-5 * abs(saddle.energy)
 
 
+@pytest.mark.slow
 def test_a_root_whose_refinement_left_it_is_set_aside_and_counted():
     """At Fig 1 two small-amplitude roots of the start grid (max|u| 0.01) have no equilibrium near them: Newton on the
     finer grids wandered to states of amplitude 0.16, and which ones depended on round-off. They are counted in
@@ -84,6 +87,7 @@ def _search_energies(phi, eps, eta, tol, n_max):
 
 
 @pytest.mark.parametrize("tol, n_max", [(1e-3, 4), (1e-4, 6)])
+@pytest.mark.slow
 def test_the_roots_searched_do_not_depend_on_round_off(tol, n_max):
     """The search's roots are the same under relative perturbations of 1e-14 of φ, ε and η (what another CPU or BLAS
     kernel does to the iterates). Before the robustness check (states._robust_root) 1 of 12 such perturbations at
@@ -105,11 +109,11 @@ def test_the_roots_searched_are_the_same_with_another_blas_kernel():
     import subprocess
     import sys
 
-    code = ("import json, sys; sys.path.insert(0, 'tests'); from test_states import _search_energies; "
+    code = ("import json, sys; sys.path[:0] = ['tests', 'tests/workflows']; from test_states import _search_energies; "
             "e, _ = _search_energies(2.5, 0.1, 1.0, 1e-4, 6); print(json.dumps(list(e)))")
     env = dict(os.environ, OPENBLAS_CORETYPE="Sandybridge", OPENBLAS_NUM_THREADS="1")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300,
-                         cwd=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+                         cwd=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
     assert out.returncode == 0, out.stderr[-2000:]
     other = np.array(json.loads(out.stdout.strip().splitlines()[-1]))
     base, _ = _search_energies(PHI, EPS, ETA, 1e-4, 6)
@@ -184,6 +188,7 @@ def test_the_morse_index_of_the_straight_rod_counts_its_unstable_modes():
             assert index >= 2 and np.all(vals[:index] < 0)
 
 
+@pytest.mark.slow
 def test_barrier_between_the_ground_state_and_its_mirror(found):
     b = barrier(PHI, EPS, ETA, tol=1e-5, images=15)
     assert b.string_converged, b.message

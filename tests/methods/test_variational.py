@@ -81,6 +81,7 @@ def test_bad_input_is_refused_clearly(kwargs, word):
         mtlib.solve(**kwargs)
 
 
+@pytest.mark.slow
 def test_cli_json_prints_one_object_with_the_design_fields():
     out = subprocess.run([sys.executable, "-m", "mtlib", "solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1",
                           "--method", "variational", "--json"], capture_output=True, text=True, check=True)

@@ -19,6 +19,7 @@ def _mtlib(*argv):
     return out.stdout
 
 
+@pytest.mark.slow
 def test_units_json_is_strict_and_an_eta_whose_beta_would_overflow_is_refused():
     data = _strict(_mtlib("units", "--kappa", "2.2e-23", "--G", "1", "--eta", "1e100", "--json"))
     assert data["eta"] == 1e100 and data["beta"] > 0  # the largest eta Params allows: beta finite
@@ -28,6 +29,7 @@ def test_units_json_is_strict_and_an_eta_whose_beta_would_overflow_is_refused():
     assert out.returncode == 2 and "eta" in out.stderr and out.stdout == ""
 
 
+@pytest.mark.slow
 def test_a_straight_rod_solve_json_is_strict_with_undefined_lengths_as_null():
     data = _strict(_mtlib("solve", "--phi", "1.5", "--eps", "0.1", "--eta", "1", "--method", "asymptotic", "--json"))
     assert data["info"]["state"] == "straight" and data["amplitude"] == 0.0

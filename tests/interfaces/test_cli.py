@@ -32,12 +32,14 @@ def test_bad_input_exits_2_with_one_line(argv, word, capsys):
     assert err.count("\n") == 1 and err.startswith("mtlib: error:") and word in err
 
 
+@pytest.mark.slow
 def test_console_script_is_installed():
     out = subprocess.run([sys.executable, "-m", "mtlib", "solve", "--phi", "-2", "--eps", "0.1", "--eta", "1"],
                          capture_output=True, text=True)
     assert out.returncode == 2 and "phi" in out.stderr and out.stdout == ""
 
 
+@pytest.mark.slow
 def test_states_and_branch_on_the_command_line(capsys):
     import json
 
@@ -114,6 +116,7 @@ def test_a_param_named_like_an_option_exits_2_naming_it(pair, option):
     assert "is an option" in err and option in err
 
 
+@pytest.mark.slow
 def test_a_medium_parameter_named_like_an_option_exits_2():
     rc, _, err, _ = _mtlib("solve", "--phi", "2.5", "--eps", "0.1", "--medium", "u**2/2 + time_limit*u**4/4",
                            "--param", "time_limit=1")
@@ -123,11 +126,12 @@ def test_a_medium_parameter_named_like_an_option_exits_2():
 @pytest.mark.parametrize("argv, word", [(["--eta", "1e308"], "eta"), (["--beta", "1e99", "--eta", "1"], "beta"),
                                         (["--force-ratio", "1e7"], "phi")])
 def test_units_hold_the_dimensionless_numbers_to_params_bounds(argv, word):
-    # measured before: --eta 1e308 exited 0 with "beta": null (as a command: tests/test_strict_json.py)
+    # measured before: --eta 1e308 exited 0 with "beta": null (as a command: tests/interfaces/test_strict_json.py)
     rc, out, err = _main("units", "--kappa", "2e-23", "--G", "1", *argv, "--json")
     assert rc == 2 and out == "" and err.count("\n") == 1 and word in err, err
 
 
+@pytest.mark.slow
 def test_a_solve_past_its_budget_on_the_command_line():
     import json
 
@@ -139,6 +143,7 @@ def test_a_solve_past_its_budget_on_the_command_line():
     assert data["converged"] is False and data["info"]["budget_exhausted"] is True and "time budget" in data["message"]
 
 
+@pytest.mark.slow
 def test_states_and_branch_take_a_time_limit_on_the_command_line():
     import json
 

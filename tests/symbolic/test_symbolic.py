@@ -54,6 +54,7 @@ def test_local_closed_forms_match_quadrature(name, point):
 
 @pytest.mark.parametrize("geometric", [False, True])
 @pytest.mark.parametrize("point", POINTS[:1])
+@pytest.mark.slow
 def test_nested_shortening_and_coupling_match_quadrature(point, geometric):
     g = S.shortening_expansion(4) if geometric else model.SHORTENING
     profile = S.ansatz_shortening_profile(g)

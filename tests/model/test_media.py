@@ -175,6 +175,7 @@ def test_user_medium_newton(user_newton):
 
 
 @pytest.mark.parametrize("method", ["cg", "lbfgs"])
+@pytest.mark.slow
 def test_user_medium_baseline_minimisers_agree_with_newton(method):
     n = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, medium=USER, tol=1e-3, refine=False, **SHORT)
     s = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, medium=USER, method=method, tol=1e-3, refine=False,

@@ -183,6 +183,7 @@ def test_api_entry_points_refuse_the_payloads(sentinel):
         assert not seen, (text, seen)
 
 
+@pytest.mark.slow
 def test_cli_refuses_a_payload_in_one_line_with_status_2(sentinel):
     for text in (_payloads(sentinel)[1], "0*9**9**9"):
         out = subprocess.run([sys.executable, "-m", "mtlib", "solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1",
@@ -191,6 +192,7 @@ def test_cli_refuses_a_payload_in_one_line_with_status_2(sentinel):
         assert out.stderr.count("\n") == 1 and out.stderr.startswith("mtlib: error:") and "Traceback" not in out.stderr
 
 
+@pytest.mark.slow
 def test_a_sweep_spec_and_set_override_run_nothing(sentinel, tmp_path):
     from mtlib.workflows import sweep
 

@@ -24,7 +24,7 @@ from mtlib.methods import registry
 from mtlib.workflows import sweep
 from mtlib.workflows.sweep import SweepSpec
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 #: registers ``slowtoy``; executed in the subprocesses (with SLOW_S > 0) and in this process (SLOW_S = 0)
 _TOY = textwrap.dedent("""
@@ -92,6 +92,7 @@ def toy():
 
 
 # ------------------------------------------------------------------ a killed sweep keeps its work
+@pytest.mark.slow
 def test_killed_single_worker_sweep_keeps_its_finished_points_and_resumes_the_rest(tmp_path, toy):
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-c", _driver_script(1), json.dumps(TOY_SPEC), str(out)],
@@ -113,6 +114,7 @@ def test_killed_single_worker_sweep_keeps_its_finished_points_and_resumes_the_re
     assert all(r["status"] == "ok" for r in resumed) and len(_record_files(out)) == 4
 
 
+@pytest.mark.slow
 def test_killed_driver_takes_its_worker_processes_with_it(tmp_path):
     out = tmp_path / "out"
     spec = dict(TOY_SPEC, grid={"phi": [2.1, 3.1, 3.2, 3.3]}, warm_axis=None)  # 4 tasks, 3 slow
@@ -283,6 +285,7 @@ _CLI_CASES = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 def test_cli_refuses_bad_sweeps_with_exit_2_and_one_line(tmp_path):
     good = dict(SMALL, method=registry.names()[0])
     cases = {"name": dict(good, name="../../.."), "abs": dict(good, name="/etc"), "nul": dict(good, name="a\x00b"),
@@ -316,6 +319,7 @@ def test_cli_refuses_bad_sweeps_with_exit_2_and_one_line(tmp_path):
     assert all(p.suffix == ".json" and p.parent == tmp_path or p == an_existing_file for p in written), written
 
 
+@pytest.mark.slow
 def test_python_dash_m_mtlib_sweep_refuses_a_name_outside_its_root(tmp_path):
     spec_file = tmp_path / "escape.json"
     spec_file.write_text(json.dumps(dict(SMALL, name="../../..")))
@@ -408,6 +412,7 @@ def test_unknown_option_names_are_refused_before_any_point_runs(tmp_path):
                      options={"a": 0.5, "points_per_wavelength": 32}))._check_option_names()
 
 
+@pytest.mark.slow
 def test_cli_an_unreachable_scheduler_is_exit_2_with_the_reason(tmp_path, monkeypatch, capsys):
     from mtlib.interfaces import cli
 

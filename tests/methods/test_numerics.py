@@ -212,6 +212,7 @@ def test_bad_input_is_rejected_clearly(kwargs, word):
         mtlib.solve(**kwargs)
 
 
+@pytest.mark.slow
 def test_solve_and_cli_json_carry_the_design_fields():
     s = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, tol=1e-3)
     for k in ("x", "u", "v", "energy", "amplitude", "envelope_prefactor", "decay_length", "wavenumber",
@@ -227,6 +228,7 @@ def test_solve_and_cli_json_carry_the_design_fields():
     assert set(data["error_estimate"]) >= {"amplitude", "decay_length", "energy", "wavenumber", "envelope_prefactor"}
 
 
+@pytest.mark.slow
 def test_cg_and_lbfgs_reach_the_same_minimum_on_a_small_grid():
     p = Params(phi=2.5, eps=0.1, eta=1.0)
     d = Discretisation(p, 60.0, 300)

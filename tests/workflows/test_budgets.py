@@ -50,6 +50,7 @@ def test_a_workflow_keyword_may_not_be_a_medium_parameter_either():
         states(2.5, 0.1, medium="u**2/2 + n_max*u**4/4", n_max=3)
 
 
+@pytest.mark.slow
 def test_a_solve_past_its_budget_says_so_and_is_never_converged():
     t0 = time.perf_counter()
     s = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, method="cg", tol=1e-6, time_limit=1.0)
@@ -69,6 +70,7 @@ def test_a_solve_within_its_budget_is_not_flagged():
     assert s.converged and s.info["budget_exhausted"] is False
 
 
+@pytest.mark.slow
 def test_states_honour_their_time_limit():
     # measured before: states(2.5, 1e-3, 1.0) ran > 480 s (its Morse eigen-solves) and took no time_limit
     t0 = time.perf_counter()
@@ -86,6 +88,7 @@ def test_states_keep_what_they_refined_within_the_budget():
     assert found.budget_exhausted and found.found_on_start_grid >= len(found)
 
 
+@pytest.mark.slow
 def test_barrier_honours_its_time_limit():
     t0 = time.perf_counter()
     # eps 0.01 and 101 images: 14.9 s unlimited on the fastest machine seen (eps 0.1 and 13 images took 0.97 s there)
@@ -94,6 +97,7 @@ def test_barrier_honours_its_time_limit():
     assert b.budget_exhausted and "time budget" in b.message
 
 
+@pytest.mark.slow
 def test_branch_honours_its_time_limit():
     t0 = time.perf_counter()
     # a rod of 400: 5.8 s unlimited on the fastest machine seen (length 120 took 0.8 s there and met a 1 s budget)

@@ -1,5 +1,6 @@
 """The explorer redraws on every change: each slider move replaces the Output widget's figure (kernel side) and
 the Solution it shows; a bad combination is explained in the message line, not raised."""
+import pytest
 import matplotlib
 
 matplotlib.use("Agg")
@@ -23,6 +24,7 @@ def test_each_change_redraws_with_the_new_parameters():
     assert "variational" in message.value
 
 
+@pytest.mark.slow
 def test_a_medium_of_its_own_gets_a_slider_per_parameter_and_bad_values_are_explained():
     box = explorer(phi=2.5, eps=0.1, medium="u**2/2 + a*u**4/4 + b*u**6/6", method="envelope", a=0.5, b=0.2)
     sliders, message, out = _parts(box)

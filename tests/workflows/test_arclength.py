@@ -19,7 +19,7 @@ from mtlib.model import Params
 SUB = "u**2/2 - a*u**4/4 + u**6/6"
 #: a second softening-then-stiffening medium, stiffened by u^8 instead of u^6
 OCTIC = "u**2/2 - a*u**4/4 + b*u**8/8"
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 #: the folds (and the branch point) of the call docs/usage.md and docs/physics.md quote, as they quote them
 QUOTED_FOLDS, QUOTED_ONSET = ("1.975937", "2.03083765"), "2.000104"
 
@@ -29,6 +29,7 @@ def s_curve():
     return mtlib.branch("phi", 1.99, 1.9, bounds=(1.9, 2.1), eps=0.1, medium=SUB, a=1.0, length=120.0, spacing=0.1)
 
 
+@pytest.mark.slow
 def test_the_subcritical_branch_turns_at_a_fold_below_two_and_again_above(s_curve):
     b = s_curve
     assert [round(f["value"], 3) for f in b.folds] == [1.976, 2.031]
@@ -65,6 +66,7 @@ def _check_fold(fold, start, dW, kind):
     return actual
 
 
+@pytest.mark.slow
 def test_the_readme_folds_bound_an_independent_continuation(s_curve):
     """The lower fold (stable large branch) and the upper (stable small branch) against solve_bvp's."""
     dW = lambda u: u - u**3 + u**5  # noqa: E731
@@ -75,6 +77,7 @@ def test_the_readme_folds_bound_an_independent_continuation(s_curve):
     assert time.perf_counter() - t0 < 60
 
 
+@pytest.mark.slow
 def test_the_fold_of_another_medium_bounds_an_independent_continuation():
     b = mtlib.branch("phi", 1.88, 1.86, bounds=(1.86, 1.9), eps=0.1, medium=OCTIC, a=1.0, b=1.0, length=120.0,
                      ds=0.02, max_points=8)
@@ -115,6 +118,7 @@ def test_the_quoted_folds_are_the_computed_ones(s_curve):
     assert QUOTED_ONSET in physics and abs(float(QUOTED_ONSET) - s_curve.branch_point) <= s_curve.branch_point_error
 
 
+@pytest.mark.slow
 def test_the_fold_does_not_depend_on_the_domain(s_curve):
     longer = mtlib.branch("phi", 1.99, 1.9, eps=0.1, medium=SUB, a=1.0, length=240.0, spacing=0.1, max_points=12)
     assert abs(longer.folds[0]["value"] - s_curve.folds[0]["value"]) <= s_curve.folds[0]["error"]
@@ -141,6 +145,7 @@ def test_the_supercritical_branch_ends_at_the_onset_without_a_fold():
     assert amp[0] > 0.6 and amp[-1] < 0.1 and all(np.diff(amp) < 0)
 
 
+@pytest.mark.slow
 def test_a_medium_parameter_can_be_followed_through_its_fold():
     b = mtlib.branch("a", 1.0, 0.0, phi=1.99, eps=0.1, medium=SUB, length=120.0, spacing=0.1, ds=0.05, max_points=10)
     assert len(b.folds) == 1 and 0.9 < b.folds[0]["value"] < 1.0 and b.folds[0]["error"] < 1e-4
@@ -185,6 +190,7 @@ def test_the_snap_barrier_refuses_a_load_above_the_onset():
         snap_barrier(2.01, 0.1, medium=SUB, a=1.0, length=120.0)
 
 
+@pytest.mark.slow
 def test_switching_at_the_onset_follows_the_same_s_curve_from_the_other_end(s_curve):
     up = mtlib.branch("phi", 1.9, 2.1, eps=0.1, medium=SUB, a=1.0, length=120.0, spacing=0.1, initial="straight")
     assert abs(up.branch_point - s_curve.branch_point) < 1e-12
