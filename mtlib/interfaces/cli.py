@@ -67,6 +67,11 @@ def _problem_options(p, phi_required=True):
     p.add_argument("--time-limit", type=float, default=None, metavar="SECONDS",
                    help="wall-time budget (default: none): past it what was found so far is printed, marked "
                         "'budget exhausted'")
+    p.add_argument("--length", type=float, default=None, metavar="L",
+                   help="a finite rod of this length (>= 8π; without it, the semi-infinite rod: for branch, required "
+                        "for a medium without a positive quartic term)")
+    p.add_argument("--far-end", default=None, metavar="END", help="the far end: hinged | clamped | free (needs "
+                                                                   "--length) | loaded (pushed at both ends)")
     p.add_argument("--json", action="store_true", help="print one JSON object (NaN and infinities as null)")
 
 
@@ -75,7 +80,7 @@ def _cmd_states(args) -> int:
 
     own = _own_parameters(args.param, reserved=_keywords(states, args), flags=_dests(args))
     found = states(args.phi, args.eps, args.eta, medium=args.medium, us=args.us, tol=args.tol, n_max=args.n_max,
-                   time_limit=args.time_limit, **own)
+                   time_limit=args.time_limit, length=args.length, far_end=args.far_end, **own)
     rows = found.table()
     if args.json:
         print(dumps_strict(dict(states=rows, domain_modes=found.domain_modes, found_on_start_grid=found.found_on_start_grid,
@@ -93,7 +98,7 @@ def _cmd_branch(args) -> int:
     from ..workflows.arclength import branch
 
     b = branch(args.parameter, args.start, args.stop, phi=args.phi, eps=args.eps, eta=args.eta, medium=args.medium,
-               us=args.us, length=args.length, spacing=args.spacing, bounds=args.bounds,
+               us=args.us, length=args.length, far_end=args.far_end, spacing=args.spacing, bounds=args.bounds,
                initial="straight" if args.from_straight else None, time_limit=args.time_limit,
                **_own_parameters(args.param, reserved=_keywords(branch, args), flags=_dests(args)))
     data = dict(parameter=b.parameter, points=b.table(), folds=b.folds, stability_changes=b.stability_changes,
@@ -280,8 +285,6 @@ def build_parser(detail=("solve",)) -> argparse.ArgumentParser:
     br.add_argument("start", type=float, help="the parameter's first value")
     br.add_argument("stop", type=float, help="the value the first step heads for")
     _problem_options(br, phi_required=False)
-    br.add_argument("--length", type=float, default=None, help="the rod (required for a medium without a positive "
-                    "quartic term)")
     br.add_argument("--spacing", type=float, default=0.1, help="grid spacing h (the folds also use 2h and 4h)")
     br.add_argument("--bounds", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
                     help="follow while the parameter stays within these (default: between start and stop)")

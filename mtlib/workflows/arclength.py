@@ -46,6 +46,7 @@ from ..methods.full.stability import lowest_eigenpairs, morse_index, onset_load
 from ..methods.registry import split_medium_parameters
 from ..model import Params, check_grid, parse
 from ..model.energy import u as U
+from ..model.scene import Scene
 
 __all__ = ["branch", "ArcBranch", "snap_barrier", "SnapBarrier"]
 
@@ -87,14 +88,16 @@ TIME_LIMIT_STOP = "time limit reached"
 
 
 def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quartic", us=None, initial=None,
-           length=None, spacing=0.1, ds=0.02, ds_max=None, max_points=200, bounds=None, time_limit=None,
+           length=None, far_end=None, spacing=0.1, ds=0.02, ds_max=None, max_points=200, bounds=None, time_limit=None,
            **medium_params) -> ArcBranch:
     """Follow the buckled branch in ``parameter`` from ``start`` towards ``stop`` (see the module docstring).
 
     The problem is given as for :func:`mtlib.solve` (the followed parameter's own keyword may be omitted);
     ``initial`` = (x, u) a start profile (else the lowest stable buckled state Newton finds from a few
     amplitudes), or ``"straight"`` (``parameter="phi"``): start on the straight rod and switch, at its onset on the
-    grid (the branch point), onto the branch that bifurcates there (``start`` then only bounds the range); ``length`` the rod (required for a medium without a positive quartic term), ``spacing`` h;
+    grid (the branch point), onto the branch that bifurcates there (``start`` then only bounds the range); ``length`` the
+    rod (required for a medium without a positive quartic term) and ``far_end`` its far end (as for :func:`mtlib.solve`:
+    "hinged", "clamped", "free", "loaded"), ``spacing`` h;
     ``ds`` the first arclength step and ``ds_max`` its cap (default 5·ds); the first step goes from ``start`` towards
     ``stop``, and the branch is followed while the parameter stays within
     ``bounds`` (default: between start and stop; wider, to follow it back past start after a fold). ``time_limit`` (s,
@@ -107,6 +110,7 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
     params, name = _problem(parameter, start, stop, phi, eps, eta, medium, us, medium_params)
     _check_stiffens(params)
     L = _length(params, length)
+    problem = Scene(length=L, far_end=far_end).problem
     for label, val, lo in (("spacing", spacing, 0.0), ("ds", ds, 0.0)):
         if not (isinstance(val, (int, float)) and math.isfinite(val) and val > lo):
             raise ValueError(f"parameter {label}={val!r} is out of range; allowed: a finite number > 0")
@@ -116,11 +120,11 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
     if not lo <= start <= hi:
         raise ValueError(f"start={start} lies outside bounds=({lo}, {hi})")
     step = (ds, 5 * ds if ds_max is None else ds_max)
-    _disc(params, name, L, spacing)  # the finest grid checked against the memory budget before any is built
+    _disc(params, name, L, spacing, problem)  # the finest grid checked against the memory budget before any is built
     runs = []
     for h in (spacing, 2 * spacing, 4 * spacing):
         timed = _Deadline(deadline)
-        runs.append(_run(params, name, start, stop, (lo, hi), L, h, initial, step, max_points, timed)
+        runs.append(_run(params, name, start, stop, (lo, hi), L, h, initial, step, max_points, timed, problem)
                     if not timed.passed() else dict(points=[], folds=[], stop=TIME_LIMIT_STOP))
     fine = runs[0]
     exhausted = [h for h, r in zip((spacing, 2 * spacing, 4 * spacing), runs) if r["stop"] == TIME_LIMIT_STOP]
@@ -133,7 +137,7 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
             if _Deadline(deadline).passed():
                 exhausted.append("the branch point's onsets")
                 break
-            bp_grids.append(onset_load(_disc(params, name, L, h)(0.0)))
+            bp_grids.append(onset_load(_disc(params, name, L, h, problem)(0.0)))
         bp, bp_err = _richardson3(bp_grids) if len(bp_grids) == 3 else (None, None)
     messages = [f"fold {k} on the grid h = {h:g} ({name} = {f['lam']:.8g}) is not located exactly (the corrector failed "
                 "or the extremum lay beyond the points around it): it is the parabola's, its error the cubic's; a "
@@ -220,18 +224,19 @@ def _length(params: Params, length):
         raise ValueError(f"give length=: no decay length is known for this problem ({exc})") from None
 
 
-def _disc(params: Params, name, L, h):
+def _disc(params: Params, name, L, h, problem="one_end"):
     check_grid(L / h + 1, what=f"the branch's grid (L = {L:.4g}, h = {h:.3g})", fix="raise spacing")
     N = max(8, int(round(L / h)))
     if name in MODEL_PARAMETERS:
-        return lambda lam: Discretisation(replace(params, **{name: lam}), L, N)
+        return lambda lam: Discretisation(replace(params, **{name: lam}), L, N, problem)
     own = dict(params.medium_params)
-    return lambda lam: Discretisation(replace(params, medium_params=tuple(sorted({**own, name: lam}.items()))), L, N)
+    return lambda lam: Discretisation(replace(params, medium_params=tuple(sorted({**own, name: lam}.items()))), L, N,
+                                      problem)
 
 
-def _run(params, name, start, stop, bounds, L, h, initial, step, max_points, timed=None):
+def _run(params, name, start, stop, bounds, L, h, initial, step, max_points, timed=None, problem="one_end"):
     timed = _Deadline(None) if timed is None else timed
-    disc = timed.wrap(_disc(params, name, L, h))
+    disc = timed.wrap(_disc(params, name, L, h, problem))
     spent = dict(points=[], folds=[], stop=TIME_LIMIT_STOP)
     try:
         if isinstance(initial, str):  # "straight": switch onto the branch that bifurcates from the straight rod

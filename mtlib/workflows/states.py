@@ -62,6 +62,7 @@ from ..methods.full.solve import DeadlinePassed, check_time_limit, solve_full
 from ..methods.registry import split_medium_parameters
 from ..methods.solution import Solution
 from ..model import Params, check_tol
+from ..model.scene import Scene
 
 __all__ = ["states", "States", "barrier", "Barrier"]
 
@@ -114,25 +115,28 @@ class States(list):
 
 
 def states(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, tol=1e-4, n_max=6, time_limit=None,
-           **medium_params) -> States:
+           length=None, far_end=None, **medium_params) -> States:
     """The distinct equilibria at (phi, eps, eta, medium, ...) (see the module docstring); ``n_max`` bounds the
     number of states searched for (the straight rod not counted). ``time_limit`` (s, default none: each refinement
     then has the full numerics' own default budget): the whole search's wall-time budget, checked between Newton runs
     and passed to each refinement (and its Morse eigen-solve); when it runs out the states found and refined so far
-    are returned with ``budget_exhausted=True`` and a ``message``. Bad parameters raise ValueError as in
-    :func:`mtlib.solve`."""
+    are returned with ``budget_exhausted=True`` and a ``message``. ``length`` and ``far_end`` give the rod as for
+    :func:`mtlib.solve` (:class:`mtlib.model.scene.Scene`): on a rod of given length every state of that rod is kept,
+    however loud its far end (without one, states that lean on the far end are set aside as modes of the finite
+    domain). Bad parameters raise ValueError as in :func:`mtlib.solve`."""
     t0 = time.perf_counter()
     check_tol(tol)
     deadline = None if time_limit is None else t0 + check_time_limit(time_limit)
     if isinstance(n_max, bool) or not isinstance(n_max, int) or not 1 <= n_max <= 20:
         raise ValueError(f"parameter n_max={n_max!r} is out of range; allowed: an integer from 1 to 20")
-    params = _params(phi, eps, eta, medium, us, geometric, medium_params)
-    d, roots, rounds, undecided = _search(params, tol, n_max, deadline=deadline)
+    params = _params(phi, eps, eta, medium, us, geometric, medium_params, reserved=("length", "far_end"))
+    scene = _scene(length, far_end)
+    d, roots, rounds, undecided = _search(params, tol, n_max, deadline=deadline, scene=scene)
     out = States()
     notes = [] if not _out_of_time(deadline) else ["the search on the start grid was cut short"]
     refined, unrefined = [], []
     for y in roots:
-        s = None if unrefined else _refine(params, d, y, tol, deadline)
+        s = None if unrefined else _refine(params, d, y, tol, deadline, scene)
         if s is None:
             unrefined.append(y)
             continue
@@ -142,11 +146,11 @@ def states(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, to
     if unrefined:
         notes.append(f"{len(unrefined)} root(s) of the start grid left unrefined")
     roots = [y for y in roots if not any(y is z for z in unrefined)]
-    out.domain_modes = sum(1 for s in refined if _domain_mode(s))
-    kept = [s for s, y in zip(refined, roots) if not _domain_mode(s) and not _left_root(d, y, s)]
+    out.domain_modes = sum(1 for s in refined if _domain_mode(s, scene))
+    kept = [s for s, y in zip(refined, roots) if not _domain_mode(s, scene) and not _left_root(d, y, s)]
     out.left_root = len(refined) - out.domain_modes - len(kept)
     for s in sorted(kept, key=lambda s: s.energy):
-        if not any(_same(s, k) for k in out):
+        if not any(_same(s, k, scene) for k in out):
             out.append(s)
     out.found_on_start_grid, out.rounds, out.undecided_starts = len(roots) + len(unrefined), rounds, undecided
     if notes:
@@ -194,20 +198,25 @@ def _params(phi, eps, eta, medium, us, geometric, medium_params, reserved=()) ->
     return Params(phi=phi, eps=eps, eta=eta, medium=medium, us=us, geometric=geometric, medium_params=own)
 
 
-def _start_grid(params: Params, tol):
+def _scene(length, far_end) -> Scene:
+    """The rod of a search: its ``length`` (None: long enough for the semi-infinite rod) and ``far_end``."""
+    return Scene(length=length, far_end=far_end)
+
+
+def _start_grid(params: Params, tol, scene: Scene = Scene()):
     """(the start grid of the scene, the onset load of its coarse grid)."""
-    scene = choose_scene(params, tol)
-    L = scene["length"]
-    d = Discretisation(params, L, intervals(L, START_SPACING))
-    return d, cached_onset(params, L, intervals(L, scene["coarse_spacing"]), d.problem)
+    sizes = choose_scene(params, tol)
+    L = sizes["length"] if scene.length is None else scene.length
+    d = Discretisation(params, L, intervals(L, START_SPACING), scene.problem)
+    return d, cached_onset(params, L, intervals(L, sizes["coarse_spacing"]), d.problem)
 
 
-def _search(params: Params, tol, n_max, random_starts=RANDOM_STARTS, deadline=None):
+def _search(params: Params, tol, n_max, random_starts=RANDOM_STARTS, deadline=None, scene: Scene = Scene()):
     """(start grid, the roots found on it, rounds run): deflation from the physical starts round after round until a
     round finds nothing new, then plain Newton on ∇E = 0 from ``random_starts`` seeded random waves, each root kept
     if it is new (measured at Fig 1: random multistart reaches more distinct saddles a second than deflated runs
     from the same random starts, which mostly stall; deflation is what finds the index-1 saddle from few starts)."""
-    d, onset = _start_grid(params, tol)
+    d, onset = _start_grid(params, tol, scene)
     starts = _starts(d, params, onset)
     known = [np.zeros(d.size)]  # the straight rod: an equilibrium at every load, never a buckled state
     undecided: list = []
@@ -305,8 +314,7 @@ def _starts(d: Discretisation, params: Params, onset):
     beyond = np.flatnonzero(np.sign(u[crest:]) != np.sign(u[crest]))
     cut = u.copy()
     cut[: crest + (int(beyond[0]) if beyond.size else 0)] = 0.0
-    y_cut = cut[1:-1] if not d.free_shift else np.concatenate([cut[1:-1], [0.0]])
-    return [base, 0.5 * base, longer, y_cut]
+    return [base, 0.5 * base, longer, d.unknowns(cut)]
 
 
 def _is_known(d, y, known) -> bool:
@@ -330,25 +338,30 @@ def _with_index_margin(s: Solution) -> Solution:
     return s
 
 
-def _refine(params: Params, d: Discretisation, y, tol, deadline=None) -> Solution | None:
-    """The state carried to ``tol`` by the full numerics in equilibrium mode (its Morse index on the reported grid),
-    with what is left of ``deadline``; None when that cannot hold the refinement (its scene's cost law, as the full
-    numerics' up-front check)."""
+def _refine(params: Params, d: Discretisation, y, tol, deadline=None, scene: Scene = Scene()) -> Solution | None:
+    """The state carried to ``tol`` by the full numerics in equilibrium mode (its Morse index on the reported grid) on
+    the rod of ``scene``, with what is left of ``deadline``; None when that cannot hold the refinement (its scene's
+    cost law, as the full numerics' up-front check)."""
     if deadline is not None:
-        scene = choose_scene(params, tol)
-        if predicted_seconds(scene["length"] / scene["spacing"], scene["length"]) > deadline - time.perf_counter():
+        sizes = choose_scene(params, tol)
+        L = sizes["length"] if scene.length is None else scene.length
+        if predicted_seconds(L / sizes["spacing"], L) > deadline - time.perf_counter():
             return None
     try:
         return solve_full(params, tol=tol, initial=(d.x, d.full_u(y)), warm_only=True, equilibrium=True,
-                          **_budget(deadline))
+                          **scene.options(), **_budget(deadline))
     except ValueError as exc:  # the up-front budget check (a race with the one above): the budget, not the input
         if deadline is not None and "time_limit" in str(exc):
             return None
         raise
 
 
-def _domain_mode(s: Solution) -> bool:
-    return not math.isfinite(s.amplitude) or s.amplitude == 0.0 or s.info.get("far_end_ratio", 0.0) > DOMAIN_MODE_FAR_END
+def _domain_mode(s: Solution, scene: Scene = Scene()) -> bool:
+    """A refined state that is no state of the rod searched: none at all, or (the rod's length not given) one that
+    leans on the far end of the finite domain standing in for the semi-infinite rod."""
+    if not math.isfinite(s.amplitude) or s.amplitude == 0.0:
+        return True
+    return scene.length is None and s.info.get("far_end_ratio", 0.0) > DOMAIN_MODE_FAR_END
 
 
 def _left_root(d: Discretisation, y, s: Solution) -> bool:
@@ -359,11 +372,16 @@ def _left_root(d: Discretisation, y, s: Solution) -> bool:
     return min(np.max(np.abs(u_root - u_ref)), np.max(np.abs(u_root + u_ref))) > LEFT_ROOT * scale
 
 
-def _same(a: Solution, b: Solution) -> bool:
-    """Whether two refined states are one (or mirror images), compared on a's grid."""
+def _same(a: Solution, b: Solution, scene: Scene = Scene()) -> bool:
+    """Whether two refined states are one (or mirror images −u; on a rod pushed at both ends, also reflections
+    x → L − x), compared on a's grid."""
     ub = np.interp(a.x, b.x, b.u, right=0.0)
+    images = [ub, -ub]
+    if scene.far_end == "loaded":
+        ur = np.interp(a.x[-1] - a.x, b.x, b.u, right=0.0)
+        images += [ur, -ur]
     scale = max(a.amplitude, b.amplitude)
-    return min(np.max(np.abs(a.u - ub)), np.max(np.abs(a.u + ub))) <= 10 * SAME_STATE * scale
+    return min(float(np.max(np.abs(a.u - w))) for w in images) <= 10 * SAME_STATE * scale
 
 
 @dataclass
@@ -390,13 +408,14 @@ class Barrier:
 
 
 def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, tol=1e-4, images=21, time_limit=None,
-            **medium_params) -> Barrier:
+            length=None, far_end=None, **medium_params) -> Barrier:
     """How hard it is to flip the buckled rod to its mirror image: the minimum-energy path from u to −u by the
     string method (:func:`mtlib.methods.full.path.string_method`, started from the wave sliding by half a
     wavelength), its saddle refined to ``tol`` in equilibrium mode (Morse index on the reported grid, expected 1),
     and the barrier E(saddle) − E(ground) with its error. ``time_limit`` (s, default none): the wall-time budget of
     the whole computation, shared by the ground state's solve, the string method (checked at every image's gradient)
-    and the saddle's refinement; past it what was found is returned with ``budget_exhausted=True``.
+    and the saddle's refinement; past it what was found is returned with ``budget_exhausted=True``. ``length`` and
+    ``far_end``: the rod, as for :func:`states`.
 
     >>> b = barrier(2.5, 0.1, 1.0, tol=1e-3, images=13)
     >>> b.saddle.info["morse_index"], round(b.height, 3), b.height_error < 1e-4
@@ -407,8 +426,9 @@ def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, t
     deadline = None if time_limit is None else t0 + check_time_limit(time_limit)
     if isinstance(images, bool) or not isinstance(images, int) or not 5 <= images <= 101:
         raise ValueError(f"parameter images={images!r} is out of range; allowed: an integer from 5 to 101")
-    params = _params(phi, eps, eta, medium, us, geometric, medium_params, reserved=("images",))
-    ground = solve_full(params, tol=tol, **_budget(deadline))
+    params = _params(phi, eps, eta, medium, us, geometric, medium_params, reserved=("images", "length", "far_end"))
+    scene = _scene(length, far_end)
+    ground = solve_full(params, tol=tol, **scene.options(), **_budget(deadline))
     if ground.info.get("state") != "buckled":
         raise ValueError(f"load phi={params.phi} does not buckle the rod (the straight rod is the only state): "
                          "no barrier between buckled states; raise phi above the onset load "
@@ -424,14 +444,14 @@ def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, t
 
     if deadline is not None and (_out_of_time(deadline) or ground.info.get("budget_exhausted")):
         return cut_short("in the ground state's solve")
-    d, onset = _start_grid(params, tol)
+    d, onset = _start_grid(params, tol, scene)
     ya = newton_minimise(d, resample(ground.x, ground.u, d), check_stability=False, **_budget(deadline))["y"]
     try:
         path = string_method(d if deadline is None else _Timed(d, deadline), ya, -ya, images=images,
                              initial_path=_sliding_wave(d, params, onset, images))
     except DeadlinePassed:
         return cut_short("in the string method (no saddle yet)")
-    saddle = _refine(params, d, path["saddle"], tol, deadline)
+    saddle = _refine(params, d, path["saddle"], tol, deadline, scene)
     if saddle is None:
         return cut_short("before the saddle's refinement", path)
     height = saddle.energy - ground.energy
@@ -451,6 +471,8 @@ def _sliding_wave(d: Discretisation, params: Params, onset, images):
     out = []
     for s in np.linspace(0.0, 1.0, images):
         u = prof["A"] * np.sin(prof["theta"] - s * math.pi)
-        u[[0, -1]] = 0.0
-        out.append(u[1:-1])
+        if d.problem == "symmetric":  # pushed at both ends: the mirror image at the far end
+            u = u + u[::-1]
+        u[0] = 0.0
+        out.append(d.unknowns(u))
     return np.array(out)

@@ -60,6 +60,7 @@ class InlineExecutor(cf.Executor):
     """Runs each task at submit time, in this process (workers=1: no pickling, no start-up)."""
 
     def submit(self, fn, *args, **kwargs):
+        """Run ``fn`` now; a future that holds its result or its exception."""
         fut = cf.Future()
         try:
             fut.set_result(fn(*args, **kwargs))
