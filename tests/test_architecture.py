@@ -115,11 +115,15 @@ def test_no_method_name_outside_its_declaration():
 
 
 def test_no_function_over_80_lines():
+    """Over 80 lines of code (the docstring not counted: the public entry points carry numpydoc sections)."""
     long = []
     for name, path in _modules().items():
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-                n = node.end_lineno - node.lineno + 1
+                body = node.body
+                documented = isinstance(body[0], ast.Expr) and isinstance(getattr(body[0], "value", None), ast.Constant)
+                doc = body[0].end_lineno - body[0].lineno + 1 if documented else 0
+                n = node.end_lineno - node.lineno + 1 - doc
                 if n > 80:
                     long.append(f"{name}.{node.name} ({n} lines)")
     assert not long, "functions over 80 lines: " + ", ".join(long)

@@ -17,6 +17,7 @@ from functools import lru_cache
 from ..model import Params, check_points_per_wavelength
 from . import registry
 from .registry import held_to_tol
+from .registry import USE_FULL
 from .conditions import coupled, first, quartic_first_term, stiffening
 from .variational import POINTS_PER_WAVELENGTH, sampled_solution, straight_ansatz
 
@@ -29,18 +30,10 @@ TRUNCATION_SAFETY = 10.0
 
 @lru_cache(maxsize=1)
 def _asymptotic_kernels():
-    import sympy as sp
+    from ..symbolic.asymptotics import asymptotic_functions
 
-    import mtlib.model as model
-
-    import mtlib.symbolic as symbolic
-
-    res = symbolic.asymptotic_results()
-    args = (model.phi, model.eps, model.eta)
-    fns = [sp.lambdify(args, res[k], "numpy") for k in ("Lambda", "psi", "phi_c")]
-    corr = symbolic.first_order_corrections()
-    first = [sp.lambdify(args, corr[k], "numpy") for k in ("Lambda", "psi", "q")]
-    return fns, first
+    f = asymptotic_functions("numpy")
+    return [f[k] for k in ("Lambda", "psi", "phi_c")], [f[f"first_{k}"] for k in ("Lambda", "psi", "q")]
 
 
 @held_to_tol
@@ -112,7 +105,7 @@ def _below_threshold(params: Params, t0: float, phi_c: float, eta: float):
     sol = straight_ansatz(params, NAME, t0, phi_c,
                           f"phi={params.phi} <= phi_c={phi_c:.6g}: the formulas predict a straight rod, but the "
                           "continuum buckles from phi = 2; error_estimate is the amplitude and energy they give "
-                          "with the threshold at 2 (use method='newton' for the state)")
+                          f"with the threshold at 2 ({USE_FULL} for the state)")
     beyond = 1.0 + _beyond_quartic(params, psi, params.eta_effective)  # a medium other than its u⁴ truncation
     sol.error_estimate.update(amplitude=psi * beyond, envelope_prefactor=psi * beyond, energy=abs(energy) * beyond)
     return sol

@@ -5,6 +5,7 @@ Each registered method's ``supports`` combines these, so a refusal reads the sam
 from __future__ import annotations
 
 from ..model import Params
+from .registry import USE_FULL
 from ..symbolic import asymptotic_eta
 
 
@@ -40,7 +41,7 @@ def quartic_first_term(params: Params, method: str) -> str | None:
         return params.medium_type.supercritical(params)
     c, p = lead
     return (f"method {method!r} is built on a quartic first nonlinear term (η u⁴/4); medium {params.medium!r} "
-            f"starts with {c:.4g}*|u|**{p:g}: use method='newton' (any medium), see mtlib.describe")
+            f"starts with {c:.4g}*|u|**{p:g}: {USE_FULL} (any medium), see mtlib.describe")
 
 
 def coupled(params: Params, method: str) -> str | None:
@@ -56,7 +57,7 @@ def polynomial_up_to_quartic(params: Params, method: str) -> str | None:
     if params.medium_type.is_polynomial(4):
         return None
     return (f"method {method!r} needs a medium polynomial of degree <= 4 in u (the ansatz energy "
-            f"is then a2 ψ² + a4 ψ⁴); medium {params.medium!r} is not: use method='newton'")
+            f"is then a2 ψ² + a4 ψ⁴); medium {params.medium!r} is not: {USE_FULL}")
 
 
 def polynomial(params: Params, method: str) -> str | None:
@@ -67,7 +68,7 @@ def polynomial(params: Params, method: str) -> str | None:
         return None
     why = ("with the geometric shortening (expanded to fourth order) a polynomial of degree <= 4" if params.geometric
            and params.medium_type.is_polynomial(64) else "a polynomial medium (its ansatz energy is then in closed form)")
-    return f"method {method!r} needs {why}; medium {params.medium!r} is not: use method='newton'"
+    return f"method {method!r} needs {why}; medium {params.medium!r} is not: {USE_FULL}"
 
 
 def first(*reasons) -> str | None:

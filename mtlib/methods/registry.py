@@ -32,6 +32,8 @@ __all__ = ["Method", "register", "unregister", "get", "names", "solve"]
 _REGISTRY: dict[str, "Method"] = {}
 #: the method ``solve`` uses when none is named: the full numerics with the exact banded Newton
 DEFAULT = "newton"
+#: what a refusal by a reduced model tells the user to do instead (every medium and scene the full numerics treat)
+USE_FULL = f"use method={DEFAULT!r}"
 _LOADED = False
 
 
@@ -215,7 +217,7 @@ def hold_to_tol(sol, tol: float, fields=None) -> None:
     field = max((k for k in fields if values[k] and math.isfinite(sol.error_estimate.get(k, math.nan))),
                 key=lambda k: sol.error_estimate[k] / abs(values[k]))
     family = get(sol.method).family if sol.method in _REGISTRY else "full"
-    hint = (f"the {sol.method} model's own error, which no setting of it removes: use method='{DEFAULT}' for a result "
+    hint = (f"the {sol.method} model's own error, which no setting of it removes: {USE_FULL} for a result "
             "to tol, or raise tol" if family == "reduced" else "refine (lower spacing, raise max_length) or raise tol")
     sol.status = ABOVE_TOL
     note = f"estimated relative error {worst:.2g} (in {field}) exceeds tol={tol:g}: {hint}"

@@ -26,6 +26,7 @@ from ..analysis import profile as analysis
 from ..model import Params, check_grid, check_points_per_wavelength
 from . import registry
 from .registry import held_to_tol
+from .registry import USE_FULL
 from .conditions import coupled, first, polynomial, stiffening
 from .solution import Solution
 
@@ -208,7 +209,7 @@ def _solve(params: Params, tol, points_per_wavelength, guess) -> Solution:
                                        geometric=params.geometric, extra=extra)
     except ValueError as exc:
         raise ValueError(f"variational method failed at phi={params.phi}, eps={params.eps}, eta={eta}: {exc}; "
-                         "move phi further above 2 or use method='newton'") from None
+                         f"move phi further above 2 or {USE_FULL}") from None
     info = {"psi": best["psi"], "Lambda": best["Lambda"], "q": best["q"], "onset_load": onset}
     return sampled_solution(params, NAME, best["psi"], best["Lambda"], best["q"], best["energy"], tol,
                             points_per_wavelength, info, t0, parameter_error=_parameter_error(params, eta, best))
@@ -238,7 +239,7 @@ def _solve_polynomial(params: Params, tol, ppw, t0, onset) -> Solution:
     try:
         energy, gradient = _ansatz_kernel()(params.medium, params.geometric)
     except BudgetError as exc:
-        raise BudgetError(f"{exc}; or use method='newton', which needs no closed form") from None
+        raise BudgetError(f"{exc}; or {USE_FULL}, which needs no closed form") from None
     pars = tuple(params.parameter(n) for n in energy.args[3:])
     st = adiabatic_state(params)  # the local wave's amplitude at the load and its e-folding length
     z = [math.log(float(st.A[0])), math.log(st.length_to(math.exp(-1))), 1.0]
@@ -260,7 +261,7 @@ def _solve_polynomial(params: Params, tol, ppw, t0, onset) -> Solution:
             z = z + step
     if not (np.all(np.isfinite(z)) and np.all(np.linalg.eigvalsh(0.5 * (H + H.T)) > 0)):
         raise ValueError(f"variational method found no minimum of the ansatz energy for medium {params.medium!r}; "
-                         "use method='newton'")
+                         f"{USE_FULL}")
     psi, lam, q = math.exp(z[0]), math.exp(z[1]), float(z[2])
     info = {"psi": psi, "Lambda": lam, "q": q, "onset_load": onset}
     return sampled_solution(params, NAME, psi, lam, q, f(z), tol, ppw, info, t0,

@@ -25,11 +25,12 @@ import numbers
 import os
 import struct
 from dataclasses import dataclass
+from dataclasses import fields as dataclass_fields
 
 from .energy import PARAMETER_SYMBOLS
 from .medium import Medium, parse
 
-__all__ = ["Params", "check_number", "check_tol", "check_grid", "check_points_per_wavelength", "MAGNITUDE", "PHI_MAX", "US_RANGE", "TOL_MIN",
+__all__ = ["Params", "PARAMETER_FIELDS", "NUMERIC_PARAMETERS", "check_number", "check_tol", "check_grid", "check_points_per_wavelength", "MAGNITUDE", "PHI_MAX", "US_RANGE", "TOL_MIN",
            "MAX_GRID_POINTS"]
 
 #: every parameter's magnitude lies in [1/MAGNITUDE, MAGNITUDE] (or is 0 where allowed): see the module docstring
@@ -228,7 +229,11 @@ class Params:
         return cls(**fields, medium_params=own)
 
 
-_FIELDS = ("phi", "eps", "eta", "medium", "us", "geometric")
+#: the fields of :class:`Params` that a caller gives by name (its own parameters go in ``medium_params``)
+PARAMETER_FIELDS = tuple(f.name for f in dataclass_fields(Params) if f.name != "medium_params")
+#: of those, the numbers (what a continuation or a sweep axis can vary)
+NUMERIC_PARAMETERS = tuple(n for n in PARAMETER_FIELDS if n not in ("medium", "geometric"))
+_FIELDS = PARAMETER_FIELDS
 
 
 def _own_values(medium: str, given) -> tuple:

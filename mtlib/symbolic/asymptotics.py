@@ -22,7 +22,8 @@ from .ansatz_terms import cached, energy_coefficients, energy_terms, memory_cach
 from .integrals import Lambda, a, ansatz_boundary_value, psi, q, shortening_cross_integral
 
 __all__ = ["threshold", "threshold_series", "leading_order_energy", "leading_order_minimum", "asymptotic_results",
-           "first_order_corrections", "geometric_correction", "stiffening_identity", "asymptotic_eta"]
+           "first_order_corrections", "geometric_correction", "stiffening_identity", "asymptotic_eta",
+           "asymptotic_functions"]
 
 
 def threshold() -> sp.Expr:
@@ -252,9 +253,23 @@ def stiffening_identity() -> dict[str, sp.Expr]:
     return dict(memory_cached("stiffening_identity", (W,), compute))
 
 
-@lru_cache(maxsize=1)
-def _eta_geometric_function():
-    return sp.lambdify((phi, eps, eta), asymptotic_results()["eta_geometric"], modules="math")
+@lru_cache(maxsize=4)
+def asymptotic_functions(modules: str = "math") -> dict:
+    """The asymptotic results as functions of (φ, ε, η), lambdified once with ``modules`` ("math" for scalars,
+    "numpy" for arrays): ``Lambda``, ``psi``, ``phi_c``, ``eta_geometric`` and the first-order corrections
+    ``first_Lambda``, ``first_psi``, ``first_q``.
+
+    >>> round(asymptotic_functions()["Lambda"](2.5, 0.1, 1.0), 6)
+    10.954451
+    """
+    from ..cache import check_lambdify_names
+
+    res, corr = asymptotic_results(), first_order_corrections()
+    exprs = {**{k: res[k] for k in ("Lambda", "psi", "phi_c", "eta_geometric")},
+             **{f"first_{k}": corr[k] for k in ("Lambda", "psi", "q")}}
+    args = (phi, eps, eta)
+    check_lambdify_names(args, list(exprs.values()))
+    return {k: sp.lambdify(args, e, modules=modules) for k, e in exprs.items()}
 
 
 def asymptotic_eta(params) -> float:
@@ -274,4 +289,4 @@ def asymptotic_eta(params) -> float:
         raise ValueError(f"medium {params.medium!r} has no u**4 term (eta_effective = 0): with geometric=True the "
                          "asymptotic eta + phi_c/2 (phi_c = 2 + eps/(3 eta)) is undefined; allowed: a medium with a "
                          "u**4 term, or geometric=False")
-    return float(_eta_geometric_function()(params.phi, params.eps, value))
+    return float(asymptotic_functions()["eta_geometric"](params.phi, params.eps, value))

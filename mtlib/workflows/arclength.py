@@ -45,13 +45,14 @@ from ..methods.full.solve import check_time_limit
 from ..methods.full.stability import lowest_eigenpairs, morse_index, onset_load
 from ..methods.registry import split_medium_parameters
 from ..model import Params, check_grid, parse
+from ..model.params import NUMERIC_PARAMETERS
 from ..model.energy import u as U
 from ..model.scene import Scene
 
 __all__ = ["branch", "ArcBranch", "snap_barrier", "SnapBarrier"]
 
 #: the model's parameters a branch can follow (besides a medium's own)
-MODEL_PARAMETERS = ("phi", "eps", "eta", "us")
+MODEL_PARAMETERS = NUMERIC_PARAMETERS
 
 
 @dataclass
@@ -90,20 +91,55 @@ TIME_LIMIT_STOP = "time limit reached"
 def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quartic", us=None, initial=None,
            length=None, far_end=None, spacing=0.1, ds=0.02, ds_max=None, max_points=200, bounds=None, time_limit=None,
            **medium_params) -> ArcBranch:
-    """Follow the buckled branch in ``parameter`` from ``start`` towards ``stop`` (see the module docstring).
+    """Follow the buckled branch in ``parameter`` from ``start`` towards ``stop``, through folds (see the module
+    docstring), on the grids h, 2h and 4h: the folds are located exactly on each and extrapolated, with their error.
 
-    The problem is given as for :func:`mtlib.solve` (the followed parameter's own keyword may be omitted);
-    ``initial`` = (x, u) a start profile (else the lowest stable buckled state Newton finds from a few
-    amplitudes), or ``"straight"`` (``parameter="phi"``): start on the straight rod and switch, at its onset on the
-    grid (the branch point), onto the branch that bifurcates there (``start`` then only bounds the range); ``length`` the
-    rod (required for a medium without a positive quartic term) and ``far_end`` its far end (as for :func:`mtlib.solve`:
-    "hinged", "clamped", "free", "loaded"), ``spacing`` h;
-    ``ds`` the first arclength step and ``ds_max`` its cap (default 5·ds); the first step goes from ``start`` towards
-    ``stop``, and the branch is followed while the parameter stays within
-    ``bounds`` (default: between start and stop; wider, to follow it back past start after a fold). ``time_limit`` (s,
-    default none): the wall-time budget, checked at every corrector step (each builds the grid's discretisation) and
-    before every further run and onset; past it the branch followed so far is returned, ``stop`` =
-    ``TIME_LIMIT_STOP``, ``budget_exhausted=True`` (the coarser grids not run give the folds no error, NaN).
+    Parameters
+    ----------
+    parameter : str
+        What is followed: "phi", "eps", "eta", "us" or a medium's own parameter.
+    start, stop : float
+        The first value, and the value the first step heads for.
+    phi, eps, eta, medium, us, **medium_params
+        The problem, as for :func:`mtlib.solve` (the followed parameter's own keyword may be omitted).
+    initial : (x, u) or "straight", optional
+        A start profile (default: the lowest stable buckled state Newton finds from a few amplitudes), or "straight"
+        (``parameter="phi"``): start on the straight rod and switch, at its onset on the grid (the branch point), onto
+        the branch that bifurcates there (``start`` then only bounds the range).
+    length, far_end : optional
+        The rod, as for :func:`mtlib.solve` ("hinged", "clamped", "free", "loaded"); a length is required for a medium
+        without a positive quartic term.
+    spacing : float
+        The finest grid's h.
+    ds, ds_max : float
+        The first arclength step and its cap (default 5·ds).
+    max_points : int
+        At most this many points on each grid.
+    bounds : (low, high), optional
+        Follow while the parameter stays within these (default: between start and stop; wider, to follow it back past
+        start after a fold).
+    time_limit : float, optional
+        The wall-time budget (s), checked at every corrector step and before every further run and onset; default
+        none.
+
+    Returns
+    -------
+    ArcBranch
+        The points of the finest grid (parameter, energy, max|u|, Morse index), ``folds`` (each extrapolated with its
+        error), ``stability_changes``, ``branch_point`` with its error, ``stop`` (why it ended), ``messages``; past the
+        budget, the branch so far with ``stop = TIME_LIMIT_STOP`` and ``budget_exhausted=True`` (the coarser grids not
+        run give the folds no error, NaN).
+
+    Raises
+    ------
+    ValueError
+        A bad parameter, range, start profile or rod.
+
+    Examples
+    --------
+    >>> b = branch("phi", 2.5, 2.6, eps=0.1, eta=1.0, length=40.0, max_points=3)
+    >>> b.points[0]["lam"], b.points[0]["morse_index"], b.stop
+    (2.5, 0, 'max_points')
     """
     t0 = time.perf_counter()
     deadline = None if time_limit is None else t0 + check_time_limit(time_limit)

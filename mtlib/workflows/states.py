@@ -116,14 +116,42 @@ class States(list):
 
 def states(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, tol=1e-4, n_max=6, time_limit=None,
            length=None, far_end=None, **medium_params) -> States:
-    """The distinct equilibria at (phi, eps, eta, medium, ...) (see the module docstring); ``n_max`` bounds the
-    number of states searched for (the straight rod not counted). ``time_limit`` (s, default none: each refinement
-    then has the full numerics' own default budget): the whole search's wall-time budget, checked between Newton runs
-    and passed to each refinement (and its Morse eigen-solve); when it runs out the states found and refined so far
-    are returned with ``budget_exhausted=True`` and a ``message``. ``length`` and ``far_end`` give the rod as for
-    :func:`mtlib.solve` (:class:`mtlib.model.scene.Scene`): on a rod of given length every state of that rod is kept,
-    however loud its far end (without one, states that lean on the far end are set aside as modes of the finite
-    domain). Bad parameters raise ValueError as in :func:`mtlib.solve`."""
+    """The distinct equilibria at one point of the problem, lowest energy first (see the module docstring).
+
+    Parameters
+    ----------
+    phi, eps, eta, medium, us, geometric, **medium_params
+        The problem, as for :func:`mtlib.solve`.
+    tol : float
+        The target relative accuracy of each state's refinement by the full numerics.
+    n_max : int
+        At most this many states are searched for (1 to 20; the straight rod not counted).
+    time_limit : float, optional
+        The whole search's wall-time budget (s), checked between Newton runs and passed to each refinement (and its
+        Morse eigen-solve); default none (each refinement has the full numerics' own default budget).
+    length, far_end : optional
+        The rod, as for :func:`mtlib.solve` (:class:`mtlib.model.scene.Scene`). On a rod of given length every state
+        of that rod is kept, however loud its far end; without one, states that lean on the far end are set aside as
+        modes of the finite domain.
+
+    Returns
+    -------
+    States
+        A list of Solutions (each with ``info["morse_index"]``, ``info["index_certain"]``, ``info["eigenvalues"]``)
+        and what the search saw (``domain_modes``, ``left_root``, ``found_on_start_grid``, ``undecided_starts``); when
+        the budget ran out, ``budget_exhausted=True`` and a ``message`` (the list then depends on the machine's speed).
+
+    Raises
+    ------
+    ValueError
+        A bad parameter, as :func:`mtlib.solve` raises it.
+
+    Examples
+    --------
+    >>> found = states(2.5, 0.1, 1.0, n_max=2)
+    >>> [s.info["morse_index"] for s in found], round(found[0].energy, 5)
+    ([0, 1], -0.2203)
+    """
     t0 = time.perf_counter()
     check_tol(tol)
     deadline = None if time_limit is None else t0 + check_time_limit(time_limit)
@@ -409,14 +437,40 @@ class Barrier:
 
 def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, tol=1e-4, images=21, time_limit=None,
             length=None, far_end=None, **medium_params) -> Barrier:
-    """How hard it is to flip the buckled rod to its mirror image: the minimum-energy path from u to −u by the
-    string method (:func:`mtlib.methods.full.path.string_method`, started from the wave sliding by half a
-    wavelength), its saddle refined to ``tol`` in equilibrium mode (Morse index on the reported grid, expected 1),
-    and the barrier E(saddle) − E(ground) with its error. ``time_limit`` (s, default none): the wall-time budget of
-    the whole computation, shared by the ground state's solve, the string method (checked at every image's gradient)
-    and the saddle's refinement; past it what was found is returned with ``budget_exhausted=True``. ``length`` and
-    ``far_end``: the rod, as for :func:`states`.
+    """How hard it is to flip the buckled rod to its mirror image: the minimum-energy path from u to −u and its saddle.
 
+    The path is found by the string method (:func:`mtlib.methods.full.path.string_method`, started from the wave
+    sliding by half a wavelength); its saddle is refined to ``tol`` in equilibrium mode (Morse index on the reported
+    grid, expected 1).
+
+    Parameters
+    ----------
+    phi, eps, eta, medium, us, geometric, **medium_params
+        The problem, as for :func:`mtlib.solve` (it must buckle: phi above the onset).
+    tol : float
+        The target relative accuracy of the ground state and of the saddle.
+    images : int
+        The string's images (5 to 101).
+    time_limit : float, optional
+        The wall-time budget (s) of the whole computation, shared by the ground state's solve, the string method
+        (checked at every image's gradient) and the saddle's refinement; default none.
+    length, far_end : optional
+        The rod, as for :func:`states`.
+
+    Returns
+    -------
+    Barrier
+        ``ground``, ``saddle`` (Solutions), ``height`` = E(saddle) − E(ground) with ``height_error`` (the sum of the two
+        energies' estimates), the path (``path_arclength``, ``path_energy``), ``string_converged``; past the budget
+        what was found, with ``budget_exhausted=True`` and a ``message``.
+
+    Raises
+    ------
+    ValueError
+        A bad parameter, or a load that does not buckle the rod.
+
+    Examples
+    --------
     >>> b = barrier(2.5, 0.1, 1.0, tol=1e-3, images=13)
     >>> b.saddle.info["morse_index"], round(b.height, 3), b.height_error < 1e-4
     (1, 0.119, True)

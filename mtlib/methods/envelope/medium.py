@@ -6,6 +6,7 @@ import math
 import numpy as np
 
 from ...model import Params
+from ..registry import USE_FULL
 from .kernels import geometric_share
 
 __all__ = ["effective_eta", "MIN_PROFILE_SCALE", "eta_profile_of"]
@@ -38,7 +39,7 @@ def effective_eta(params: Params):
         eta = eta_geo if params.medium_type.is_polynomial(4) else eta + geometric_share(params)
     if not (math.isfinite(eta) and eta > 0):
         raise ValueError(f"method 'envelope' needs an effective eta > 0 (a stiffening medium); medium "
-                         f"{params.medium!r} has eta_effective={eta}: use method='newton'")
+                         f"{params.medium!r} has eta_effective={eta}: {USE_FULL}")
     return eta, "; ".join(notes)
 
 
@@ -70,7 +71,7 @@ def eta_profile_of(params: Params, profile, length: float, lam: float):
     if not (params.medium_type.is_polynomial(4) and "eta" in map(str, params.medium_type.parameters)) \
             or params.geometric:
         raise ValueError("method 'envelope' takes a profile of the quartic medium's eta only (here the medium is "
-                         f"{params.medium!r}{', geometric' if params.geometric else ''}): use method='newton'")
+                         f"{params.medium!r}{', geometric' if params.geometric else ''}): {USE_FULL}")
     x = np.linspace(0.0, length, max(2001, int(length / 0.05)))
     eta = profile_values(params, profile, x, {"eta"})["eta"]
     slope = np.abs(np.gradient(eta, x))
@@ -78,6 +79,6 @@ def eta_profile_of(params: Params, profile, length: float, lam: float):
     if scale < MIN_PROFILE_SCALE:
         raise ValueError(f"profile eta={profile['eta']!r} varies over |eta/eta'| = {scale:.3g} somewhere on the rod, "
                          f"faster than the envelope model is measured to hold (|eta/eta'| >= {MIN_PROFILE_SCALE:g}): "
-                         "use method='newton'")
+                         f"{USE_FULL}")
     text = profile["eta"]
     return lambda X: profile_values(params, {"eta": text}, X, {"eta"})["eta"]

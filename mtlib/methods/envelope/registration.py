@@ -4,6 +4,7 @@ from __future__ import annotations
 from ...model import Params
 from .. import registry
 from ..conditions import coupled, first, stiffening
+from ..registry import USE_FULL
 from .solve import NAME, solve_envelope
 
 
@@ -18,7 +19,7 @@ def _exponential_or_finite_tail(params: Params) -> str | None:
         return None
     return (f"method {NAME!r} needs a first nonlinear term c|u|^p with p >= 4; medium {params.medium!r} starts with "
             f"{c:.4g}*|u|**{p:g}, whose force decays algebraically (P - 2 ~ x**(-2/(beta-1)), see mtlib derive "
-            "--medium): use method='newton'")
+            f"--medium): {USE_FULL}")
 
 
 def _scenes(scene) -> str | None:

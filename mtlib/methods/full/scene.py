@@ -18,6 +18,7 @@ from scipy.linalg import lapack
 
 from ...model import Params, check_grid, check_tol
 from ...symbolic import asymptotic_eta
+from ...symbolic.asymptotics import asymptotic_functions
 from ..adiabatic import adiabatic_state
 from ..conditions import quartic_leading
 from .discretisation import Discretisation
@@ -37,19 +38,6 @@ ERROR_CONSTANT = 7e-3
 REACH_OFFSET, REACH_RATE = 2.5, 1.6
 #: the far end is quiet when (max|u| there / max|u|)^DOMAIN_POWER <= tol (energy and max|u| change by about its square)
 DOMAIN_POWER = 2.0
-
-
-@lru_cache(maxsize=1)
-def _asymptotic_functions():
-    """Lambdified asymptotic formulas of ``mtlib.symbolic`` (Λ, ψ, φc)."""
-    import sympy as sp
-
-    import mtlib.model as M
-    from ...symbolic import asymptotic_results
-
-    res = asymptotic_results()
-    args = (M.phi, M.eps, M.eta)
-    return {k: sp.lambdify(args, res[k], modules="math") for k in ("Lambda", "psi", "phi_c")}
 
 
 def asymptotic_estimates(params: Params) -> dict:
@@ -74,7 +62,7 @@ def asymptotic_estimates(params: Params) -> dict:
         st = adiabatic_state(params)
         return {"Lambda": st.length_to(math.exp(-1)), "psi": float(st.A[0]), "phi_c": 2.0, "eta": math.nan,
                 "adiabatic": True}
-    f = _asymptotic_functions()
+    f = asymptotic_functions()
     eta = asymptotic_eta(params)
     if params.eps == 0:
         lam, phic = math.inf, 2.0

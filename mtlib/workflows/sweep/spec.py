@@ -13,8 +13,10 @@ import re
 import reprlib
 from dataclasses import asdict, dataclass, field
 
+from ...model.params import PARAMETER_FIELDS
+
 #: the parameters of mtlib.solve a sweep point may set (everything else is a solver option)
-POINT_PARAMETERS = ("phi", "eps", "eta", "medium", "us", "geometric", "tol")
+POINT_PARAMETERS = PARAMETER_FIELDS + ("tol",)
 #: the most points a sweep (and any one axis) may have: 1e5 records are ~1 GB of JSON at most, and a
 #: `{"linspace": [a, b, 1e9]}` is refused before it allocates 7.5 GB
 MAX_POINTS = 100_000
