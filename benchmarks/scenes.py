@@ -61,7 +61,7 @@ def scene_costs(repeat: int):
 
 def far_end(repeat: int):
     base = dict(phi=2.5, eps=0.01, eta=1.0, stretch_modulus=MU_MT)
-    runs = [("spring (default)", {})] + [(f"held at L = {L:g}", dict(problem="clamped_end", length=L))
+    runs = [("spring (default)", {})] + [(f"held at L = {L:g}", dict(far_end="clamped", length=L))
                                         for L in (451.0, 1000.0, 2000.0, 4000.0)]
     rows, ref = [], None
     for name, extra in runs:

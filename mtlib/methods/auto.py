@@ -24,7 +24,7 @@ finds the straight state, or its error estimate — its own (a reduced model's o
 estimate), raised to the measured model error where that is larger — exceeds ``tol`` in one of ``fields``, the next
 is tried: a result auto calls ``converged`` carries estimates within ``tol``.
 Outside the measured range (δ, ε/η), for another medium, the geometric nonlinearity, ``eps = 0``, or any
-solver option (``problem=``, ``spacing=``, ...), and when no candidate is predicted to meet ``tol``, auto
+solver option or scene (``far_end=``, ``spacing=``, ...), and when no candidate is predicted to meet ``tol``, auto
 runs ``newton`` at ``tol`` itself (its refinement estimate is then the error it carries) and says so.
 
 **Result.** The :class:`~mtlib.methods.solution.Solution` of the method that ran, with ``method`` its real name

@@ -173,7 +173,11 @@ def run(method: str, params: Params, *, tol: float = 1e-4, **options):
     why = m.scenes(scene)
     if why:
         raise ValueError(f"method {m.name!r}: {why}")
-    options.update(scene.options())
+    if m.family == "meta":  # it runs other methods: the scene goes on whole (they read it through this function)
+        if not scene.is_default():
+            options["scene"] = scene
+    else:
+        options.update(scene.options())
     _check_keywords(m, options)
     sol = m.run(params, tol=tol, **options)
     _check_strain_limit(sol, m)

@@ -5,8 +5,8 @@ A :class:`Scene` holds the parts of a problem beyond its parameters: the rod's `
 part is the paper's: a semi-infinite, inextensible rod in a uniform medium, pushed at x = 0, so every existing result
 is unchanged. Every method declares which scenes it treats (``Method.scenes``); :func:`mtlib.solve` refuses any other
 with the reason, naming the methods that do. The keywords ``length=``, ``far_end=``, ``stretch_modulus=``,
-``profile=`` of :func:`mtlib.solve` (and the full numerics' own ``problem=``) build it; ``scene=Scene(...)`` passes
-one whole.
+``profile=`` of :func:`mtlib.solve` build it (the older ``problem=`` — one_end, clamped_end, free_end, symmetric — still
+works, with a DeprecationWarning naming its far_end); ``scene=Scene(...)`` passes one whole.
 
 ``far_end``: ``"hinged"`` (u = u'' = 0, held axially), ``"clamped"`` (u = u' = 0, held axially), ``"free"`` (no moment,
 no shear and no axial force: the end moves, and the medium alone holds the rod against its load; needs a ``length``)
@@ -30,6 +30,7 @@ ValueError: far_end='free' needs the rod's length=: a free end's rod is held by 
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 from .params import check_number
@@ -141,6 +142,8 @@ class Scene:
             problem = given.pop("problem")
             if problem not in _PROBLEM_FAR_END:
                 raise ValueError(f"parameter problem={problem!r} is unknown; allowed: {list(_PROBLEM_FAR_END)}")
+            warnings.warn(f"problem={problem!r} is deprecated: give far_end={_PROBLEM_FAR_END[problem]!r} (far_end is "
+                          f"one of {list(FAR_ENDS)})", DeprecationWarning, stacklevel=_caller_level())
             if "far_end" in given and FAR_ENDS.get(given["far_end"]) != problem:
                 raise ValueError(f"problem={problem!r} and far_end={given['far_end']!r} disagree; give one of them")
             if problem != "one_end" or "length" in given:
@@ -148,6 +151,16 @@ class Scene:
         if "length" in given and "far_end" not in given:
             given["far_end"] = "hinged"
         return cls(**given), rest
+
+
+def _caller_level() -> int:
+    """The stack level of the first frame outside mtlib (where a deprecated keyword was written)."""
+    import sys
+
+    frame, level = sys._getframe(1), 1
+    while frame is not None and frame.f_globals.get("__name__", "").split(".")[0] == "mtlib":
+        frame, level = frame.f_back, level + 1
+    return level
 
 
 def profile_values(params, profile: dict, x, allowed) -> dict:

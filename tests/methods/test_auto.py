@@ -115,7 +115,7 @@ def test_scaling_symmetry_same_pick_at_the_same_eps_over_eta():
     (dict(phi=2.5, eps=0.1, eta=1.0, geometric=True), "geometric"),
     (dict(phi=2.5, eps=0.1, medium="stiffening", us=1.4), "medium"),
     (dict(phi=4.5, eps=0.1, eta=1.0), "outside the measured range"),
-    (dict(phi=2.5, eps=0.1, eta=1.0, problem="symmetric"), "option"),
+    (dict(phi=2.5, eps=0.1, eta=1.0, far_end="loaded"), "option"),
 ])
 def test_uncovered_problems_fall_back_to_newton_and_say_so(kw, why):
     r = mtlib.solve(method="auto", tol=1e-2, **kw)

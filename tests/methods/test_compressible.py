@@ -123,7 +123,7 @@ def test_bad_stretch_modulus_is_refused(bad):
         mtlib.solve(phi=2.5, eps=EPS, eta=1.0, stretch_modulus=bad)
 
 
-@pytest.mark.parametrize("kw", [dict(method="variational"), dict(method="envelope"), dict(problem="symmetric")])
+@pytest.mark.parametrize("kw", [dict(method="variational"), dict(method="envelope"), dict(far_end="loaded")])
 def test_unsupported_scenes_are_refused_with_the_reason(kw):
     with pytest.raises(ValueError, match="stretch_modulus"):
         mtlib.solve(phi=2.5, eps=EPS, eta=1.0, stretch_modulus=10.0, **kw)

@@ -1,4 +1,4 @@
-"""A finite rod with a clamped far end (``problem="clamped_end"``): its threshold against the linear theory of
+"""A finite rod with a clamped far end (``far_end="clamped"``): its threshold against the linear theory of
 u'''' + φu'' + u = 0 computed independently (the fundamental matrix of the ODE and the end conditions' determinant, mtlib.analysis.threshold),
 the hinged rod's against min_n (q_n² + 1/q_n²), q_n = nπ/L; the crossover to the semi-infinite threshold 2; and
 the buckled solve, second order and equal to the hinged rod's once the far end is quiet."""
@@ -42,18 +42,18 @@ def test_the_threshold_falls_to_the_semi_infinite_two_and_clamping_raises_it():
 
 def test_a_long_rod_does_not_feel_how_its_far_end_is_held():
     a = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, tol=1e-6)
-    b = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, tol=1e-6, problem="clamped_end")
+    b = mtlib.solve(phi=2.5, eps=0.1, eta=1.0, tol=1e-6, far_end="clamped")
     assert abs(a.energy - b.energy) <= a.error_estimate["energy"] + b.error_estimate["energy"]
 
 
 def test_a_rod_of_a_few_decay_lengths_does_and_stays_second_order():
-    s = {p: mtlib.solve(phi=2.5, eps=0.1, eta=1.0, tol=1e-6, problem=p, length=40.0, observed_order=True)
-         for p in ("one_end", "clamped_end")}
+    s = {p: mtlib.solve(phi=2.5, eps=0.1, eta=1.0, tol=1e-6, far_end=p, length=40.0, observed_order=True)
+         for p in ("hinged", "clamped")}
     assert all(x.converged for x in s.values())
-    assert abs(s["clamped_end"].info["observed_order"] - 2.0) < 0.1
+    assert abs(s["clamped"].info["observed_order"] - 2.0) < 0.1
     # the far end is felt: the two rods differ by far more than their errors (a given length is the rod's own: the
     # estimate is the grid part alone)
-    diff = abs(s["clamped_end"].energy - s["one_end"].energy)
+    diff = abs(s["clamped"].energy - s["hinged"].energy)
     assert all(x.info["levels"]["domain_error"]["energy"] == 0.0 for x in s.values())
     assert diff > 10 * sum(x.error_estimate["energy"] for x in s.values())
 

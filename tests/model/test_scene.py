@@ -13,11 +13,19 @@ KW = dict(phi=2.5, eps=0.1, eta=1.0, tol=1e-3)
 
 def test_keywords_problem_and_scene_describe_the_same_rod():
     a = mtlib.solve(**KW, length=60.0, far_end="clamped")
-    b = mtlib.solve(**KW, problem="clamped_end", length=60.0)
+    with pytest.warns(DeprecationWarning, match="give far_end='clamped'"):  # the old spelling, for one release
+        b = mtlib.solve(**KW, problem="clamped_end", length=60.0)
     c = mtlib.solve(**KW, scene=Scene(length=60.0, far_end="clamped"))
     assert a.info["problem"] == "clamped_end" and a.energy == b.energy == c.energy
     d = mtlib.solve(**KW)  # the default scene: the paper's semi-infinite rod, every result unchanged
-    assert mtlib.solve(**KW, scene=Scene()).energy == d.energy == mtlib.solve(**KW, problem="one_end").energy
+    with pytest.warns(DeprecationWarning, match="give far_end='hinged'"):
+        assert mtlib.solve(**KW, scene=Scene()).energy == d.energy == mtlib.solve(**KW, problem="one_end").energy
+
+
+def test_the_deprecation_names_the_line_that_wrote_problem():
+    with pytest.warns(DeprecationWarning) as record:
+        mtlib.solve(**KW, problem="symmetric", length=60.0)
+    assert record[0].filename == __file__
 
 
 @pytest.mark.parametrize("kw, match", [
@@ -34,6 +42,7 @@ def test_keywords_problem_and_scene_describe_the_same_rod():
     (dict(stretch_modulus=0.0), "stretch_modulus"),
     (dict(profile="eta=2"), "must be a dict"),
 ])
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")  # problem=, the old spelling of far_end=
 def test_bad_scenes_are_refused_with_what_to_change(kw, match):
     with pytest.raises(ValueError, match=match):
         mtlib.solve(**KW, **kw)
