@@ -141,8 +141,9 @@ _WALL = re.compile(r"(wall_time_s\W*)[-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
 
 
 def _drop_wall(obj):
+    """The JSON without its wall times and its schema_version (a key the CLI's JSON gained during issue 29)."""
     if isinstance(obj, dict):
-        return {k: _drop_wall(v) for k, v in obj.items() if k != "wall_time_s"}
+        return {k: _drop_wall(v) for k, v in obj.items() if k not in ("wall_time_s", "schema_version")}
     if isinstance(obj, list):
         return [_drop_wall(v) for v in obj]
     return obj

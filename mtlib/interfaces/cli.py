@@ -2,11 +2,13 @@
 
 Bad input prints one line on stderr and exits with status 2; anything unexpected (a bug) one line
 ``mtlib: internal error: <type>: <first line> (please report)`` and status 70 (EX_SOFTWARE), never a traceback. ``--json`` prints strict JSON (RFC 8259):
-a NaN or an infinite number (an unbounded scale, an error estimate a method cannot give) is ``null``.
+a NaN or an infinite number (an unbounded scale, an error estimate a method cannot give) is ``null``. Every
+``--json`` object starts with ``"schema_version"`` (:data:`JSON_SCHEMA`): a reader checks it, and it changes only when a
+field is renamed or removed or changes its meaning (a new field does not change it).
 The interface is described in ``docs/architecture.md``; the physics in ``docs/physics.md``.
 
->>> dumps_strict({"beta": float("inf"), "eta": 1.0, "errors": [float("nan"), 2.0]})
-'{"beta": null, "eta": 1.0, "errors": [null, 2.0]}'
+>>> _json({"beta": float("inf"), "eta": 1.0, "errors": [float("nan"), 2.0]})
+'{"schema_version": 1, "beta": null, "eta": 1.0, "errors": [null, 2.0]}'
 """
 from __future__ import annotations
 
@@ -15,6 +17,15 @@ import sys
 import time
 
 from ..io import dumps_strict
+
+
+#: the version of the ``--json`` objects' layout (the first key of each)
+JSON_SCHEMA = 1
+
+
+def _json(data: dict) -> str:
+    """One ``--json`` object: ``schema_version`` first, then ``data``, strict (NaN and infinities as null)."""
+    return dumps_strict({"schema_version": JSON_SCHEMA, **data})
 
 
 class _Parser(argparse.ArgumentParser):
@@ -27,7 +38,7 @@ def _report(data: dict, as_json: bool, sep: str = ":") -> int:
     """One JSON object (``--json``, strict: NaN and infinities as null) or one aligned ``key: value`` line
     per entry."""
     if as_json:
-        print(dumps_strict(data))
+        print(_json(data))
     else:
         width = max((len(k) for k in data), default=0)
         for k, val in data.items():
@@ -83,7 +94,7 @@ def _cmd_states(args) -> int:
                    time_limit=args.time_limit, length=args.length, far_end=args.far_end, **own)
     rows = found.table()
     if args.json:
-        print(dumps_strict(dict(states=rows, domain_modes=found.domain_modes, found_on_start_grid=found.found_on_start_grid,
+        print(_json(dict(states=rows, domain_modes=found.domain_modes, found_on_start_grid=found.found_on_start_grid,
                           budget_exhausted=found.budget_exhausted, message=found.message)))
         return 0
     for k, r in enumerate(rows):
@@ -105,7 +116,7 @@ def _cmd_branch(args) -> int:
                 branch_point=b.branch_point, branch_point_error=b.branch_point_error, stop=b.stop, length=b.length,
                 spacing=b.spacing, budget_exhausted=b.budget_exhausted)
     if args.json:
-        print(dumps_strict(data))
+        print(_json(data))
         return 0
     print(f"{len(b.points)} points in {b.parameter}; ended: {b.stop}")
     for f in b.folds:
@@ -198,7 +209,7 @@ def _cmd_units(args) -> int:
                          youngs_modulus=args.youngs_modulus, radius=args.radius)
     out = dict(p.pop("scales").summary(), **p)  # SI units throughout (lengths in m, forces in N, moduli in Pa)
     if args.json:
-        print(dumps_strict(out))
+        print(_json(out))
     else:
         for key, (label, scale, unit) in _UNIT_ROWS.items():
             if key in out:

@@ -44,3 +44,16 @@ def test_non_finite_numbers_become_null(value, expected):
     from mtlib.io import dumps_strict as _dumps
 
     assert _strict(_dumps(value)) == expected
+
+
+def test_every_json_object_starts_with_its_schema_version(capsys):
+    from mtlib.interfaces import cli
+
+    for argv in (["solve", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--method", "asymptotic", "--json"],
+                 ["units", "--kappa", "2.2e-23", "--G", "1000", "--json"],
+                 ["states", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--n-max", "1", "--tol", "1e-2", "--json"],
+                 ["branch", "phi", "2.5", "2.6", "--eps", "0.1", "--eta", "1", "--length", "40", "--json"]):
+        assert cli.main(argv) == 0
+        out = capsys.readouterr().out
+        data = json.loads(out)
+        assert list(data)[0] == "schema_version" and data["schema_version"] == cli.JSON_SCHEMA == 1, argv
