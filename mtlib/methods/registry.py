@@ -336,8 +336,8 @@ def split_medium_parameters(medium, keywords: dict, reserved=()) -> tuple[dict, 
 
     A medium whose own parameter is named like an option (:func:`option_names`, and the caller's ``reserved``
     keywords: a workflow's own) is refused: one keyword cannot be both, and either reading would silently drop the
-    other (measured before: ``medium="u**2/2 + time_limit*u**4/4", time_limit=1.0`` took 1.0 for the medium and ran
-    with the default time budget)."""
+    other (``medium="u**2/2 + time_limit*u**4/4", time_limit=1.0`` would give 1.0 to the medium and run with the
+    default time budget)."""
     own_names = set(parse(medium).own_parameters)
     clash = sorted(own_names & (option_names() | set(reserved)))
     if clash:

@@ -10,10 +10,9 @@ ValueError: parameter tol=0.0 is out of range; allowed: 1e-13 <= tol < 1 (a rela
 **Magnitudes.** A double holds 2.2e-308 … 1.8e308, and the package's formulas take up to third powers of the
 parameters in one product (ψ⁴ ∝ (φ/η)², Λ² = 12η/ε, E ∝ φ²Λ/η, η_eff = 2/us²): every parameter's magnitude is
 therefore kept within [1e-100, 1e100] (zero allowed where it means something: φ, ε and a medium's own
-parameters), so that such products stay finite, normal numbers. Measured before these bounds (Fig 1 values
-otherwise): the asymptotic formulas overflowed at η >= 1e160, ε <= 1e-200 and φ >= 1e100; the variational root
-solve failed at ε = 1e308; the envelope model's factorisation was singular at ε = 1e308 and it died with SIGSEGV
-at φ = 1e308. The load has a tighter bound, φ <= 1e6: the buckled wave's wavenumber √(φ/2) is then 700 per ℓ0,
+parameters), so that such products stay finite, normal numbers. Without them (Fig 1 values otherwise) the
+asymptotic formulas overflow at η >= 1e160, ε <= 1e-200 and φ >= 1e100, the variational root solve fails at
+ε = 1e308, and the envelope model's factorisation is singular at ε = 1e308 (at φ = 1e308 it died with SIGSEGV). The load has a tighter bound, φ <= 1e6: the buckled wave's wavenumber √(φ/2) is then 700 per ℓ0,
 far beyond what any of the package's grids resolves (the envelope's Newton stops converging between φ = 1e6 and
 1e10). The strain scale ``us`` is within [1e-50, 1e50] (so that η_eff = 2/us² is within the η range). What a
 scene can hold — its grid against the memory and time budgets — is each method's check (:func:`check_grid`).

@@ -1,4 +1,4 @@
-"""The scene: what the rod is and where it ends, read by every method (issue 17).
+"""The scene: what the rod is and where it ends, read by every method.
 
 A :class:`Scene` holds the parts of a problem beyond its parameters: the rod's ``length`` and its ``far_end``, its
 ``stretch_modulus`` (a compressible rod) and a ``profile`` (medium parameters that vary along the rod). Left out, each

@@ -1,4 +1,4 @@
-"""A compressible rod: what SymPy derives about its axial force (issue 17; docs/physics.md §7d).
+"""A compressible rod: what SymPy derives about its axial force (docs/physics.md §7d).
 
 A rod of stretch modulus μ (``mtlib.model.energy.STRETCH`` = μe²/2, e the compressive strain) carries the axial force P
 with P' = −εv (the medium takes it up) and v' = −(g(u') + P/μ) (shortening plus Hooke's compression). On the straight

@@ -10,7 +10,7 @@ state's :class:`.discretisation.AxialForce` ``af``.
 (True, 2.0)
 
 On 10⁶ points (a band of 13 rows of 2·10⁶ entries, 200 MB) three ways of building it were timed inside the whole
-solve, in fresh processes (benchmarks/band_workspace.py, last at commit 846b974; both tables in RESULTS.md): rows
+solve, in fresh processes (both tables in benchmarks/RESULTS.md, "The Newton band of a large grid"): rows
 written straight into this storage, rows written in C order and copied into it, and both arrays kept as a workspace
 of the thread that every matrix reused. When a solve put 12 matrices on its large grids the workspace took 2.9 s against
 4.6 s, since fresh pages between two matrices cost the kernel page faults. Once the large grids were bridged and

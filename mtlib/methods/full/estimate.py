@@ -115,7 +115,7 @@ def _refinement(run: Run, seq: Sequence, ext, tol, refine, msgs, own_length=Fals
     The domain part estimates the error of cutting the semi-infinite rod at the scene's length. It is zero where the
     length is the rod's own: a free far end (twice as long is another rod), and a ``length`` given by the caller
     (``own_length``: the answer is that finite rod's, and how it would change on a longer one is no error of it;
-    at φ = 2.5, ε = 0.1, η = 1, L = 40 that change was 600 to 3·10⁵ times the actual error). The estimate is then the grid
+    at φ = 2.5, ε = 0.1, η = 1, L = 40 that change is 600 to 3·10⁵ times the actual error). The estimate is then the grid
     part alone, and ``levels`` holds no domain rods."""
     qf, qc = ext["fields"], ext["coarse"]
     nan = {k: math.nan for k in ERROR_FIELDS}
