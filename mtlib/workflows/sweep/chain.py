@@ -30,14 +30,16 @@ def solve_chain(method: str, points: list, options: dict, seed: dict | None = No
     records = []
     for pt in points:
         kwargs = dict(pt["params"], **options)
+        started = {}
         if warm is not None and _is_buckled(prev):
             try:
-                kwargs.update(warm(prev))
+                started = warm(prev)
             except (KeyError, IndexError, TypeError, ValueError):  # a seed read from disk without the fields
                 pass  # a cold start: slower, never wrong
+        kwargs.update(started)
         t0 = time.perf_counter()
         rec = {"version": RECORD_VERSION, "key": pt["key"], "index": pt["index"], "method": method,
-               "params": pt["params"], "options": options, "warm_start": "guess" in kwargs}
+               "params": pt["params"], "options": options, "warm_start": bool(started)}
         try:
             sol = registry.solve(method=method, **kwargs)
             rec.update(status="ok", result=sol.summary())
