@@ -316,6 +316,21 @@ def study_tables(rows) -> tuple[str, str, list]:
     return "\n".join(lines), "\n".join(auto_lines), ratios, ratios_safe
 
 
+
+def _slower_text(big, noise) -> str:
+    """The study's sentence on the calls where auto was more than 2× slower than the measured cheapest."""
+    same = (f" {len(noise)} more above 2× are the same method as the cheapest (timing noise of the shared machine);"
+            " ratios below 1 likewise.")
+    if not big:
+        return (f"Auto was more than 2× slower than the measured cheapest in {len(noise)} calls, each running the same"
+                " method as that cheapest (timing noise of the shared machine), never for want of certifying a cheaper"
+                " one; ratios below 1 are noise likewise.")
+    calls = ", ".join(f"φ={x['phi']} ε={x['eps']} η={x['eta']} tol={x['tol']:g}: {x['picked']} vs {x['cheapest']}"
+                      for x in big)
+    return (f"Where auto is more than 2× slower than the measured cheapest ({len(big)} calls: {calls}), the cheaper\n"
+            "  candidate's true error lay within its safety factor of tol, so auto could not certify it and paid for the\n"
+            "  next model up — the price of the guarantee (auto met tol in every call)." + same)
+
 def section(rows, models, repeat) -> str:
     cand_tab, auto_tab, ratios, ratios_safe = study_tables(rows)
     big = [x for x in ratios if x["ratio"] > 2.0 and x["picked"] != x["cheapest"]]
@@ -359,11 +374,7 @@ Reading it (numbers from this run):
   (target: within 2×). Against the cheapest candidate *predicted* to meet tol (what auto can know before
   running anything): median {statistics.median(ratios_safe):.2f}, max {max(ratios_safe):.2f}, within 2× in
   {sum(x <= 2.0 for x in ratios_safe)} of {len(ratios_safe)}. Auto's own overhead is a table lookup (< 1 ms).
-- Where auto is more than 2× slower than the measured cheapest ({len(big)} calls:
-  {", ".join(f"φ={x['phi']} ε={x['eps']} η={x['eta']} tol={x['tol']:g}: {x['picked']} vs {x['cheapest']}" for x in big)}),
-  the cheaper candidate's true error lay within its safety factor of tol, so auto could not certify it and paid
-  for the next model up — the price of the guarantee (auto met tol in every call). {len(noise)} more above 2× are
-  the same method as the cheapest (timing noise of the shared machine); ratios below 1 likewise.
+- {_slower_text(big, noise)}
 - The errors order the hierarchy as expected: asymptotic (truncation, large near threshold where φ − φc is not
   ≫ ε/η) > variational (ansatz shape: its decay length is off by up to tens of %) > envelope (first order in
   φ − 2) > newton at tol 1e-2 … 1e-4 (discretisation, ~tol/10 … tol/100).
