@@ -78,6 +78,16 @@ def test_the_readme_folds_bound_an_independent_continuation(s_curve):
 
 
 @pytest.mark.slow
+def test_a_fine_grid_follows_the_branch_through_both_folds(s_curve):
+    """On h = 0.02 the corrector's residual has a round-off floor (~4e-8) above its tol 1e-9: it stopped at the first
+    step ("step below ds_min"). It converges on the Newton step too, and the folds refine within the coarse errors."""
+    fine = mtlib.branch("phi", 1.99, 1.9, bounds=(1.9, 2.1), eps=0.1, medium=SUB, a=1.0, length=120.0, spacing=0.02)
+    assert fine.stop == "reached the straight rod" and fine.messages == [] and len(fine.folds) == 2
+    for f, c in zip(fine.folds, s_curve.folds):
+        assert abs(f["value"] - c["value"]) <= c["error"] and f["error"] < c["error"] / 100
+
+
+@pytest.mark.slow
 def test_the_fold_of_another_medium_bounds_an_independent_continuation():
     b = mtlib.branch("phi", 1.88, 1.86, bounds=(1.86, 1.9), eps=0.1, medium=OCTIC, a=1.0, b=1.0, length=120.0,
                      ds=0.02, max_points=8)

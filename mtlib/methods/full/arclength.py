@@ -38,8 +38,15 @@ def _dlam_gradient(disc, y, lam, delta):
     return (disc(lam + delta).gradient(y) - disc(lam - delta).gradient(y)) / (2 * delta)
 
 
+#: the corrector also stops when its Newton step (y, λ) is this small relative to the point: on a fine grid the
+#: residual's round-off floor (ε·|u|/h⁴ per node, ~4e-8 in the norm at h = 0.02) lies above ``tol``, and a test on the
+#: residual alone never passes there
+CORRECTOR_XTOL = 1e-10
+
+
 def _corrector(disc, y_p, lam_p, t_y, t_l, *, tol=1e-9, maxiter=12):
-    """Newton on (∇E = 0, the arclength condition) from the prediction; (y, λ, iterations) or None."""
+    """Newton on (∇E = 0, the arclength condition) from the prediction; (y, λ, iterations) or None. Converged when the
+    residuals are below ``tol``, or the Newton step below ``CORRECTOR_XTOL`` relative to the point."""
     y, lam = y_p.copy(), lam_p
     for it in range(1, maxiter + 1):
         try:
@@ -65,6 +72,9 @@ def _corrector(disc, y_p, lam_p, t_y, t_l, *, tol=1e-9, maxiter=12):
         y, lam = y + dy, lam + dl
         if not (np.all(np.isfinite(y)) and math.isfinite(lam)):
             return None
+        step = math.sqrt(d.h * float(np.dot(dy, dy)) + dl * dl)
+        if step <= CORRECTOR_XTOL * max(1.0, math.sqrt(d.h * float(np.dot(y, y)) + lam * lam)):
+            return y, lam, it
     return None
 
 
