@@ -102,8 +102,8 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
         The first value, and the value the first step heads for.
     phi, eps, eta, medium, us, **medium_params
         The problem, as for :func:`mtlib.solve` (the followed parameter's own keyword may be omitted).
-    initial : (x, u) or "straight", optional
-        A start profile (default: the lowest stable buckled state Newton finds from a few amplitudes), or "straight"
+    initial : tuple or str, optional
+        ``(x, u)``, a start profile (default: the lowest stable buckled state Newton finds from a few amplitudes), or "straight"
         (``parameter="phi"``): start on the straight rod and switch, at its onset on the grid (the branch point), onto
         the branch that bifurcates there (``start`` then only bounds the range).
     length, far_end : optional
@@ -115,9 +115,9 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
         The first arclength step and its cap (default 5·ds).
     max_points : int
         At most this many points on each grid.
-    bounds : (low, high), optional
-        Follow while the parameter stays within these (default: between start and stop; wider, to follow it back past
-        start after a fold).
+    bounds : tuple, optional
+        ``(low, high)``: follow while the parameter stays within these (default: between start and stop; wider, to
+        follow it back past start after a fold).
     time_limit : float, optional
         The wall-time budget (s), checked at every corrector step and before every further run and onset; default
         none.
