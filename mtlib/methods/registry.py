@@ -209,22 +209,22 @@ def hold_to_tol(sol, tol: float, fields=None) -> None:
     """A result whose error estimate exceeds ``tol`` is not converged: a ``"converged"`` status becomes
     ``"error above tol"`` (:data:`mtlib.methods.solution.ABOVE_TOL`) and the message says which field and what to
     use instead. ``fields``: the estimates tol bounds (default ``TOL_FIELDS``); NaN estimates are not checked."""
-    from .solution import ABOVE_TOL, CONVERGED, TOL_FIELDS, worst_relative
+    from .solution import ABOVE_TOL, CONVERGED, TOL_FIELDS, relative_estimates
 
     fields = TOL_FIELDS if fields is None else tuple(fields)
     if sol.status != CONVERGED:
         return
-    values = {k: getattr(sol, k) for k in fields}
-    worst = worst_relative(sol.error_estimate, values, fields)
-    if not worst > tol:
+    rel = relative_estimates(sol.error_estimate, {k: getattr(sol, k) for k in fields}, fields)
+    if not rel or not max(rel.values()) > tol:
         return
-    field = max((k for k in fields if values[k] and math.isfinite(sol.error_estimate.get(k, math.nan))),
-                key=lambda k: sol.error_estimate[k] / abs(values[k]))
+    field = max(rel, key=rel.get)
+    worst = rel[field]
     family = get(sol.method).family if sol.method in _REGISTRY else "full"
     hint = (f"the {sol.method} model's own error, which no setting of it removes: {USE_FULL} for a result "
             "to tol, or raise tol" if family == "reduced" else "refine (lower spacing, raise max_length) or raise tol")
     sol.status = ABOVE_TOL
-    note = f"estimated relative error {worst:.2g} (in {field}) exceeds tol={tol:g}: {hint}"
+    note = (f"estimated relative error {worst:.2g} (in {field}) exceeds tol={tol:g}: {hint}" if math.isfinite(worst) else
+            f"estimated error {sol.error_estimate[field]:.2g} of {field} = 0 exceeds any relative tol: {hint}")
     sol.message = f"{sol.message}; {note}" if sol.message else note
 
 

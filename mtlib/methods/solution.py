@@ -23,7 +23,7 @@ from ..analysis import profile as analysis
 from ..model import Params
 
 __all__ = ["Solution", "SCALAR_FIELDS", "ERROR_FIELDS", "TOL_FIELDS", "CONVERGED", "NOT_CONVERGED", "ABOVE_TOL",
-           "BUDGET_EXHAUSTED", "STATUSES", "refinement_error", "worst_relative"]
+           "BUDGET_EXHAUSTED", "STATUSES", "refinement_error", "worst_relative", "relative_estimates"]
 
 #: the scalar fields every result carries; ``summary()`` returns these
 SCALAR_FIELDS = ("energy", "amplitude", "envelope_prefactor", "decay_length", "wavenumber", "converged",
@@ -59,13 +59,30 @@ def refinement_error(fine: float, coarse: float, order: int = 2, safety: float =
 
 def worst_relative(err: dict, values: dict, fields=TOL_FIELDS) -> float:
     """The largest relative estimate err[k]/|values[k]| over ``fields`` (NaN where none is finite, e.g. a solve
-    without refinement; a zero value, the straight rod's, is not relative to anything and is skipped).
+    without refinement). A zero value (the straight rod's) with a zero estimate is exact and skipped; with a nonzero
+    one its relative error is unbounded (inf): an answer of 0 ± 0.3 meets no tol.
 
     >>> worst_relative({"energy": 1e-6, "amplitude": 3e-3}, {"energy": -0.5, "amplitude": 0.3}, ("energy", "amplitude"))
     0.01
+    >>> worst_relative({"energy": 0.0, "amplitude": 0.3}, {"energy": 0.0, "amplitude": 0.0}, ("energy", "amplitude"))
+    inf
     """
-    rel = [err[k] / abs(values[k]) for k in fields if values[k] and math.isfinite(err.get(k, math.nan))]
-    return max(rel) if rel else math.nan
+    rel = relative_estimates(err, values, fields)
+    return max(rel.values()) if rel else math.nan
+
+
+def relative_estimates(err: dict, values: dict, fields=TOL_FIELDS) -> dict:
+    """field -> err/|value| for the fields :func:`worst_relative` weighs (NaN estimates left out)."""
+    out = {}
+    for k in fields:
+        e = err.get(k, math.nan)
+        if math.isnan(e):
+            continue
+        if values[k]:
+            out[k] = e / abs(values[k])
+        elif e > 0:
+            out[k] = math.inf
+    return out
 
 
 def _plain(value):

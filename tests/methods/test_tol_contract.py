@@ -10,6 +10,7 @@ from functools import lru_cache
 
 import pytest
 
+import mtlib
 from mtlib.methods.full.solve import solve_full
 from mtlib.methods.solution import TOL_FIELDS
 from mtlib.model import Params
@@ -46,3 +47,13 @@ def test_the_delivered_error_is_about_tol_over_six_on_the_spacing_law_and_far_be
     worst6, worst4 = max(actual6.values()), max(actual4.values())
     assert 1e-6 / 10 <= worst6 <= 1e-6 / 3, actual6  # measured tol/5.9 (the wavenumber)
     assert worst4 <= 1e-4 / 20, actual4  # measured tol/53: the floor's grid, as at 1e-5
+
+
+def test_a_zero_answer_with_a_nonzero_estimate_is_not_converged():
+    # eta = 0.01, eps = 0.1: the formulas' threshold is 5.33 > phi = 2.5, so they answer "straight", while the continuum
+    # buckles from 2 and they estimate max|u| at 3e4: 0 +- 3e4 meets no tol
+    s = mtlib.solve(phi=2.5, eps=0.1, medium="u**2/2 + eta*u**4/4 + u**6/6", eta=0.01, method="asymptotic", tol=1e-3)
+    assert s.amplitude == 0.0 and s.error_estimate["amplitude"] > 1.0
+    assert s.status == "error above tol" and s.solved and "exceeds any relative tol" in s.message
+    # the straight rod below the onset is exact (estimates 0): converged
+    assert mtlib.solve(phi=1.5, eps=0.1, eta=1.0).converged
