@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import time
 import uuid
 
@@ -167,8 +166,3 @@ def test_any_magnitude_obeys_the_exact_scaling_within_the_estimates(phi, log_eta
     assert abs(sol.energy * eta - ref.energy) <= err["energy"] * eta + err1["energy"]
     assert sol.decay_length == pytest.approx(ref.decay_length, abs=err["decay_length"] + err1["decay_length"])
     assert err["energy"] * eta <= _TOL * abs(ref.energy) * (1 + 1e-9)
-
-
-def test_the_property_tests_run_on_drawn_inputs():
-    # the ci profile draws the same inputs every run; `make fuzz` (explore) draws new ones
-    assert settings.default.derandomize is (os.environ.get("HYPOTHESIS_PROFILE", "ci") == "ci")

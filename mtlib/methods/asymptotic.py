@@ -12,7 +12,6 @@ as the variational one is (:func:`.variational.sampled_solution`).
 from __future__ import annotations
 
 import time
-from functools import lru_cache
 
 from ..model import Params, check_points_per_wavelength
 from . import registry
@@ -28,7 +27,6 @@ NAME = "asymptotic"
 TRUNCATION_SAFETY = 10.0
 
 
-@lru_cache(maxsize=1)
 def _asymptotic_kernels():
     from ..symbolic.asymptotics import asymptotic_functions
 

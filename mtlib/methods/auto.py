@@ -258,6 +258,9 @@ def solve_auto(params: Params, *, tol: float = 1e-4, fields=FIELDS, models=None,
             tried.append({"candidate": name, "accepted": True})
             sol, picked = s, name
             sol.status = CONVERGED  # every estimate over ``fields`` is <= tol (checked above)
+            note, sol.above_tol_note = sol.above_tol_note, ""  # the verdict at the candidate's run tol, not auto's
+            if note:
+                sol.message = sol.message.replace(f"; {note}", "").replace(note, "")
             p = predicted[name]
             n_meet = len(meeting)
             cheaper = [n for n, q in predicted.items() if q["time_s"] < p["time_s"] and not q["meets"]]

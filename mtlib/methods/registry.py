@@ -226,6 +226,7 @@ def hold_to_tol(sol, tol: float, fields=None) -> None:
     note = (f"estimated relative error {worst:.2g} (in {field}) exceeds tol={tol:g}: {hint}" if math.isfinite(worst) else
             f"estimated error {sol.error_estimate[field]:.2g} of {field} = 0 exceeds any relative tol: {hint}")
     sol.message = f"{sol.message}; {note}" if sol.message else note
+    sol.above_tol_note = note  # a meta-method that judges the result against its own tol takes it back
 
 
 def _check_keywords(method: Method, options: dict) -> None:

@@ -152,6 +152,9 @@ class Solution:
     wall_time_s: float
     message: str = ""
     info: dict = field(default_factory=dict)
+    #: the sentence :func:`mtlib.methods.registry.hold_to_tol` appended to ``message`` (empty if none): ``auto``, which
+    #: judges a candidate against its own tol, takes it back
+    above_tol_note: str = field(default="", repr=False)
 
     def __post_init__(self):
         if self.status not in STATUSES:

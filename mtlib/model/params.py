@@ -223,8 +223,8 @@ class Params:
         >>> Params.from_dict(p.as_dict()) == p
         True
         """
-        fields = {k: v for k, v in data.items() if k in _FIELDS}
-        own = {k: v for k, v in data.items() if k not in _FIELDS}
+        fields = {k: v for k, v in data.items() if k in PARAMETER_FIELDS}
+        own = {k: v for k, v in data.items() if k not in PARAMETER_FIELDS}
         return cls(**fields, medium_params=own)
 
 
@@ -232,7 +232,6 @@ class Params:
 PARAMETER_FIELDS = tuple(f.name for f in dataclass_fields(Params) if f.name != "medium_params")
 #: of those, the numbers (what a continuation or a sweep axis can vary)
 NUMERIC_PARAMETERS = tuple(n for n in PARAMETER_FIELDS if n not in ("medium", "geometric"))
-_FIELDS = PARAMETER_FIELDS
 
 
 def _own_values(medium: str, given) -> tuple:

@@ -158,7 +158,7 @@ def states(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, to
     if isinstance(n_max, bool) or not isinstance(n_max, int) or not 1 <= n_max <= 20:
         raise ValueError(f"parameter n_max={n_max!r} is out of range; allowed: an integer from 1 to 20")
     params = _params(phi, eps, eta, medium, us, geometric, medium_params, reserved=("length", "far_end"))
-    scene = _scene(length, far_end)
+    scene = Scene(length=length, far_end=far_end)
     d, roots, rounds, undecided = _search(params, tol, n_max, deadline=deadline, scene=scene)
     out = States()
     notes = [] if not _out_of_time(deadline) else ["the search on the start grid was cut short"]
@@ -224,11 +224,6 @@ def _params(phi, eps, eta, medium, us, geometric, medium_params, reserved=()) ->
     if rest:
         raise ValueError(f"unknown keyword(s) {sorted(rest)}; allowed: the medium's own parameters")
     return Params(phi=phi, eps=eps, eta=eta, medium=medium, us=us, geometric=geometric, medium_params=own)
-
-
-def _scene(length, far_end) -> Scene:
-    """The rod of a search: its ``length`` (None: long enough for the semi-infinite rod) and ``far_end``."""
-    return Scene(length=length, far_end=far_end)
 
 
 def _start_grid(params: Params, tol, scene: Scene = Scene()):
@@ -481,7 +476,7 @@ def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, t
     if isinstance(images, bool) or not isinstance(images, int) or not 5 <= images <= 101:
         raise ValueError(f"parameter images={images!r} is out of range; allowed: an integer from 5 to 101")
     params = _params(phi, eps, eta, medium, us, geometric, medium_params, reserved=("images", "length", "far_end"))
-    scene = _scene(length, far_end)
+    scene = Scene(length=length, far_end=far_end)
     ground = solve_full(params, tol=tol, **scene.options(), **_budget(deadline))
     if ground.info.get("state") != "buckled":
         raise ValueError(f"load phi={params.phi} does not buckle the rod (the straight rod is the only state): "

@@ -51,6 +51,7 @@ def test_loose_tol_picks_a_closed_form_model_and_meets_it(reference):
     r = mtlib.solve(method="auto", tol=0.2, **HELD_OUT)
     a = r.info["auto"]
     assert a["picked"] in ("asymptotic", "variational") and not a["fallback"] and r.converged
+    assert "exceeds tol" not in r.message  # the candidate's verdict at its own run tol is not auto's
     assert r.method == a["picked"]  # the result names the method whose numbers these are
     assert worst_rel_error(r, reference) <= 0.2
     # the error estimate carries the model error, not just the sampling error
