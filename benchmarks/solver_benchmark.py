@@ -47,7 +47,7 @@ def accuracy_table(eps, spacings, time_limit, ref_spacing):
     L = choose_scene(p, 1e-5)["length"]
     dref = Discretisation(p, L, int(round(L / ref_spacing)))
     rref, _ = run("newton", dref, dref.initial_guess(est["psi"], est["Lambda"]), None)
-    ref = analysis.analyse(dref.x, dref.full_u(rref["y"]))
+    ref = analysis.analyse(dref.x, dref.full_u(rref.y))
     window = ref["fit_window"]
     rows = []
     for h in spacings:
@@ -57,13 +57,13 @@ def accuracy_table(eps, spacings, time_limit, ref_spacing):
             if method != "newton" and h < min(spacings[:3]):
                 continue  # the baselines cannot finish the finer grids within the time budget
             r, t = run(method, d, y0, time_limit)
-            q = analysis.analyse(d.x, d.full_u(r["y"]), window=window)
+            q = analysis.analyse(d.x, d.full_u(r.y), window=window)
             ea = abs(q["amplitude"] / ref["amplitude"] - 1)
             el = abs(q["decay_length"] / ref["decay_length"] - 1) if math.isfinite(q["decay_length"]) else math.inf
-            rows.append(dict(method=method, h=h, N=d.N, time=t, err_amp=ea, err_decay=el, converged=r["converged"],
-                             evals=len(r["history"]), gnorm=r["gradient_norm"]))
+            rows.append(dict(method=method, h=h, N=d.N, time=t, err_amp=ea, err_decay=el, converged=r.converged,
+                             evals=len(r.history), gnorm=r.gradient_norm))
             print(f"  eps={eps} h={h} {method:6s} N={d.N:6d} t={t:7.3f}s amp err {ea:.1e} decay err {el:.1e} "
-                  f"converged={r['converged']} |g|={r['gradient_norm']:.1e}", file=sys.stderr, flush=True)
+                  f"converged={r.converged} |g|={r.gradient_norm:.1e}", file=sys.stderr, flush=True)
     return L, rows
 
 
@@ -85,24 +85,25 @@ def scaling(sizes, h=0.05):
         dc = Discretisation(p, N * h, N // 4)
         rc = newton_minimise(dc, dc.initial_guess(est["psi"], est["Lambda"]), check_stability=False)
         d = Discretisation(p, N * h, N)
-        y0 = CubicSpline(dc.x, dc.full_u(rc["y"]))(d.x)[1:-1]
+        y0 = CubicSpline(dc.x, dc.full_u(rc.y))(d.x)[1:-1]
         r = newton_minimise(d, y0, check_stability=False)
-        r["iterations"] = f"{rc['iterations']} + {r['iterations']}"
+        iterations = f"{rc.iterations} + {r.iterations}"
         t = time.perf_counter() - t
         peak = tracemalloc.get_traced_memory()[1] / 2**20 if big else math.nan
         if big:
             tracemalloc.stop()
-        out.append(dict(N=N, time=t, iterations=r["iterations"], converged=r["converged"], peak_mb=peak))
-        print(f"  N={N:8d} t={t:7.3f}s it={r['iterations']} converged={r['converged']}", file=sys.stderr, flush=True)
+        out.append(dict(N=N, time=t, iterations=iterations, converged=r.converged, peak_mb=peak))
+        print(f"  N={N:8d} t={t:7.3f}s it={iterations} converged={r.converged}", file=sys.stderr, flush=True)
     return out
 
 
 def continuation_table(phis=(2.1, 2.3, 2.5, 2.7, 2.9, 3.1, 3.3, 3.5, 3.7, 4.0), repeat=3):
-    """A load sweep by continuation (mtlib.workflows.continuation.branch) against cold solves, same answers."""
+    """A load sweep warm-started by the load predictor (mtlib.workflows.warm.solve_warm with load_predictor) against
+    cold solves, same answers."""
     import statistics
 
     import mtlib
-    from mtlib.workflows.continuation import branch
+    from mtlib.workflows.warm import load_predictor, solve_warm
 
     print("### Continuation in φ against cold solves (10 loads φ = 2.1 … 4.0 unless said, η = 1, tol = 1e-4, "
           f"median of {repeat})\n")
@@ -114,7 +115,8 @@ def continuation_table(phis=(2.1, 2.3, 2.5, 2.7, 2.9, 3.1, 3.3, 3.5, 3.7, 4.0), 
         tb, tc = [], []
         for _ in range(repeat):
             t0 = time.perf_counter()
-            b = branch(list(loads), eps=e, eta=1.0)
+            b = [st.solution for st in solve_warm("newton", [dict(phi=p) for p in loads], predictor=load_predictor,
+                                                  eps=e, eta=1.0)]
             tb.append(time.perf_counter() - t0)
             t0 = time.perf_counter()
             c = [mtlib.solve(phi=p, eps=e, eta=1.0) for p in loads]

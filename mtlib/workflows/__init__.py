@@ -1,1 +1,2 @@
-"""The workflows layer: many solves — load continuation, resumable sweeps, side-by-side comparisons."""
+"""The workflows layer: many solves — the warm-started loop, resumable sweeps, side-by-side comparisons, every
+equilibrium of a point, branches through folds."""

@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from ..methods import registry
+from .warm import solve_warm
 
 #: the fields a comparison table holds for each method
 FIELDS = ("amplitude", "decay_length", "wavenumber", "energy")
@@ -32,20 +33,30 @@ def style(method: str, color=None, **overrides) -> dict:
 def sweep(points, methods, warm_start=True, method_options=None, **common):
     """Solve every point (a dict of parameters merged into ``common``) with every method.
 
-    Returns ``{method: [Solution, ...]}`` in the order of ``points``. With ``warm_start`` a method that
-    has a registered ``warm_start`` (the variational one) starts each point from the previous point's state.
-    ``method_options`` = {method: {option: value}} passes options to one method only.
+    Parameters
+    ----------
+    points : list of dict
+        The parameters of each point, merged into ``common``.
+    methods : list of str
+        Registered methods; each solves the points in order (:func:`mtlib.workflows.warm.solve_warm`).
+    warm_start : bool
+        A method that has a registered ``warm_start`` (the variational one) starts each point from the previous
+        point's state.
+    method_options : dict, optional
+        ``{method: {option: value}}``: options for one method only.
+    **common
+        Keywords of :func:`mtlib.solve` for every point and method.
+
+    Returns
+    -------
+    dict
+        ``{method: [Solution, ...]}`` in the order of ``points``.
     """
     out = {m: [] for m in methods}
     for m in methods:
-        warm = registry.get(m).warm_start if warm_start else None
-        prev = None
-        for p in points:
-            kwargs = dict(common, **p, **(method_options or {}).get(m, {}))
-            if warm is not None and prev is not None and prev.info.get("state") == "buckled":
-                kwargs.update(warm(prev.info))
-            prev = registry.solve(method=m, **kwargs)
-            out[m].append(prev)
+        own = (method_options or {}).get(m, {})
+        steps = solve_warm(m, [dict(common, **p, **own) for p in points], warm_start=warm_start)
+        out[m].extend(step.solution for step in steps)
     return out
 
 

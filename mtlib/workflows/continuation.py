@@ -1,25 +1,27 @@
-"""Continuation in the load φ: follow the buckled branch upward with warm starts.
+"""Continuation in the load φ (deprecated): a load sweep of the full numerics, warm-started point to point.
 
-``branch(phis, eps, eta=None, ...) -> Branch`` (a list of :class:`mtlib.methods.solution.Solution`, one per
-load, in increasing φ) solves the full numerics (:func:`mtlib.methods.full.solve.solve_full`) along a load
-sweep:
+``branch(phis, eps, eta=None, ...) -> Branch`` is a call of the warm-started loop
+(:func:`mtlib.workflows.warm.solve_warm`) with the full numerics and the load predictor
+(:func:`mtlib.workflows.warm.load_predictor`): each load is solved with extrapolation and error estimates, in
+increasing φ, the first buckled load cold, each further one from the previous profile rescaled by the square-root
+law next to the onset, then from the secant through the previous two. It emits a ``DeprecationWarning``: for a load
+sweep with error estimates at each load call :func:`mtlib.workflows.warm.solve_warm` (or
+:func:`mtlib.workflows.compare.sweep`) with the full numerics; for a branch in any parameter, through folds,
+:func:`mtlib.branch`.
 
-- **Threshold.** The straight rod u ≡ 0 has the Hessian H(φ) = A − φK (the coupling and the medium's
-  nonlinearity vanish there), so its smallest eigenvalue crosses zero exactly at the smallest
-  generalised eigenvalue φ_onset of A s = φ K s (:func:`mtlib.methods.full.stability.onset_load`), computed
-  once per scene (it does not depend on φ). Loads at or below it are the straight state.
-- **Warm starts.** The first buckled load is a cold solve (several starts). Each further load starts
-  from a prediction: the previous solution (first step) or the secant through the previous two
-  (u₁ + (u₁ − u₀)(φ − φ₁)/(φ₁ − φ₀)), phase-corrected onto the start grid, and only that start
-  is minimised (``warm_only``): the branch is followed, not searched for again.
+- **Threshold.** Loads at or below the onset of the discretised straight rod (``info['onset_load']``, where the
+  smallest eigenvalue of its Hessian A − φK crosses zero) are the straight state.
 - **Stability.** Every point carries λ_min, the smallest Hessian eigenvalue per unit length of its
-  state (``info['lambda_min']``, > 0: stable) — the branch's stability, as BifurcationKit reports it.
-- The secant is not used next to the onset, where u ∝ (φ − φ_onset)^½ is not linear in φ: there the
-  previous profile is rescaled by that square-root law instead.
+  state (``info['lambda_min']``, > 0: stable).
 
 Each Solution's ``info['continuation']`` says which predictor it started from and its index.
 
->>> b = branch([1.9, 2.3, 2.5], eps=0.1, eta=1.0, tol=1e-3)
+>>> import warnings
+>>> with warnings.catch_warnings(record=True) as caught:
+...     warnings.simplefilter("always")
+...     b = branch([1.9, 2.3, 2.5], eps=0.1, eta=1.0, tol=1e-3)
+>>> caught[0].category.__name__, "mtlib.branch" in str(caught[0].message)
+('DeprecationWarning', True)
 >>> [s.info["state"] for s in b], all(s.converged for s in b)
 (['straight', 'buckled', 'buckled'], True)
 >>> 1.9 < b.onset_load < 2.3, all(s.info["lambda_min"] > 0 for s in b[1:])
@@ -29,14 +31,10 @@ from __future__ import annotations
 
 import math
 import time
-
-import numpy as np
+import warnings
 
 from ..methods import registry
-from ..methods.full.scene import natural_spline
-from ..methods.full.solve import solve_full
-from ..methods.solution import Solution
-from ..model import Params
+from .warm import load_predictor, solve_warm
 
 __all__ = ["branch", "Branch"]
 
@@ -58,64 +56,55 @@ class Branch(list):
                      converged=s.converged, wall_time_s=s.wall_time_s) for s in self]
 
 
-def _on_grid(x_from, u_from, x_to):
-    """u_from sampled at x_to (zero beyond its end), for combining two solutions of one scene."""
-    if x_from.shape == x_to.shape and np.array_equal(x_from, x_to):
-        return u_from
-    spline = natural_spline(x_from, u_from)
-    return np.where(x_to <= x_from[-1], spline(np.minimum(x_to, x_from[-1])), 0.0)
-
-
-def _predict(history, phi, onset):
-    """The warm start (x, u) for load ``phi`` from the buckled points so far, and its name."""
-    phi1, s1 = history[-1]
-    if len(history) >= 2 and history[-2][0] - onset > 0.25 * (phi1 - onset):
-        phi0, s0 = history[-2]
-        u0 = _on_grid(s0.x, s0.u, s1.x)
-        if np.sum(u0 * s1.u) < 0:  # the other sign of the same state (u -> -u)
-            u0 = -u0
-        return (s1.x, s1.u + (s1.u - u0) * (phi - phi1) / (phi1 - phi0)), "secant"
-    # near the onset, amplitude ∝ (φ − φ_onset)^½
-    scale = math.sqrt(max(phi - onset, 0.0) / max(phi1 - onset, 1e-300))
-    return (s1.x, s1.u * min(scale, 3.0)), "rescaled previous"
-
-
 def branch(phis, eps, eta=None, medium="quartic", us=None, geometric=False, tol=1e-4, **options) -> Branch:
-    """Follow the buckled state through the loads ``phis`` (sorted upward) with warm starts.
+    """Follow the buckled state through the loads ``phis`` (sorted upward) with warm starts (deprecated).
 
-    ``options`` go to :func:`mtlib.methods.full.solve.solve_full` (``problem``, ``refine``, ``maxiter``, ...), except
-    the medium's own parameters, given by name as in :func:`mtlib.solve` (``medium="u**2/2 + a*u**4/4", a=0.5``).
-    A point whose warm start does not converge is re-solved cold (all starts), so the branch never
-    silently carries a failed point; ``info['continuation']['predictor']`` then reads
-    "cold (warm start failed: …)".
+    Parameters
+    ----------
+    phis : sequence of float
+        The loads; solved in increasing order.
+    eps, eta, medium, us, geometric, tol
+        As in :func:`mtlib.solve`, for every load.
+    **options
+        Options of the full numerics (``refine``, ``maxiter``, ``method`` among the full numerics, ...) and the
+        medium's own parameters by name, as in :func:`mtlib.solve` (``medium="u**2/2 + a*u**4/4", a=0.5``).
+
+    Returns
+    -------
+    Branch
+        One Solution a load, in increasing φ. A point whose predicted start does not end converged and buckled is
+        solved again cold (``info['continuation']['predictor']`` then reads "cold (warm start failed: …)").
+
+    Raises
+    ------
+    ValueError
+        No loads, the options ``initial`` or ``warm_only`` (the continuation sets the starts itself), or what
+        :func:`mtlib.solve` refuses.
+
+    Warns
+    -----
+    DeprecationWarning
+        Always: use :func:`mtlib.workflows.warm.solve_warm` with the full numerics and ``predictor=load_predictor``
+        (or :func:`mtlib.workflows.compare.sweep`) for a load sweep, :func:`mtlib.branch` for a branch through folds.
     """
+    full = next(m.name for m in registry.methods() if m.family == "full")
+    warnings.warn(f"mtlib.workflows.continuation.branch is deprecated: for a load sweep with error estimates at each "
+                  f"load use mtlib.workflows.warm.solve_warm({full!r}, points, predictor=load_predictor) or "
+                  f"mtlib.workflows.compare.sweep(points, [{full!r}]); for the branch through folds, mtlib.branch",
+                  DeprecationWarning, stacklevel=2)
     t0 = time.perf_counter()
     loads = sorted(float(p) for p in phis)
     if not loads:
         raise ValueError("parameter phis is empty; allowed: a sequence of loads")
     if "initial" in options or "warm_only" in options:
         raise ValueError("branch sets the warm starts itself; options initial/warm_only are not allowed")
-    own, options = registry.split_medium_parameters(medium, options)
+    method = options.pop("method", full)
+    points = [dict(phi=phi, eps=eps, eta=eta, medium=medium, us=us, geometric=geometric) for phi in loads]
     out = Branch()
-    history: list[tuple[float, Solution]] = []
-    onset = math.nan
-    for k, phi in enumerate(loads):
-        params = Params(phi=phi, eps=eps, eta=eta, medium=medium, us=us, geometric=geometric, medium_params=own)
-        predictor = "cold"
-        if history:
-            initial, predictor = _predict(history, phi, onset)
-            s = solve_full(params, tol=tol, initial=initial, warm_only=True, **options)
-            if not (s.converged and s.info.get("state") == "buckled"):
-                why = f"{s.status}: {s.message[:100]}" if not s.converged else f"ended {s.info.get('state')}"
-                predictor = f"cold (warm start failed: {why})"
-                s = solve_full(params, tol=tol, **options)
-        else:
-            s = solve_full(params, tol=tol, **options)
-        onset = s.info["onset_load"]
-        s.info["continuation"] = dict(index=k, predictor=predictor)
-        if s.info.get("state") == "buckled" and s.converged:
-            history.append((phi, s))
-        out.append(s)
-    out.onset_load = onset
+    for k, step in enumerate(solve_warm(method, points, warm_start=False, predictor=load_predictor, tol=tol,
+                                        **options)):
+        step.solution.info["continuation"] = dict(index=k, predictor=step.start)
+        out.append(step.solution)
+    out.onset_load = out[-1].info["onset_load"]
     out.wall_time_s = time.perf_counter() - t0
     return out

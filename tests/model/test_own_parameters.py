@@ -64,8 +64,10 @@ def test_a_parameter_of_the_medium_is_a_sweep_axis(tmp_path):
 
 
 def test_continuation_takes_the_medium_parameters_by_name():
-    from mtlib.workflows.continuation import branch
+    from mtlib.workflows.warm import load_predictor, solve_warm
 
-    b = branch([2.3, 2.5], eps=0.1, medium=OWN, a=0.7)
+    steps = list(solve_warm("newton", [dict(phi=2.3), dict(phi=2.5)], predictor=load_predictor, eps=0.1, medium=OWN,
+                            a=0.7))
     direct = mtlib.solve(phi=2.5, eps=0.1, medium=OWN, a=0.7)
-    assert b[-1].amplitude == pytest.approx(direct.amplitude, abs=2 * direct.error_estimate["amplitude"])
+    assert steps[-1].start == "rescaled previous" and steps[-1].warm
+    assert steps[-1].solution.amplitude == pytest.approx(direct.amplitude, abs=2 * direct.error_estimate["amplitude"])

@@ -1,8 +1,11 @@
-"""Continuation in the load: the branch, its threshold and stability, and agreement with cold solves."""
+"""Continuation in the load (deprecated: a call of the warm-started loop): the branch, its threshold and stability,
+agreement with cold solves, and the replacement giving the same Solutions."""
 import numpy as np
 import pytest
 
+from mtlib.methods import registry
 from mtlib.workflows.continuation import branch
+from mtlib.workflows.warm import load_predictor, solve_warm
 from mtlib.model import Params
 from mtlib.methods.full.solve import solve_full
 from mtlib.methods.full.discretisation import Discretisation
@@ -12,7 +15,8 @@ from mtlib.methods.full.stability import smallest_eigenvalue
 @pytest.fixture(scope="module")
 def sweep():
     # unsorted on purpose: the branch is followed upward in load
-    return branch([2.6, 1.8, 2.2, 2.4, 3.0], eps=0.1, eta=1.0, tol=1e-3)
+    with pytest.warns(DeprecationWarning, match="mtlib.branch"):
+        return branch([2.6, 1.8, 2.2, 2.4, 3.0], eps=0.1, eta=1.0, tol=1e-3)
 
 
 def test_branch_is_sorted_straight_below_onset_buckled_above(sweep):
@@ -62,7 +66,17 @@ def test_stability_is_reported_along_the_branch(sweep):
 
 
 def test_bad_options_are_refused():
-    with pytest.raises(ValueError, match="empty"):
+    with pytest.warns(DeprecationWarning), pytest.raises(ValueError, match="empty"):
         branch([], eps=0.1, eta=1.0)
-    with pytest.raises(ValueError, match="warm starts itself"):
+    with pytest.warns(DeprecationWarning), pytest.raises(ValueError, match="warm starts itself"):
         branch([2.5], eps=0.1, eta=1.0, initial=(np.arange(5.0), np.zeros(5)))
+
+
+def test_the_replacement_gives_the_same_solutions(sweep):
+    full = next(m.name for m in registry.methods() if m.family == "full")
+    points = [dict(phi=p, eps=0.1, eta=1.0) for p in sorted([2.6, 1.8, 2.2, 2.4, 3.0])]
+    steps = list(solve_warm(full, points, warm_start=False, predictor=load_predictor, tol=1e-3))
+    assert [st.start for st in steps] == [s.info["continuation"]["predictor"] for s in sweep]
+    for st, s in zip(steps, sweep):
+        assert st.solution.energy == s.energy and np.array_equal(st.solution.u, s.u)
+    assert steps[-1].solution.info["onset_load"] == sweep.onset_load
