@@ -52,7 +52,7 @@ def _adiabatic(d, phi):
 
 def branch_vs_cold(repeat=5):
     d0 = _disc(2.5)
-    y0 = newton_minimise(d0, _adiabatic(d0, 2.5))["y"]
+    y0 = newton_minimise(d0, _adiabatic(d0, 2.5)).y
     arc_t, cold_t = [], []
     for _ in range(repeat):
         t = time.perf_counter()
@@ -64,7 +64,7 @@ def branch_vs_cold(repeat=5):
         for phi in phis:
             d = _disc(phi)
             r = newton_minimise(d, _adiabatic(d, phi), check_stability=False)
-            iters += r["iterations"]
+            iters += r.iterations
         cold_t.append(time.perf_counter() - t)
     n = len(phis)
     return dict(points=n, arc=statistics.median(arc_t) / n, cold=statistics.median(cold_t) / n,
@@ -99,8 +99,8 @@ def deflation_vs_multistart(seed=1):
         y0 = d.initial_guess(psi, ell, wavenumber=q, phase=th)
         r = equilibrium_newton(d, y0, maxiter=40)
         starts += 1
-        if r["converged"]:
-            roots_ms.append(r["y"])
+        if r.converged:
+            roots_ms.append(r.y)
     found_ms = _distinct(d, roots_ms)
     energies = lambda ys: sorted(round(d.energy(y), 4) for y in ys)  # noqa: E731
     return dict(time=t_defl, deflation=energies(found_defl), multistart=energies(found_ms), starts=starts,

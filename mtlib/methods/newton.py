@@ -1,6 +1,11 @@
-"""The one globalised Newton iteration of the package: the full numerics and the envelope model both use it.
+"""The package's Newton iterations, with one result type (:class:`NewtonResult`):
 
-A problem is anything with
+- :func:`minimise`, the globalised Newton minimisation the full numerics and the envelope model use;
+- :func:`find_root`, Newton on a residual F(y) = 0 with the problem's own linear solve: the equilibria of the full
+  numerics (F = ∇E, saddles too), optionally deflated, and the pseudo-arclength corrector of the continuation
+  (F = (∇E, the arclength condition), a bordered solve). It has no merit function: no line search, no shift.
+
+A problem of :func:`minimise` is anything with
 
 - ``energy(y)`` and ``energy_and_gradient(y)``;
 - ``newton_step(y, g, shift)``: the step s solving (H + shift·I) s = −g (the problem scales the shift
@@ -47,6 +52,14 @@ check; the envelope's reduced energy is convex near its minimum and its plain Ne
 >>> r = minimise(Quartic(), np.array([2.0, -1.0]), NewtonOptions(check_stability=False))
 >>> r.converged, r.gradient_norm < 1e-9
 (True, True)
+>>> class Cubic:  # F(y) = y³ − 8, the root 2
+...     residual = staticmethod(lambda y: y**3 - 8.0)
+...     residual_norm = staticmethod(lambda y, f: float(np.max(np.abs(f))))
+...     step = staticmethod(lambda y, f: -f / (3 * y**2))
+...     step_scale = staticmethod(lambda y: 1.0)
+>>> r = find_root(Cubic(), np.array([3.0]), RootOptions(gtol=1e-12))
+>>> r.converged, round(float(r.y[0]), 12), r.message.startswith("residual norm")
+(True, 2.0, True)
 """
 from __future__ import annotations
 
@@ -55,7 +68,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["NewtonOptions", "NewtonResult", "ENVELOPE_OPTIONS", "minimise", "armijo", "escape_saddle"]
+__all__ = ["NewtonOptions", "NewtonResult", "ENVELOPE_OPTIONS", "minimise", "armijo", "escape_saddle", "RootOptions",
+           "NewtonFailure", "find_root"]
 
 
 @dataclass(frozen=True)
@@ -107,6 +121,12 @@ ENVELOPE_OPTIONS = NewtonOptions(gtol=1e-11, xtol=1e-13, maxiter=60, shift=False
 
 @dataclass
 class NewtonResult:
+    """What every Newton iteration of the package returns (and the scipy baselines' sibling,
+    :class:`mtlib.methods.full.minimise.BaselineResult`): the last iterate ``y``, its ``energy`` (nan for a
+    residual without one) and ``gradient`` (the residual of :func:`find_root`), whether the iteration stopped on its
+    own test (``converged``), why (``message``), the steps taken (``iterations``), ``gradient_norm`` at ``y``, and
+    the fields below. A consumer that shows some of them to the user (``Solution.info``) picks them explicitly."""
+
     y: np.ndarray
     energy: float
     gradient: np.ndarray
@@ -114,8 +134,9 @@ class NewtonResult:
     message: str = ""
     iterations: int = 0
     gradient_norm: float = np.inf
-    #: the last full unshifted Newton step's max norm (inf if the last step was damped or shifted)
-    newton_step: float = np.inf
+    #: the last full unshifted Newton step's max norm (inf if the last step was damped or shifted; nan from
+    #: :func:`find_root`, whose step test is in its ``message``; None from a baseline, which takes no Newton step)
+    newton_step: float | None = np.inf
     #: the full Newton step before the last one (inf if there was none): the contraction of :func:`_small_step`
     previous_step: float = np.inf
     #: the largest s_k/s_{k−1}² of two successive full steps in the quadratic range (θ ≤ OMEGA_RANGE, s_k above the
@@ -318,3 +339,113 @@ def _parabolic_step(problem, y, E, s, slope, y1, E1):
     return 1.0, y1, E1
 
 
+
+
+@dataclass(frozen=True)
+class RootOptions:
+    """Stopping tests and caps of :func:`find_root`."""
+
+    #: converged when ``residual_norm`` ≤ gtol·``residual_scale``
+    gtol: float = 1e-9
+    #: converged when a step's ``step_norm`` is ≤ xtol·``step_scale`` at the new iterate (None: no step test)
+    xtol: float | None = 1e-10
+    maxiter: int = 40
+    #: every step is cut to this max norm (None: uncapped)
+    max_step: float | None = None
+
+
+class NewtonFailure(Exception):
+    """Raised by a problem of :func:`find_root` from ``residual`` or ``step`` when it cannot go on (the message says
+    why: the iteration left the parameter's range, a bordered system is singular, ...)."""
+
+
+#: the names in :func:`find_root`'s messages without the problem's own ``labels``
+ROOT_LABELS = ("residual norm", "scale", "scale")
+
+
+def find_root(problem, y0, options: RootOptions = RootOptions(), deflation=None) -> NewtonResult:
+    """Newton on F(y) = 0 from ``y0``: full steps s, J s = −F, each cut to ``options.max_step`` in max norm.
+
+    Parameters
+    ----------
+    problem
+        Anything with ``residual(y)`` (F), ``residual_norm(y, F)``, ``step(y, F)`` (the user-supplied linear solve:
+        s with J s = −F; it may raise ``numpy.linalg.LinAlgError``) and, with ``options.xtol``, ``step_scale(y)``.
+        Optionally ``residual_scale(y)`` (the gradient test's size, 1 without it), ``step_norm(y, s)`` (the step
+        test's norm, max|s| without it), ``energy_and_gradient(y)`` (F = ∇E: the result's energy and gradient at the
+        last iterate) and ``labels`` (the names of the residual norm, its scale and the step scale in the messages).
+        ``residual`` and ``step`` may raise :class:`NewtonFailure`: the iteration ends, not converged.
+    y0 : numpy.ndarray
+        The start.
+    options : RootOptions
+        The stopping tests and the step cap.
+    deflation : optional
+        None, or the deflation operator M(y) of the states to keep off (Farrell, Birkisson & Funke, SIAM J. Sci.
+        Comput. 37, A2026, 2015): an object with ``grad_log(y)`` (∇ ln M, or None at a deflated state) and
+        ``is_known(y)`` (a root that is a deflated state). The iteration is then Newton on M(y)F(y), whose step is
+        the plain one rescaled, s / (1 − ∇ln M · s), and a root that is a known state is not converged.
+
+    Returns
+    -------
+    NewtonResult
+        ``iterations`` counts the steps taken; ``message`` says why the iteration ended.
+    """
+    t0 = time.perf_counter()
+    y = np.array(y0, dtype=float)
+    name, residual_label, step_label = getattr(problem, "labels", ROOT_LABELS)
+    residual_scale = getattr(problem, "residual_scale", None)
+    step_norm = getattr(problem, "step_norm", None)
+    F, at_y = None, np.nan  # the last residual, and its norm if it is y's
+    converged, iterations, message = False, options.maxiter, f"iteration cap {options.maxiter} reached"
+    for it in range(1, options.maxiter + 1):
+        try:
+            F = problem.residual(y)
+            rn = problem.residual_norm(y, F)
+            scale = 1.0 if residual_scale is None else residual_scale(y)
+            if rn <= options.gtol * scale:
+                iterations, at_y = it - 1, rn
+                converged = deflation is None or not deflation.is_known(y)
+                message = (f"{name} {rn:.2e} <= {options.gtol:.1e}·{residual_label} ({scale:.2e})" if converged
+                           else "a known state (the deflation did not keep the iteration off it)")
+                break
+            s = _root_step(problem, y, F, deflation)
+        except NewtonFailure as exc:
+            iterations, message = it, str(exc)
+            break
+        size = float(np.max(np.abs(s)))
+        cap = options.max_step
+        y = y + (s if cap is None or size <= cap else s * (cap / size))
+        if not np.all(np.isfinite(y)):
+            iterations, message = it, "the iterate is not finite"
+            break
+        if options.xtol is not None:
+            norm = size if step_norm is None else step_norm(y, s)
+            if norm <= options.xtol * problem.step_scale(y):
+                converged, iterations, message = True, it, f"Newton step {norm:.1e} <= xtol·{step_label}"
+                break
+    energy = np.nan
+    if hasattr(problem, "energy_and_gradient"):
+        energy, F = problem.energy_and_gradient(y)
+        energy, at_y = float(energy), problem.residual_norm(y, F)
+    return NewtonResult(y=y, energy=energy, gradient=F, converged=bool(converged), message=message,
+                        iterations=iterations, gradient_norm=at_y, newton_step=np.nan,
+                        wall_time_s=time.perf_counter() - t0)
+
+
+def _root_step(problem, y, F, deflation):
+    """The Newton step of :func:`find_root` at y, deflated; raises :class:`NewtonFailure` where there is none."""
+    try:
+        s = problem.step(y, F)
+    except np.linalg.LinAlgError:
+        s = None
+    if s is None or not np.all(np.isfinite(s)):
+        raise NewtonFailure("singular Newton matrix")
+    if deflation is None:
+        return s
+    lnm = deflation.grad_log(y)
+    if lnm is None:
+        raise NewtonFailure("at a known state")
+    a = float(np.dot(lnm, s))
+    if not (abs(1.0 - a) > 1e-12):
+        raise NewtonFailure("the deflated step is singular")
+    return s / (1.0 - a)

@@ -100,6 +100,9 @@ def minimise_ansatz(phi: float, eps: float, eta: float, *, guess=None, medium: s
     first-order asymptotic result. Returns a dict with ``psi``, ``Lambda``, ``q``, ``energy``.
     The variational solver (mtlib.methods.variational) is the production path; this is a check tool.
 
+    The root solve is scipy's ``hybr`` (MINPACK), not the package's Newton (:mod:`mtlib.methods.newton`): a dense
+    2-unknown root problem is what MINPACK is the well-kept library for, and mtlib.symbolic may not import mtlib.methods.
+
     >>> r = minimise_ansatz(2.2, 0.001, 1.0)
     >>> round(r["q"], 6), round(r["Lambda"], 3), round(r["psi"], 6)
     (1.024727, 105.035, 0.523785)

@@ -71,9 +71,9 @@ def test_newton_iterates_scale(eta):
     d = Discretisation(Params(phi=PHI, eps=RATIO * eta, eta=eta), length=60.0, intervals=600)
     for start in (d1.initial_guess(0.7, 11.0), np.zeros(d1.size)):
         r1, r = newton_minimise(d1, start), newton_minimise(d, c * start)
-        assert r["converged"] and r["iterations"] == r1["iterations"] > 0 and r["escapes"] == r1["escapes"]
-        assert np.max(np.abs(r["y"] / c - r1["y"])) <= 1e-10 * np.max(np.abs(r1["y"]))
-        assert abs(r["energy"] * eta / r1["energy"] - 1) <= 1e-12
+        assert r.converged and r.iterations == r1.iterations > 0 and r.escapes == r1.escapes
+        assert np.max(np.abs(r.y / c - r1.y)) <= 1e-10 * np.max(np.abs(r1.y))
+        assert abs(r.energy * eta / r1.energy - 1) <= 1e-12
 
 
 @pytest.mark.parametrize("eta", (1e-90, 1e20, 1e90))
@@ -86,9 +86,9 @@ def test_deflation_scales(eta):
         d = Discretisation(Params(phi=PHI, eps=RATIO * e, eta=e), length=60.0, intervals=300)
         ground = deflated_newton(d, scale * d.initial_guess(0.7, 11.0), [])
         other = deflated_newton(d, scale * d.initial_guess(0.5, 11.0, phase=-np.pi / 2), [np.zeros(d.size),
-                                                                                         ground["y"]])
+                                                                                         ground.y])
         saddle = equilibrium_newton(d, scale * d.initial_guess(0.5, 11.0, phase=-np.pi / 2))
-        out.append([(r["converged"], r["iterations"], r["energy"] * e) for r in (ground, other, saddle)])
+        out.append([(r.converged, r.iterations, r.energy * e) for r in (ground, other, saddle)])
     for (conv1, it1, e1), (conv, it, en) in zip(*out):
         assert conv1 and conv and it == it1 and abs(en / e1 - 1) <= 1e-12
 

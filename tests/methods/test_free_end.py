@@ -87,8 +87,8 @@ def test_the_free_end_is_second_order_and_extrapolates_at_fourth(mu):
     for N in (200, 400, 800, 1600):
         d = Discretisation(p, L, N, "free_end", stretch_modulus=mu)
         r = newton_minimise(d, resample(x0, u0, d))
-        x0, u0 = d.x, d.full_u(r["y"])
-        E.append(r["energy"])
+        x0, u0 = d.x, d.full_u(r.y)
+        E.append(r.energy)
         uL.append(u0[-1])
     for q in (np.array(E), np.array(uL)):
         dq = np.diff(q)

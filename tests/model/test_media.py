@@ -135,8 +135,8 @@ def test_softening_has_only_large_amplitude_states_even_below_onset():
     # of the softening medium has a stable buckled state of amplitude ≫ us, with slopes ≫ 1
     d = Discretisation(Params(phi=1.9, eps=0.01, medium="softening", us=1.0), length=100.0, intervals=1000)
     r = newton_minimise(d, d.initial_guess(0.5, 30.0), maxiter=200)
-    u = d.full_u(r["y"])
-    assert r["converged"] and r["energy"] < 0 and np.max(np.abs(u)) > 10
+    u = d.full_u(r.y)
+    assert r.converged and r.energy < 0 and np.max(np.abs(u)) > 10
     assert np.max(np.abs(np.diff(u) / d.h)) > 1  # the small-slope model does not hold there
 
 

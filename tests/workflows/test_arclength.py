@@ -52,8 +52,8 @@ def _start(medium, phi, amplitude, decay_length, **medium_params):
     """A stable state of the hinged rod of length 120 (h = 0.1) at ``phi``: the start profile of bvp_fold."""
     d = Discretisation(Params(phi=phi, eps=0.1, medium=medium, medium_params=medium_params), 120.0, 1200)
     r = newton_minimise(d, d.initial_guess(amplitude, decay_length))
-    assert r["converged"] and r["lambda_min"] > 0
-    return d.x, d.full_u(r["y"]), d.v(r["y"]), phi
+    assert r.converged and r.lambda_min > 0
+    return d.x, d.full_u(r.y), d.v(r.y), phi
 
 
 def _check_fold(fold, start, dW, kind):
@@ -101,7 +101,7 @@ def test_a_grids_fold_does_not_depend_on_the_continuations_points():
     through their points was 1e-6 off, and differently so)."""
     params = Params(phi=1.88, eps=0.1, medium=OCTIC, medium_params={"a": 1.0, "b": 1.0})
     disc = lambda lam: Discretisation(replace(params, phi=lam), 120.0, 300)  # noqa: E731
-    y0 = newton_minimise(disc(1.88), disc(1.88).initial_guess(1.0, 10.0))["y"]
+    y0 = newton_minimise(disc(1.88), disc(1.88).initial_guess(1.0, 10.0)).y
     runs = [continue_branch(disc, y0, 1.88, (1.86, 1.9), ds=ds, max_points=10) for ds in (0.02, 0.013)]
     folds = [r["folds"] for r in runs]
     assert [len(f) for f in folds] == [1, 1] and all(f[0]["exact"] for f in folds)
@@ -142,8 +142,8 @@ def test_bistable_below_two_the_straight_and_the_buckled_rod_are_both_stable(s_c
     d = Discretisation(Params(phi=phi, eps=0.1, medium=SUB, medium_params={"a": 1.0}), 120.0, 1200)
     straight = newton_minimise(d, 1e-3 * d.initial_guess(1.0, 10.0))
     buckled = newton_minimise(d, d.initial_guess(1.0, 10.0))
-    assert straight["converged"] and np.max(np.abs(straight["y"])) < 1e-8 and straight["lambda_min"] > 0
-    assert buckled["converged"] and np.max(np.abs(buckled["y"])) > 0.5 and buckled["lambda_min"] > 0
+    assert straight.converged and np.max(np.abs(straight.y)) < 1e-8 and straight.lambda_min > 0
+    assert buckled.converged and np.max(np.abs(buckled.y)) > 0.5 and buckled.lambda_min > 0
 
 
 def test_the_supercritical_branch_ends_at_the_onset_without_a_fold():

@@ -208,14 +208,13 @@ class EnvelopeProblem:
         """Newton on ∂F_h/∂A = 0 with V, W eliminated exactly (augmented banded system), damped by an energy
         line search: the package's one Newton (:mod:`.newton`) with :data:`.newton.ENVELOPE_OPTIONS`.
 
-        Returns (A, info). ``gtol`` applies to the gradient scaled by the nodal weights and by max|A| of the
-        start (a continuum norm, relative).
+        Returns the :class:`.newton.NewtonResult` (``y`` the envelope A). ``gtol`` applies to the gradient scaled by
+        the nodal weights and by max|A| of the start (a continuum norm, relative).
         """
         A = np.array(A, dtype=float)
         A[-1] = 0.0
         opts = replace(newton.ENVELOPE_OPTIONS, gtol=gtol, maxiter=maxiter)
-        r = newton.minimise(_NewtonProblem(self, max(float(np.max(np.abs(A))), 1e-300)), A, opts)
-        return r.y, {"iterations": r.iterations, "gradient_norm": r.gradient_norm, "converged": r.converged}
+        return newton.minimise(_NewtonProblem(self, max(float(np.max(np.abs(A))), 1e-300)), A, opts)
 
 
 class _NewtonProblem:

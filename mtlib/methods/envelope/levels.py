@@ -14,13 +14,13 @@ __all__ = ["level", "quantities"]
 
 
 def level(params, eta, length, xi, lam, n, guess=None, refinements=0, eta_profile=None):
-    """(problem, A, Newton info) of one level: the grid of ``n`` nodes per scale refined ``refinements`` times, Newton
+    """(problem, A, its :class:`mtlib.methods.newton.NewtonResult`) of one level: the grid of ``n`` nodes per scale refined ``refinements`` times, Newton
     from ``guess`` = (X, A) carried to it, or from the exponential start."""
     X = envelope_grid(length, xi, lam, n, refinements)
     prob = EnvelopeProblem(params, X, eta, eta_profile)
     A0 = prob.initial_guess() if guess is None else np.interp(X, guess[0], guess[1], right=0.0)
-    A, info = prob.newton(A0)
-    return prob, A, info
+    r = prob.newton(A0)
+    return prob, r.y, r
 
 
 def _reconstruct(prob: EnvelopeProblem, A, ppw: int, geometric: bool):

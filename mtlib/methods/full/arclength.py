@@ -6,7 +6,8 @@ condition: each step predicts along the secant (the tangent, after the first ste
 
     ∇E(y; λ) = 0,     τ_y · (y − y_p) + τ_λ (λ − λ_p) = 0,
 
-solved by block elimination with the banded factorisation of the Hessian H (∂∇E/∂λ by a central difference).
+solved by block elimination with the banded factorisation of the Hessian H (∂∇E/∂λ by a central difference): the
+iteration is :func:`mtlib.methods.newton.find_root`'s, on the bordered problem :class:`_Bordered`.
 The arclength is measured in ‖(δu, δλ)‖² = h Σ δu² + δλ², so the curve may turn in λ: at a fold λ(s) has a
 maximum or minimum and the step goes on along the other branch. ds grows after easy steps and is halved after
 failed ones. Each point carries its energy, max|u| and Morse index (:func:`.stability.morse_index`).
@@ -27,6 +28,8 @@ import math
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from .. import newton
+from ..newton import NewtonFailure, NewtonResult, RootOptions
 from .deflation import equilibrium_newton
 from .stability import morse_index
 
@@ -44,38 +47,61 @@ def _dlam_gradient(disc, y, lam, delta):
 CORRECTOR_XTOL = 1e-10
 
 
-def _corrector(disc, y_p, lam_p, t_y, t_l, *, tol=1e-9, maxiter=12):
-    """Newton on (∇E = 0, the arclength condition) from the prediction; (y, λ, iterations) or None. Converged when the
-    residuals are below ``tol``, or the Newton step below ``CORRECTOR_XTOL`` relative to the point."""
-    y, lam = y_p.copy(), lam_p
-    for it in range(1, maxiter + 1):
+class _Bordered:
+    """(∇E(y; λ) = 0, the arclength condition τ_y·(y − y_p) + τ_λ(λ − λ_p) = 0) in z = (y, λ) as a problem of
+    :func:`mtlib.methods.newton.find_root`: the residual (∇E, r₂), its norm max(‖∇E‖, |r₂|) (absolute), the step by
+    block elimination with the banded factorisation of H, measured in ‖(δu, δλ)‖ against max(1, ‖(y, λ)‖)."""
+
+    labels = ("residual norm", "1", "max(1, ‖(y, λ)‖)")
+
+    def __init__(self, disc, y_p, lam_p, t_y, t_l):
+        self.disc, self.y_p, self.lam_p, self.t_y, self.t_l = disc, y_p, lam_p, t_y, t_l
+        self.d = None  # the grid at the last residual's λ
+
+    def residual(self, z):
+        y, lam = z[:-1], float(z[-1])
         try:
-            d = disc(lam)
+            self.d = self.disc(lam)
         except ValueError:  # the corrector left the parameter's allowed range: a failed step
-            return None
-        g = d.gradient(y)
-        r2 = d.h * np.dot(t_y, y - y_p) + t_l * (lam - lam_p)
-        gn = float(np.linalg.norm(g) / math.sqrt(d.h))
-        if gn <= tol and abs(r2) <= tol:
-            return y, lam, it - 1
+            raise NewtonFailure(f"lambda = {lam} is outside the parameter's range") from None
+        r2 = self.d.h * np.dot(self.t_y, y - self.y_p) + self.t_l * (lam - self.lam_p)
+        return np.append(self.d.gradient(y), r2)
+
+    def residual_norm(self, z, f):
+        return float(np.maximum(np.linalg.norm(f[:-1]) / math.sqrt(self.d.h), abs(f[-1])))
+
+    def step(self, z, f):
+        d, y, lam = self.d, z[:-1], float(z[-1])
         try:
             solve = d.factor(y)
-            g_l = _dlam_gradient(disc, y, lam, 1e-6 * max(1.0, abs(lam)))
-        except (np.linalg.LinAlgError, ValueError):  # singular, or λ ± δ outside the parameter's range
-            return None
-        a, b = solve(g_l), solve(g)  # H a = ∂g/∂λ, H b = g
-        denom = t_l - d.h * np.dot(t_y, a)
+            g_l = _dlam_gradient(self.disc, y, lam, 1e-6 * max(1.0, abs(lam)))
+        except ValueError:  # λ ± δ outside the parameter's range (a singular H raises LinAlgError: the core's)
+            raise NewtonFailure("the difference quotient in lambda left the parameter's range") from None
+        a, b = solve(g_l), solve(f[:-1])  # H a = ∂g/∂λ, H b = g
+        denom = self.t_l - d.h * np.dot(self.t_y, a)
         if not (abs(denom) > 1e-300) or not np.all(np.isfinite(a)):
-            return None
-        dl = (-r2 + d.h * np.dot(t_y, b)) / denom
-        dy = -b - a * dl
-        y, lam = y + dy, lam + dl
-        if not (np.all(np.isfinite(y)) and math.isfinite(lam)):
-            return None
-        step = math.sqrt(d.h * float(np.dot(dy, dy)) + dl * dl)
-        if step <= CORRECTOR_XTOL * max(1.0, math.sqrt(d.h * float(np.dot(y, y)) + lam * lam)):
-            return y, lam, it
-    return None
+            raise NewtonFailure("singular bordered system")
+        dl = (-f[-1] + d.h * np.dot(self.t_y, b)) / denom
+        return np.append(-b - a * dl, dl)
+
+    def step_norm(self, z, s):
+        return math.sqrt(self.d.h * float(np.dot(s[:-1], s[:-1])) + s[-1] * s[-1])
+
+    def step_scale(self, z):
+        return max(1.0, math.sqrt(self.d.h * float(np.dot(z[:-1], z[:-1])) + z[-1] * z[-1]))
+
+
+def _corrector(disc, y_p, lam_p, t_y, t_l, *, tol=1e-9, maxiter=12) -> NewtonResult:
+    """Newton on (∇E = 0, the arclength condition) from the prediction (:class:`_Bordered`): the result's ``y`` is
+    (y, λ). Converged when the residuals are below ``tol``, or the Newton step below ``CORRECTOR_XTOL`` relative to
+    the point."""
+    return newton.find_root(_Bordered(disc, y_p, lam_p, t_y, t_l), np.append(y_p, lam_p),
+                            RootOptions(gtol=tol, xtol=CORRECTOR_XTOL, maxiter=maxiter))
+
+
+def _split(r: NewtonResult):
+    """(y, λ) of a corrector's result."""
+    return r.y[:-1].copy(), r.y[-1]
 
 
 def _tangent(h, dy, dl):
@@ -102,25 +128,25 @@ def continue_branch(disc, y0, lam0, lam_range, *, ds=0.05, ds_min=1e-4, ds_max=0
     """
     d0 = disc(lam0)
     first = equilibrium_newton(d0, y0)
-    if not first["converged"]:
-        raise ValueError(f"the start is no equilibrium at lambda = {lam0}: {first['message']}")
+    if not first.converged:
+        raise ValueError(f"the start is no equilibrium at lambda = {lam0}: {first.message}")
     lo, hi = lam_range
     fold_ds = ds / 8  # the steps around a fold
-    pts = [_point(disc, first["y"], lam0, with_morse)]
+    pts = [_point(disc, first.y, lam0, with_morse)]
     # the first tangent: along dλ = direction, dy = −H⁻¹ ∂g/∂λ dλ
-    a = d0.factor(first["y"])(_dlam_gradient(disc, first["y"], lam0, 1e-6 * max(1.0, abs(lam0))))
+    a = d0.factor(first.y)(_dlam_gradient(disc, first.y, lam0, 1e-6 * max(1.0, abs(lam0))))
     t_y, t_l = _tangent(d0.h, -a * direction, direction)
     stop = "max_points"
     while len(pts) < max_points:
         y1, l1 = pts[-1]["y"], pts[-1]["lam"]
         got = _corrector(disc, y1 + ds * t_y, l1 + ds * t_l, t_y, t_l)
-        if got is None:
+        if not got.converged:
             ds *= 0.5
             if ds < ds_min:
                 stop = "step below ds_min (the corrector failed)"
                 break
             continue
-        y, lam, its = got
+        (y, lam), its = _split(got), got.iterations
         if np.dot(y, y1) < 0:  # through u = 0 onto the mirror branch −u: the branch met the straight rod
             stop = "reached the straight rod"
             break
@@ -196,10 +222,11 @@ def refine_fold(disc, points, fold) -> dict:
     def lam_at(c0):
         c, y, lam = min(solved, key=lambda t: abs(t[0] - c0))
         got = _corrector(disc, y + (c0 - c) * ell, lam, ell, 0.0, tol=FOLD_TOL)
-        if got is None:
-            raise ArithmeticError(f"the corrector failed at c = {c0}")
-        solved.append((c0, got[0], got[1]))
-        return got[1]
+        if not got.converged:
+            raise ArithmeticError(f"the corrector failed at c = {c0}: {got.message}")
+        y, lam = _split(got)
+        solved.append((c0, y, lam))
+        return lam
 
     for width in (1, 2):
         if k - width < 0 or k + width >= len(points):

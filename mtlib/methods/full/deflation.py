@@ -8,6 +8,9 @@
   return one of them, while the roots of M∇E elsewhere are the roots of ∇E. The deflated Newton step is the
   ordinary one rescaled, δ̃ = δ / (1 − ∇ln M · δ) (one banded solve a step, as for plain Newton).
 
+Both iterations are :func:`mtlib.methods.newton.find_root`'s; this module holds the grid's problem
+(:class:`EquilibriumProblem`), the deflation operator (:class:`Deflation`) and the distance (:func:`l2_distance`).
+
 The norm is the continuum L² norm of u, ‖e‖² = h Σ e_i², so the deflation acts alike on every grid; in M it is
 measured in units of the medium's amplitude scale 1/√η_eff (:func:`amplitude_scale`), so that it acts alike at every
 magnitude (1 at the quartic model's η = 1: Fig 1's deflation is what it was): the quartic model's exact scaling
@@ -19,11 +22,11 @@ step against xtol·max|u|.
 >>> d = Discretisation(Params(phi=2.5, eps=0.1, eta=1.0), length=60.0, intervals=300)
 >>> import numpy as np
 >>> ground = deflated_newton(d, d.initial_guess(0.7, 11.0), [])
->>> ground["converged"], round(ground["energy"], 3)
+>>> ground.converged, round(ground.energy, 3)
 (True, -0.22)
 >>> # with the straight rod and the ground state deflated, a start with a crest shifted off the load finds a third
->>> other = deflated_newton(d, d.initial_guess(0.5, 11.0, phase=-np.pi / 2), [np.zeros(d.size), ground["y"]])
->>> other["converged"], round(other["energy"], 3), l2_distance(d, other["y"], ground["y"]) > 0.1
+>>> other = deflated_newton(d, d.initial_guess(0.5, 11.0, phase=-np.pi / 2), [np.zeros(d.size), ground.y])
+>>> other.converged, round(other.energy, 3), l2_distance(d, other.y, ground.y) > 0.1
 (True, -0.101, True)
 """
 from __future__ import annotations
@@ -32,10 +35,13 @@ import math
 
 import numpy as np
 
+from .. import newton
+from ..newton import NewtonResult, RootOptions
 from .discretisation import Discretisation
 from .minimise import amplitude_scale, gradient_norm, state_norm
 
-__all__ = ["equilibrium_newton", "deflated_newton", "l2_distance", "DEFLATION_POWER", "DEFLATION_SHIFT"]
+__all__ = ["equilibrium_newton", "deflated_newton", "l2_distance", "Deflation", "EquilibriumProblem",
+           "DEFLATION_POWER", "DEFLATION_SHIFT"]
 
 #: the deflation operator's power p and shift σ (Farrell et al.'s defaults: p = 2, σ = 1)
 DEFLATION_POWER, DEFLATION_SHIFT = 2.0, 1.0
@@ -47,87 +53,121 @@ def l2_distance(d: Discretisation, a, b) -> float:
     return float(math.sqrt(d.h * np.sum((np.asarray(a)[:n] - np.asarray(b)[:n]) ** 2)))
 
 
-def _grad_log_deflation(d: Discretisation, y, known, power, shift):
-    """∇ ln M(y), or None at a known state (M infinite there)."""
-    n = d.n_u
-    a2 = amplitude_scale(d) ** 2
-    out = np.zeros_like(y)
-    for yk in known:
-        for sign in (1.0, -1.0):
-            e = y[:n] - sign * np.asarray(yk)[:n]
-            r2 = d.h * float(np.sum(e * e)) / a2  # the distance in units of the amplitude scale
-            if r2 == 0.0:
-                return None
-            m = r2 ** (-power / 2)
-            # ∇ ln(r^-p + σ) = −p r^(−p−2) (h/a²) e / (r^-p + σ)
-            out[:n] += (-power * m / r2 * (d.h / a2)) * e / (m + shift)
-    return out
+class Deflation:
+    """The deflation operator M(y) = Π_i (‖y − y_i‖^−p + σ) over the states ``known`` and their mirrors, as
+    :func:`mtlib.methods.newton.find_root` uses it: ``grad_log`` and ``is_known``."""
+
+    def __init__(self, d: Discretisation, known, power=DEFLATION_POWER, shift=DEFLATION_SHIFT):
+        self.d, self.known, self.power, self.shift = d, known, power, shift
+
+    def grad_log(self, y):
+        """∇ ln M(y), or None at a known state (M infinite there)."""
+        d, n = self.d, self.d.n_u
+        a2 = amplitude_scale(d) ** 2
+        out = np.zeros_like(y)
+        for yk in self.known:
+            for sign in (1.0, -1.0):
+                e = y[:n] - sign * np.asarray(yk)[:n]
+                r2 = d.h * float(np.sum(e * e)) / a2  # the distance in units of the amplitude scale
+                if r2 == 0.0:
+                    return None
+                m = r2 ** (-self.power / 2)
+                # ∇ ln(r^-p + σ) = −p r^(−p−2) (h/a²) e / (r^-p + σ)
+                out[:n] += (-self.power * m / r2 * (d.h / a2)) * e / (m + self.shift)
+        return out
+
+    def is_known(self, y) -> bool:
+        """Whether the root y is one of the known states (or a mirror): within KNOWN_DISTANCE relative, in L²."""
+        d = self.d
+        return _nearest_known(d, y, self.known) <= KNOWN_DISTANCE * max(math.sqrt(d.h * np.sum(y * y)), 1e-300)
 
 
-def _result(d, y, converged, iterations, message):
-    E, g = d.energy_and_gradient(y)
-    return dict(y=y, energy=float(E), converged=bool(converged), iterations=iterations, message=message,
-                gradient_norm=gradient_norm(d, g), newton_step=math.nan, lambda_min=None, soft_mode=None)
+class EquilibriumProblem:
+    """∇E = 0 on the grid ``d`` as a problem of :func:`mtlib.methods.newton.find_root`: the exact banded Newton step,
+    the gradient test relative to ‖u‖ (:func:`.minimise.state_norm`), the step test to max|u| of the start ``y0``."""
+
+    labels = ("gradient norm", "‖u‖", "max|u|")
+
+    def __init__(self, d: Discretisation, y0):
+        self.d = d
+        self.residual = d.gradient
+        self.energy_and_gradient = d.energy_and_gradient
+        self.scale = max(float(np.max(np.abs(np.asarray(y0)[: d.n_u]))), 1e-300)
+
+    def residual_norm(self, y, g):
+        return gradient_norm(self.d, g)
+
+    def residual_scale(self, y):
+        return state_norm(self.d, y)
+
+    def step(self, y, g):
+        return -self.d.factor(y)(g)
+
+    def step_scale(self, y):
+        return self.scale
 
 
-def _newton_step(d, y, g):
-    try:
-        s = -d.factor(y)(g)
-    except np.linalg.LinAlgError:
-        return None
-    return s if np.all(np.isfinite(s)) else None
+def equilibrium_newton(d: Discretisation, y0, *, gtol=1e-9, xtol=1e-10, maxiter=40, max_step=None) -> NewtonResult:
+    """Newton on ∇E = 0 from ``y0``: it converges to a saddle as well as to a minimum.
 
+    Parameters
+    ----------
+    d : Discretisation
+        The grid.
+    y0 : numpy.ndarray
+        The start.
+    gtol, xtol : float
+        Converged when the gradient norm is ≤ ``gtol``·‖u‖ or a full step moved u by ≤ ``xtol``·max|u| of the start
+        (both relative: the same iterates at every magnitude, scaled).
+    maxiter : int
+        The iteration cap.
+    max_step : float, optional
+        The steps' cap in max norm (default: half of max|y0|).
 
-def equilibrium_newton(d: Discretisation, y0, *, gtol=1e-9, xtol=1e-10, maxiter=40, max_step=None) -> dict:
-    """Newton on ∇E = 0 from ``y0`` (converges to a saddle as well as to a minimum); steps capped in max norm at
-    ``max_step`` (default: half of max|y0|). Converged when the gradient norm is ≤ ``gtol``·‖u‖ or a full step moved
-    u by ≤ ``xtol``·max|u| (both relative: the same iterates at every magnitude, scaled); a dict like the
-    minimisers'."""
-    y = np.array(y0, dtype=float)
-    scale = max(float(np.max(np.abs(y[: d.n_u]))), 1e-300)
-    cap = 0.5 * scale if max_step is None else max_step
-    for it in range(1, maxiter + 1):
-        g = d.gradient(y)
-        gn, gscale = gradient_norm(d, g), state_norm(d, y)
-        if gn <= gtol * gscale:
-            return _result(d, y, True, it - 1, f"gradient norm {gn:.2e} <= {gtol:.1e}·‖u‖ ({gscale:.2e})")
-        s = _newton_step(d, y, g)
-        if s is None:
-            return _result(d, y, False, it, "singular Newton matrix")
-        size = float(np.max(np.abs(s)))
-        y = y + (s if size <= cap else s * (cap / size))
-        if size <= xtol * scale:
-            return _result(d, y, True, it, f"Newton step {size:.1e} <= xtol·max|u|")
-    return _result(d, y, False, maxiter, f"iteration cap {maxiter} reached")
+    Returns
+    -------
+    NewtonResult
+        Of :func:`mtlib.methods.newton.find_root`.
+    """
+    problem = EquilibriumProblem(d, y0)
+    cap = 0.5 * problem.scale if max_step is None else max_step
+    return newton.find_root(problem, y0, RootOptions(gtol=gtol, xtol=xtol, maxiter=maxiter, max_step=cap))
 
 
 def deflated_newton(d: Discretisation, y0, known, *, power=DEFLATION_POWER, shift=DEFLATION_SHIFT, gtol=1e-9,
-                    maxiter=80, max_step=None) -> dict:
+                    maxiter=80, max_step=None) -> NewtonResult:
     """Newton on M(y)∇E(y) from ``y0``, M deflating every state in ``known`` (and its mirror): a root of ∇E that
-    is none of them, or ``converged=False`` (the gradient test relative, ≤ ``gtol``·‖u‖). Steps are capped in max norm at ``max_step`` (default: half of
-    max|y0|), not line-searched: measured at Fig 1 on the scenes of tol 1e-3 … 1e-8, full capped steps reach the
-    saddle from every one of them, a backtracking on ‖M∇E‖ from two of five (it stalls next to the ground state).
+    is none of them, or ``converged=False``.
+
+    Steps are capped, not line-searched: measured at Fig 1 on the scenes of tol 1e-3 … 1e-8, full capped steps reach
+    the saddle from every one of them, a backtracking on ‖M∇E‖ from two of five (it stalls next to the ground state).
+
+    Parameters
+    ----------
+    d : Discretisation
+        The grid.
+    y0 : numpy.ndarray
+        The start.
+    known : list of numpy.ndarray
+        The states deflated.
+    power, shift : float
+        The deflation operator's p and σ.
+    gtol : float
+        Converged when the gradient norm is ≤ ``gtol``·‖u‖ (relative); there is no step test.
+    maxiter : int
+        The iteration cap.
+    max_step : float, optional
+        The steps' cap in max norm (default: half of max|y0|).
+
+    Returns
+    -------
+    NewtonResult
+        Of :func:`mtlib.methods.newton.find_root`.
     """
-    y = np.array(y0, dtype=float)
-    scale = max(float(np.max(np.abs(y[: d.n_u]))), 1e-300)
-    cap = 0.5 * scale if max_step is None else max_step
-    for it in range(1, maxiter + 1):
-        g = d.gradient(y)
-        gn, gscale = gradient_norm(d, g), state_norm(d, y)
-        if gn <= gtol * gscale:
-            if _nearest_known(d, y, known) <= KNOWN_DISTANCE * max(math.sqrt(d.h * np.sum(y * y)), 1e-300):
-                return _result(d, y, False, it - 1, "a known state (the deflation did not keep the iteration off it)")
-            return _result(d, y, True, it - 1, f"gradient norm {gn:.2e} <= {gtol:.1e}·‖u‖ ({gscale:.2e})")
-        s, lnm = _newton_step(d, y, g), _grad_log_deflation(d, y, known, power, shift)
-        if s is None or lnm is None:
-            return _result(d, y, False, it, "singular Newton matrix" if s is None else "at a known state")
-        a = float(np.dot(lnm, s))
-        if not (abs(1.0 - a) > 1e-12):
-            return _result(d, y, False, it, "the deflated step is singular")
-        s = s / (1.0 - a)
-        size = float(np.max(np.abs(s)))
-        y = y + (s if size <= cap else s * (cap / size))
-    return _result(d, y, False, maxiter, f"iteration cap {maxiter} reached")
+    problem = EquilibriumProblem(d, y0)
+    cap = 0.5 * problem.scale if max_step is None else max_step
+    return newton.find_root(problem, y0, RootOptions(gtol=gtol, xtol=None, maxiter=maxiter, max_step=cap),
+                            deflation=Deflation(d, known, power, shift))
 
 
 #: a root this close to a known state (relative, L²) is that state, not a new one

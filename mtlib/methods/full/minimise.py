@@ -13,19 +13,20 @@ The stability check and the onset are in :mod:`.stability`.
 >>> from mtlib.model import Params
 >>> d = Discretisation(Params(phi=2.5, eps=0.1, eta=1.0), length=60.0, intervals=1200)
 >>> r = newton_minimise(d, d.initial_guess(0.7, 11.0))
->>> r["converged"], r["lambda_min"] > 0
+>>> r.converged, r.lambda_min > 0
 (True, True)
 """
 from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.optimize as so
 
 from .. import newton
-from ..newton import NewtonOptions
+from ..newton import NewtonOptions, NewtonResult
 from .discretisation import Discretisation
 from .stability import smallest_eigenvalue
 
@@ -113,13 +114,30 @@ class NewtonProblem:
 
 
 def newton_minimise(d: Discretisation, y0, *, gtol=1e-9, xtol=1e-10, maxiter=100, check_stability=True,
-                    max_escapes=4, time_limit=None, omega=None):
+                    max_escapes=4, time_limit=None, omega=None) -> NewtonResult:
     """Minimise the discrete energy from ``y0`` with globalised exact Newton steps (:mod:`mtlib.methods.newton`).
 
-    Returns a dict: y, energy, converged, message, iterations, gradient_norm, newton_step,
-    lambda_min, soft_mode, escapes (saddles left along negative curvature), history (energies), wall_time_s, omega
-    (the quadratic-convergence constant observed; ``omega=`` passes a coarser grid's, :class:`NewtonOptions`).
+    Parameters
+    ----------
+    d : Discretisation
+        The grid.
+    y0 : numpy.ndarray
+        The start (finite).
+    gtol, xtol, maxiter, time_limit
+        The stopping tests and caps of :class:`NewtonOptions`.
+    check_stability : bool
+        Check a stationary point's smallest Hessian eigenvalue, and leave a saddle (at most ``max_escapes`` times).
+    omega : float, optional
+        A coarser grid's quadratic-convergence constant (:class:`NewtonOptions`).
 
+    Returns
+    -------
+    NewtonResult
+        With ``energy`` a float, ``lambda_min`` a float or None, ``escapes`` (saddles left along negative
+        curvature), ``history`` (energies) and ``omega`` (the quadratic-convergence constant observed).
+
+    Notes
+    -----
     Stationarity is declared when the continuum gradient norm is <= ``gtol``·‖u‖ (:func:`state_norm`: relative,
     so that a solve at any magnitude stops alike) or when a full
     Newton step (no shift, unit step length) moved u by <= ``xtol``·max|u|: on fine grids the
@@ -138,21 +156,50 @@ def newton_minimise(d: Discretisation, y0, *, gtol=1e-9, xtol=1e-10, maxiter=100
     opts = NewtonOptions(gtol=gtol, xtol=xtol, maxiter=maxiter, time_limit=time_limit,
                          check_stability=check_stability, max_escapes=max_escapes, omega=omega)
     r = newton.minimise(NewtonProblem(d), y, opts)
-    return dict(y=r.y, energy=float(r.energy), converged=bool(r.converged), message=r.message,
-                iterations=r.iterations, gradient_norm=r.gradient_norm, newton_step=r.newton_step,
-                lambda_min=None if r.lambda_min is None else float(r.lambda_min), soft_mode=r.soft_mode,
-                escapes=r.escapes, history=r.history, wall_time_s=r.wall_time_s, omega=r.omega)
+    r.energy, r.converged = float(r.energy), bool(r.converged)
+    r.lambda_min = None if r.lambda_min is None else float(r.lambda_min)
+    return r
 
 
 #: the scipy algorithms of the baselines
 SCIPY_ALGORITHMS = ("CG", "L-BFGS-B")
 
 
+@dataclass
+class BaselineResult(NewtonResult):
+    """A scipy baseline's result (:func:`scipy_minimise`): the fields of :class:`NewtonResult`, which every consumer
+    of a minimiser reads, under a name that does not claim Newton steps (``newton_step`` is None, ``iterations``
+    scipy's, −1 when the time limit interrupted it)."""
+
+
 def scipy_minimise(d: Discretisation, y0, *, algorithm="CG", gtol=1e-9, maxiter=20000, time_limit=None,
-                   check_stability=True):
+                   check_stability=True) -> BaselineResult:
     """The baselines: scipy's nonlinear conjugate gradient (``algorithm="CG"``, the paper's method) or
     L-BFGS (``"L-BFGS-B"``).
 
+    Parameters
+    ----------
+    d : Discretisation
+        The grid.
+    y0 : numpy.ndarray
+        The start.
+    algorithm : str
+        One of :data:`SCIPY_ALGORITHMS`.
+    gtol : float
+        The continuum gradient norm's tolerance, in units of :func:`amplitude_scale`.
+    maxiter : int
+        scipy's iteration cap.
+    time_limit : float, optional
+        Seconds; past them the lowest-energy point evaluated is returned, not converged.
+    check_stability : bool
+        Compute ``lambda_min`` (else None).
+
+    Returns
+    -------
+    BaselineResult
+
+    Notes
+    -----
     Same energy and exact gradient as Newton. ``converged`` is True only if the continuum
     gradient norm reached ``gtol``·a (scipy's own success flag is reported in ``message``), a the medium's
     :func:`amplitude_scale`: scipy runs on the problem made dimensionless by it, z = y/a and E/a², so that its
@@ -202,7 +249,7 @@ def scipy_minimise(d: Discretisation, y0, *, algorithm="CG", gtol=1e-9, maxiter=
     lam_min = smallest_eigenvalue(d, y) if check_stability else None
     message = (f"{algorithm}: {msg}; gradient norm {gn:.2e} "
                f"{'<=' if converged else '>'} {tol_here:.2e} after {len(history)} evaluations")
-    return dict(y=y, energy=float(E), converged=bool(converged), message=message, iterations=nit,
-                gradient_norm=gn, newton_step=None, lambda_min=lam_min, escapes=0, history=history,
-                wall_time_s=time.perf_counter() - t0)
+    return BaselineResult(y=y, energy=float(E), gradient=g, converged=bool(converged), message=message,
+                          iterations=nit, gradient_norm=gn, newton_step=None, lambda_min=lam_min, history=history,
+                          wall_time_s=time.perf_counter() - t0)
 

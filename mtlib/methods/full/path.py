@@ -16,7 +16,7 @@ the metric-free number.
 >>> from mtlib.methods.full.discretisation import Discretisation
 >>> from mtlib.methods.full.minimise import newton_minimise
 >>> d = Discretisation(Params(phi=2.5, eps=0.1, eta=1.0), length=60.0, intervals=300)
->>> ya = newton_minimise(d, d.initial_guess(0.7, 11.0))["y"]
+>>> ya = newton_minimise(d, d.initial_guess(0.7, 11.0)).y
 >>> turn = [d.initial_guess(0.66, 11.0, phase=-s * np.pi) for s in np.linspace(0, 1, 15)]  # the wave slides by π
 >>> p = string_method(d, ya, -ya, initial_path=turn)
 >>> p["converged"], round(float(p["saddle_energy"] - p["energies"][0]), 3)
@@ -98,9 +98,9 @@ def string_method(d: Discretisation, y_a, y_b, *, images=21, step=0.5, shift=0.5
     saddle = equilibrium_newton(d, path[k])
     steps = np.array([l2_distance(d, path[j + 1], path[j]) for j in range(images - 1)])
     return dict(path=path, energies=energies, arclength=np.concatenate([[0.0], np.cumsum(steps)]),
-                saddle=saddle["y"], saddle_energy=saddle["energy"], saddle_index=k, iterations=it,
-                converged=bool(saddle["converged"] and change <= 100 * tol),
-                message=f"string: last change {change:.1e} after {it} iterations; saddle: {saddle['message']}")
+                saddle=saddle.y, saddle_energy=saddle.energy, saddle_index=k, iterations=it,
+                converged=bool(saddle.converged and change <= 100 * tol),
+                message=f"string: last change {change:.1e} after {it} iterations; saddle: {saddle.message}")
 
 
 def _respace_around(d, path, climb):

@@ -21,7 +21,7 @@ def verdict(run, seq, err, qf, stab, tol, length, budget, msgs) -> tuple[bool, s
     if exhausted:
         msgs.insert(0, f"time budget time_limit={budget:g} s exhausted ({exhausted}): the best state so far is "
                        "reported, its values depend on the machine's speed (raise time_limit or tol)")
-    converged = bool(seq.r_f["converged"] and (quiet(seq.far, tol) or length is not None) and not exhausted
+    converged = bool(seq.r_f.converged and (quiet(seq.far, tol) or length is not None) and not exhausted
                      and not worst_relative(err, qf) > tol)
     if stab["lambda_min"] is not None and stab["lambda_min"] < -1e-8 and not run.options.get("equilibrium"):
         converged = False
@@ -36,11 +36,11 @@ def messages(seq: Sequence, starts, tol, length):
     # own small gradient norm: convergence is judged there (and by the stability check). An
     # intermediate grid that stopped at its iteration cap is still reported in the message.
     best, best_name = starts["best"], starts["best_name"]
-    msgs = [f"reported grid: {seq.r_f['message']}"]
-    if not best["converged"]:
-        msgs.append(f"start grid (intermediate): {best['message']}")
-    if not seq.r_c["converged"]:
-        msgs.append(f"coarse grid (intermediate): {seq.r_c['message']}")
+    msgs = [f"reported grid: {seq.r_f.message}"]
+    if not best.converged:
+        msgs.append(f"start grid (intermediate): {best.message}")
+    if not seq.r_c.converged:
+        msgs.append(f"coarse grid (intermediate): {seq.r_c.message}")
     if not quiet(seq.far, tol) and seq.d_f.problem != "free_end":  # a free end moves: that is no domain error
         if length is not None:  # the rod's own length: the far end is part of the problem, no error of the answer
             msgs.append(f"the far end is felt: |u| there is {seq.far:.1e} of the amplitude at the given length "
@@ -61,7 +61,7 @@ def morse(run: Run, d_f, r_f, msgs) -> dict:
     (the number of negative eigenvalues of H/h; 0: stable) and the lowest eigenvalues (None and [] when the time budget
     ran out first)."""
     try:
-        index, vals = morse_index(d_f, r_f["y"], deadline=run.options["deadline"])
+        index, vals = morse_index(d_f, r_f.y, deadline=run.options["deadline"])
     except DeadlinePassed:
         msgs.append("Morse index not computed: the time budget ran out")
         return dict(lambda_min=math.nan, lambda_min_grid_points=d_f.N + 1, lambda_min_rayleigh=math.nan,
@@ -74,23 +74,23 @@ def stability(run: Run, d_s, best, d_f, r_f, msgs) -> dict:
     """λ_min of the state: the start grid's, its soft mode's Rayleigh quotient on the reported grid (cheap),
     and an O(N) certificate on the reported grid itself (banded Cholesky of H_B ⪯ H); where that cannot
     prove it, the reported grid's own smallest eigenvalue (shift-invert, a few banded solves)."""
-    lam_min, lam_grid = best["lambda_min"], d_s.N + 1
+    lam_min, lam_grid = best.lambda_min, d_s.N + 1
     deadline = run.options["deadline"]
     try:
-        vec = best.get("soft_mode")
+        vec = best.soft_mode
         if vec is None:
-            lam_min, vec = smallest_eigenvalue(d_s, best["y"], return_vector=True, deadline=deadline)
+            lam_min, vec = smallest_eigenvalue(d_s, best.y, return_vector=True, deadline=deadline)
         w = resample(d_s.x, d_s.full_u(vec), d_f, run.warp(d_s.h, d_f.h))
         if d_f.free_shift:
             w[-1] = vec[-1] if d_s.free_shift else 0.0
-        lam_ray = float(np.sum(w * d_f.hessp(r_f["y"], w)) / np.sum(w * w) / d_f.h)
+        lam_ray = float(np.sum(w * d_f.hessp(r_f.y, w)) / np.sum(w * w) / d_f.h)
     except Exception as exc:  # pragma: no cover - reported, not hidden (DeadlinePassed too)
         lam_ray = math.nan
         msgs.append(f"stability check failed: {exc}")
-    certified = certify_positive_definite(d_f, r_f["y"])
+    certified = certify_positive_definite(d_f, r_f.y)
     if not certified:
         try:
-            lam_min, lam_grid = smallest_eigenvalue(d_f, r_f["y"], deadline=deadline), d_f.N + 1
+            lam_min, lam_grid = smallest_eigenvalue(d_f, r_f.y, deadline=deadline), d_f.N + 1
         except DeadlinePassed:  # the start grid's λ_min stands; not certified on the reported grid
             msgs.append("the reported grid's smallest eigenvalue not computed: the time budget ran out")
     return dict(lambda_min=lam_min, lambda_min_grid_points=lam_grid, lambda_min_rayleigh=lam_ray,
