@@ -75,8 +75,9 @@ def _parabola_vertex(x, a):
 
 
 #: samples each side of a crest in its local interpolant (3: a sextic through 7 samples). With 5 samples (a
-#: quartic, O(h⁵)) the crest error at the coarse grids of the full numerics (h = 0.2) was 1e-7 relative and
-#: depended on where the crest falls between nodes, so it escaped both the extrapolation and its error estimate
+#: quartic, O(h⁵)) the crest error at the full numerics' coarse grids depends on where the crest falls between nodes,
+#: and escapes both the extrapolation and its error estimate (benchmarks/RESULTS.md, "Why the constants are what they
+#: are")
 _HALF_STENCIL = 3
 #: the half-stencils whose crest heights :func:`analyse` compares for ``amplitude_spread`` (degrees 6, 8 and 10)
 SPREAD_STENCILS = (3, 4, 5)

@@ -40,7 +40,7 @@ MIN_LOG_RATIO = 1.0
 
 #: an SI input's magnitude lies within [1/SI_MAGNITUDE, SI_MAGNITUDE] (or is 0 where allowed): every physical value
 #: (κ ~ 1e-23 N m², G ~ 1e3 Pa, a ~ 1e-8 m, β ~ 1e16 N/m⁴, f ~ 1e-12 N) is far inside, and products of a few such
-#: numbers stay finite, normal doubles (measured before: κ = G = 1e-320 broke the root's self-check)
+#: numbers stay finite, normal doubles (κ = G = 1e-320 would break the root's self-check)
 SI_MAGNITUDE = 1e100
 
 
@@ -61,8 +61,8 @@ def _positive(name: str, value, *, allow_zero: bool = False, unit: str = "", upp
     return val
 
 
-#: the magnitude bounds of the dimensionless numbers, the same as :class:`mtlib.model.Params` holds them to (measured
-#: before: ``mtlib units --eta 1e308`` printed β = null, its β = η α⊥/ℓ0² having overflowed)
+#: the magnitude bounds of the dimensionless numbers, the same as :class:`mtlib.model.Params` holds them to (unbounded,
+#: ``mtlib units --eta 1e308`` would overflow β = η α⊥/ℓ0² and print β = null)
 _DIMENSIONLESS = {"eps": (1 / MAGNITUDE, MAGNITUDE), "eta": (1 / MAGNITUDE, MAGNITUDE), "phi": (1 / MAGNITUDE, PHI_MAX)}
 
 

@@ -21,9 +21,9 @@ from .conditions import coupled, first, quartic_first_term, stiffening
 from .variational import POINTS_PER_WAVELENGTH, sampled_solution, straight_ansatz
 
 NAME = "asymptotic"
-#: the first-order corrections estimate the formulas' truncation only in size: measured against the full numerics
-#: (η = 1; ε = 0.001, 0.01, 0.1; φ = 2.1 … 4) the actual error is up to 8.8× them (energy, ε = 0.1, φ = 2.2) and
-#: 6.7× (amplitude, ε = 0.001, φ = 2.1); the estimate is this factor times them
+#: the first-order corrections estimate the formulas' truncation only in size: against the full numerics the actual
+#: error is up to several times them, and the estimate is this factor times them (benchmarks/RESULTS.md, "Why the
+#: constants are what they are")
 TRUNCATION_SAFETY = 10.0
 
 

@@ -77,7 +77,7 @@ MAX_LENGTH = 500
 #: the deepest nesting of the syntax tree accepted
 MAX_DEPTH = 50
 #: the deepest nesting of function calls accepted: the gallery needs 2 (cosh(sqrt(6*eta)*u)); SymPy's series of W at 0
-#: to order 12 takes ~0.6 s for sin(sin(u)), 2.4 s for 4 nested sines, 9 s for 6, 25 s for 8 (measured), 45 took > 200 s
+#: to order 12 takes seconds at 6 and grows steeply beyond (benchmarks/RESULTS.md, "Why the constants are what they are")
 MAX_CALL_DEPTH = 6
 #: the most operations and operands (syntax-tree nodes: numbers, names, operators, calls) accepted; the gallery's
 #: largest medium (the stiffening one) has 22

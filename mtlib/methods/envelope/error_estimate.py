@@ -13,15 +13,15 @@ __all__ = ["REFINEMENT_SAFETY", "MODEL_ERROR_SAFETY", "refinement", "wavenumber_
 #: estimate for its second order): a margin for the stretched grid, whose error constant varies along the rod
 REFINEMENT_SAFETY = 3.0
 #: the model's own truncation enters every field's error estimate as this times the relative energy gain of a
-#: local wavenumber shift, ∫A²(P − 2)²/16 / |F| (≈ (φ − 2)/2, P = φ − εw): against the full numerics (φ = 2.05–4,
-#: ε = 0.01 and 0.1; quartic, quartic + sextic, exponential and sextic media; benchmarks/estimate_bounds.py) the
-#: largest actual / estimate was 0.98 (energy) with a factor 1 here, and the variational method's, which adds this
-#: estimate, 1.00: a factor 3 keeps both a bound
+#: local wavenumber shift, ∫A²(P − 2)²/16 / |F| (≈ (φ − 2)/2, P = φ − εw): with a factor 1 the largest actual /
+#: estimate against the full numerics is about 1, for the envelope and for the variational method, which adds this
+#: estimate; a factor 3 keeps both a bound (benchmarks/estimate_bounds.py; benchmarks/RESULTS.md, "Why the constants
+#: are what they are")
 MODEL_ERROR_SAFETY = 3.0
 
 
 def refinement(params, eta, L, xi, lam, n, coarse, res, ppw, eta_profile=None):
-    """(error_estimate, levels, Newton info of the doubled domain): the coarse level and the doubled domain
+    """(error_estimate, levels, the doubled domain's NewtonResult): the coarse level and the doubled domain
     (n, 2L), analysed in the reported level's fit window."""
     prob_c, A_c = coarse
     win = res["fit_window"]

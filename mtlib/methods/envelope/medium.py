@@ -53,10 +53,10 @@ def _local_eta(params: Params) -> float:
     return 8 * float(dN(a0)) / (3 * a0**3)
 
 
-#: the fastest a profile of η may vary for the envelope model: its local scale |η/η'| at least this (in ℓ0). Measured
-#: against the full numerics with η = 1 + 9 exp(−x/ℓ), ℓ = 2, 5, 10, 20, 40, 80 (|η/η'| ≥ 1.11ℓ), φ = 2.2, 2.5, 3: the
-#: envelope's estimate is 2.6–50× its actual error in max|u| and E; its error is the model's own truncation at the
-#: load's η (1.3e-2 … 8e-2 in max|u|, as for a uniform η = 10), not the profile's speed. Faster is not measured: refused
+#: the fastest a profile of η may vary for the envelope model: its local scale |η/η'| at least this (in ℓ0), the
+#: fastest checked against the full numerics, where the envelope's estimate still bounds its error (the model's own
+#: truncation at the load's η, not the profile's speed). Faster is not measured: refused (benchmarks/RESULTS.md, "Why
+#: the constants are what they are")
 MIN_PROFILE_SCALE = 2.0
 
 

@@ -9,13 +9,10 @@ state's :class:`.discretisation.AxialForce` ``af``.
 >>> ab.flags.f_contiguous, float(ab[1, 4])
 (True, 2.0)
 
-On 10⁶ points (a band of 13 rows of 2·10⁶ entries, 200 MB) three ways of building it were timed inside the whole
-solve, in fresh processes (both tables in benchmarks/RESULTS.md, "The Newton band of a large grid"): rows
-written straight into this storage, rows written in C order and copied into it, and both arrays kept as a workspace
-of the thread that every matrix reused. When a solve put 12 matrices on its large grids the workspace took 2.9 s against
-4.6 s, since fresh pages between two matrices cost the kernel page faults. Once the large grids were bridged and
-predicted (6 matrices) it no longer paid: 2.95 s against 2.80 s for the other two on a warm solve, 3.04 against
-2.65-2.70 s on a first one. The simplest way was kept.
+The rows are written straight into this storage, the simplest of three ways timed on 10⁶ points (a band of 13 rows
+of 2·10⁶ entries, 200 MB) and, with the large grids bridged, as fast as the others (rows written in C order and
+copied, or a workspace of the thread that every matrix reuses; benchmarks/RESULTS.md, "The Newton band of a large
+grid").
 """
 from __future__ import annotations
 
@@ -32,7 +29,8 @@ def band_storage(rows: int, ntot: int) -> np.ndarray:
 def pair_plan(sa, sb, nrows: int, last: int) -> tuple:
     """The terms of Σ_i w_i (D_a)_{i, i+oa} (D_b)_{i, i+ob} in node-band storage (B[2 + r − c, c] is entry (r, c)),
     unknown nodes 1..last only: (band row, its columns, the rows' slice, ca and cb on it: views) per pair of offsets.
-    (The products ca·cb were stored once: on a grid of 10⁶ points, assembled once, that took 0.14 s of fresh memory.)"""
+    (The products ca·cb are not stored: on a grid of 10⁶ points, assembled once, storing them costs 0.14 s of fresh
+    memory.)"""
     plan = []
     for oa, ca in sa.items():
         for ob, cb in sb.items():

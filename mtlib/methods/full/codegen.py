@@ -31,8 +31,8 @@ _LOCAL_SYMBOLS = (M.u, M.u_x, M.u_xx)
 class _PowerPrinter(NumPyPrinter):
     """NumPy code with small integer powers as squarings and products: u**4 -> (u**2)**2, u**3 -> u**2*u,
     u**-3 -> 1/(u**2*u). NumPy's ``**`` with another exponent than 2 calls pow, which on arrays of either sign is
-    10-30x slower than the products (measured: 17-33 µs against 1 µs for u**4 on 333 nodes of a buckled rod); the
-    squaring has its own fast path. Other powers print as before."""
+    10-30x slower than the products (benchmarks/RESULTS.md, "Why the constants are what they are"); the squaring has
+    its own fast path. Other powers print as NumPyPrinter prints them."""
 
     def _print_Pow(self, expr, rational=False):
         base, exp = expr.as_base_exp()
