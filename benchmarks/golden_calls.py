@@ -64,11 +64,11 @@ def solution_values(s, prefix=""):
     err = d.get("error_estimate") or {}
     out = {prefix + f: _entry(d.get(f), err.get(f)) for f in SOLUTION_FIELDS}
     out[prefix + "solved"] = _entry(d.get("status") not in UNSOLVED)
+    for f in ("converged", "status", "grid_points", "domain_length"):
+        out[prefix + f] = _entry(d.get(f))
     if d.get("status") in UNSOLVED:  # where an iteration or a budget stopped depends on the machine's speed and load:
         for f in SOLUTION_FIELDS + ("converged", "status", "grid_points", "domain_length"):  # only "solved" is compared
             out[prefix + f]["free"] = True
-    for f in ("converged", "status", "grid_points", "domain_length"):
-        out[prefix + f] = _entry(d.get(f))
     return out
 
 

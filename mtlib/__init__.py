@@ -30,6 +30,7 @@ _LAZY = {
     "Solution": ("mtlib.methods.solution", "Solution"),
     "Params": ("mtlib.model", "Params"),
     "Scene": ("mtlib.model", "Scene"),
+    "Problem": ("mtlib.model", "Problem"),
     "Medium": ("mtlib.model", "Medium"),
     "MEDIA": ("mtlib.model", "MEDIA"),
     "StrainLimitError": ("mtlib.model", "StrainLimitError"),
@@ -39,7 +40,7 @@ _LAZY = {
     "branch": ("mtlib.workflows.arclength", "branch"),
 }
 
-__all__ = ["solve", "states", "barrier", "branch", "describe", "Params", "Scene", "Solution", "Medium", "MEDIA", "StrainLimitError", "registry", "units"]
+__all__ = ["solve", "states", "barrier", "branch", "describe", "Params", "Scene", "Problem", "Solution", "Medium", "MEDIA", "StrainLimitError", "registry", "units"]
 __version__ = "0.1.0"
 
 

@@ -13,6 +13,7 @@ The interface is described in ``docs/architecture.md``; the physics in ``docs/ph
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 
@@ -58,15 +59,17 @@ def _cmd_solve(args) -> int:
     own = _own_parameters(args.param, reserved=registry.option_names() | _dests(args), flags=_dests(args))
     if args.time_limit is not None:  # only when given: the reduced methods take no time budget (milliseconds)
         own["time_limit"] = args.time_limit
-    for name in ("stretch_modulus", "length", "far_end"):  # the scene (mtlib.Scene): each method treats it or says why not
-        if getattr(args, name) is not None:
-            own[name] = getattr(args, name)
+    own.update(_scene_keywords(args))  # the scene (mtlib.Scene): each method treats it or says why not
     res = solve(phi=args.phi, eps=args.eps, eta=args.eta, medium=args.medium, us=args.us,
                 geometric=args.geometric, method=args.method, tol=args.tol, **own)
     return _report(res.summary(), args.json)
 
 
-def _problem_options(p, phi_required=True):
+#: the subcommands whose options need the model layer (the solver's options, the scene's fields): built only for them
+_DETAILED = ("solve", "states", "branch")
+
+
+def _problem_options(p, phi_required=True, scene=True):
     """The problem's options shared by ``states`` and ``branch`` (the medium given by name or expression)."""
     p.add_argument("--phi", type=float, required=phi_required, default=None, help="load φ")
     p.add_argument("--eps", type=float, required=True, help="longitudinal coupling ε")
@@ -78,12 +81,30 @@ def _problem_options(p, phi_required=True):
     p.add_argument("--time-limit", type=float, default=None, metavar="SECONDS",
                    help="wall-time budget (default: none): past it what was found so far is printed, marked "
                         "'budget exhausted'")
-    p.add_argument("--length", type=float, default=None, metavar="L",
-                   help="a finite rod of this length (>= 8π; without it, the semi-infinite rod: for branch, required "
-                        "for a medium without a positive quartic term)")
-    p.add_argument("--far-end", default=None, metavar="END", help="the far end: hinged | clamped | free (needs "
-                                                                   "--length) | loaded (pushed at both ends)")
+    if scene:
+        _scene_arguments(p)
     p.add_argument("--json", action="store_true", help="print one JSON object (NaN and infinities as null)")
+
+
+def _scene_arguments(p) -> None:
+    """The scene's flags, one per field that the command line can spell, generated from :class:`mtlib.model.Scene`'s
+    declarations (``--length``, ``--far-end``, ``--stretch-modulus``, ...)."""
+    from dataclasses import fields
+
+    from ..model.scene import Scene
+
+    for f in fields(Scene):
+        meta = f.metadata
+        if meta["cli"]:
+            p.add_argument("--" + f.name.replace("_", "-"), type=meta["kind"], default=None, metavar=meta["metavar"],
+                           help=meta["help"] + " (the scene: each method treats it or says why not)")
+
+
+def _scene_keywords(args) -> dict:
+    """The scene's fields given on the command line."""
+    from ..model.scene import SCENE_FIELDS
+
+    return {k: getattr(args, k) for k in SCENE_FIELDS if getattr(args, k, None) is not None}
 
 
 def _cmd_states(args) -> int:
@@ -91,7 +112,7 @@ def _cmd_states(args) -> int:
 
     own = _own_parameters(args.param, reserved=_keywords(states, args), flags=_dests(args))
     found = states(args.phi, args.eps, args.eta, medium=args.medium, us=args.us, tol=args.tol, n_max=args.n_max,
-                   time_limit=args.time_limit, length=args.length, far_end=args.far_end, **own)
+                   time_limit=args.time_limit, **_scene_keywords(args), **own)
     rows = found.table()
     if args.json:
         print(_json(dict(states=rows, domain_modes=found.domain_modes, found_on_start_grid=found.found_on_start_grid,
@@ -109,7 +130,7 @@ def _cmd_branch(args) -> int:
     from ..workflows.arclength import branch
 
     b = branch(args.parameter, args.start, args.stop, phi=args.phi, eps=args.eps, eta=args.eta, medium=args.medium,
-               us=args.us, length=args.length, far_end=args.far_end, spacing=args.spacing, bounds=args.bounds,
+               us=args.us, **_scene_keywords(args), spacing=args.spacing, bounds=args.bounds,
                initial="straight" if args.from_straight else None, time_limit=args.time_limit,
                **_own_parameters(args.param, reserved=_keywords(branch, args), flags=_dests(args)))
     data = dict(parameter=b.parameter, points=b.table(), folds=b.folds, stability_changes=b.stability_changes,
@@ -264,18 +285,14 @@ def _solve_options(s: argparse.ArgumentParser) -> None:
     s.add_argument("--time-limit", type=float, default=None, metavar="SECONDS",
                    help="wall-time budget of the full numerics (default 60 s): past it the solve returns "
                         "converged=False with its best state")
-    s.add_argument("--stretch-modulus", type=float, default=None, metavar="MU",
-                   help="a compressible rod: its stretch modulus mu/(alpha_perp l0^2) (> 0; the full numerics only)")
-    s.add_argument("--length", type=float, default=None, metavar="L",
-                   help="a finite rod of this length (>= 8π; the full numerics only)")
-    s.add_argument("--far-end", default=None, metavar="END", help="the far end: hinged | clamped | free (needs "
-                                                                   "--length) | loaded (pushed at both ends)")
+    _scene_arguments(s)
     s.add_argument("--json", action="store_true", help="print one JSON object (NaN and infinities as null)")
 
 
-def build_parser(detail=("solve",)) -> argparse.ArgumentParser:
-    """The ``mtlib`` parser. ``detail``: the subcommands whose options need the heavy layers (only
-    ``solve``); :func:`main` leaves it empty unless the command line asks for ``solve``."""
+def build_parser(detail=_DETAILED) -> argparse.ArgumentParser:
+    """The ``mtlib`` parser. ``detail``: the subcommands whose options need the heavy layers (``solve``'s methods,
+    the scene's fields of ``solve``, ``states``, ``branch``); :func:`main` names only the one the command line asks
+    for."""
     parser = _Parser(prog="mtlib", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
@@ -286,7 +303,7 @@ def build_parser(detail=("solve",)) -> argparse.ArgumentParser:
         _solve_options(s)
 
     st = sub.add_parser("states", help="every distinct equilibrium at one load, with its Morse index (deflation)")
-    _problem_options(st)
+    _problem_options(st, scene="states" in detail)
     st.add_argument("--tol", type=float, default=1e-4, help="target relative accuracy of each state")
     st.add_argument("--n-max", type=int, default=6, help="at most this many states (1 to 20)")
     st.set_defaults(func=_cmd_states)
@@ -295,7 +312,7 @@ def build_parser(detail=("solve",)) -> argparse.ArgumentParser:
     br.add_argument("parameter", help="phi, eps, eta, us or a medium's own parameter")
     br.add_argument("start", type=float, help="the parameter's first value")
     br.add_argument("stop", type=float, help="the value the first step heads for")
-    _problem_options(br, phi_required=False)
+    _problem_options(br, phi_required=False, scene="branch" in detail)
     br.add_argument("--spacing", type=float, default=0.1, help="grid spacing h (the folds also use 2h and 4h)")
     br.add_argument("--bounds", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
                     help="follow while the parameter stays within these (default: between start and stop)")
@@ -354,7 +371,7 @@ INTERNAL_ERROR = 70
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     command = next((a for a in argv if not a.startswith("-")), None)
-    args = build_parser(detail=("solve",) if command == "solve" else ()).parse_args(argv)
+    args = build_parser(detail=(command,) if command in _DETAILED else ()).parse_args(argv)
     try:
         return args.func(args)
     except (ValueError, NotImplementedError) as exc:
@@ -365,6 +382,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write("mtlib: interrupted\n")
         return 130
+    except BrokenPipeError:  # the reader left (| head): no error of ours; stdout is closed quietly (Python's recipe)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except Exception as exc:  # noqa: BLE001  (the last resort: one line, never a traceback)
         sys.stderr.write(f"mtlib: internal error: {type(exc).__name__}: {_first_line(exc)} (please report)\n")
         return INTERNAL_ERROR

@@ -25,7 +25,8 @@ from dataclasses import dataclass
 from typing import Callable
 
 from ..model import Params, StrainLimitError, check_tol, parse
-from ..model.scene import Scene
+from ..model.problem import Problem
+from ..model.scene import SCENE_KEYWORDS, Scene
 
 __all__ = ["Method", "register", "unregister", "get", "names", "solve"]
 
@@ -162,28 +163,40 @@ def get(name) -> Method:
     return _REGISTRY[name]
 
 
-def run(method: str, params: Params, *, tol: float = 1e-4, **options):
-    """Run one registered method on validated ``params`` (the checks of :func:`solve`, without building Params)."""
+def run(method: str, params, *, tol: float = 1e-4, **options):
+    """Run one registered method on a :class:`mtlib.model.problem.Problem`, or on validated ``params`` and the scene's
+    keywords (the checks of :func:`solve`, without building Params). A scene other than the paper's reaches the method
+    whole, as ``scene=`` (a method that treats only the paper's rod never sees one: it is refused before)."""
     m = get(method)
     check_tol(tol)
+    params, scene, options = _problem_parts(params, options)
     reason = m.supports(params)
     if reason:
         raise ValueError(reason)
-    scene, options = Scene.from_keywords(options)  # every method reads the scene, and treats it or says why not
-    why = m.scenes(scene)
+    why = m.scenes(scene)  # every method reads the scene, and treats it or says why not
     if why:
         raise ValueError(f"method {m.name!r}: {why}")
-    if m.family == "meta":  # it runs other methods: the scene goes on whole (they read it through this function)
-        if not scene.is_default():
-            options["scene"] = scene
-    else:
-        options.update(scene.options())
+    if not scene.is_default():
+        options["scene"] = scene
     _check_keywords(m, options)
     sol = m.run(params, tol=tol, **options)
     _check_strain_limit(sol, m)
     if m.family != "meta":  # a meta-method judges the result of the method it ran against its own fields
         hold_to_tol(sol, tol)
     return sol
+
+
+def _problem_parts(problem, options: dict) -> tuple:
+    """(params, scene, the other options) of a Problem, or of Params and the scene's keywords among ``options``."""
+    if isinstance(problem, Problem):
+        stray = sorted(k for k in SCENE_KEYWORDS if options.get(k) is not None)
+        if stray:
+            raise ValueError(f"give the scene in the Problem, not beside it: {stray}")
+        return problem.params, problem.scene, options
+    if not isinstance(problem, Params):
+        raise ValueError(f"{problem!r} is not a problem: give a mtlib.Problem or mtlib.Params")
+    scene, options = Scene.from_keywords(options)
+    return problem, scene, options
 
 
 def held_to_tol(run: Callable) -> Callable:
@@ -265,7 +278,7 @@ def _check_strain_limit(sol, method: Method) -> None:
         f"(max|u| = {amp:.4g}): {hint}", sol)
 
 
-def solve(phi, eps, eta=None, medium="quartic", us=None, geometric=False, method=DEFAULT, tol=1e-4, **options):
+def solve(phi, eps=None, eta=None, medium="quartic", us=None, geometric=False, method=DEFAULT, tol=1e-4, **options):
     """Solve one problem with one method.
 
     Parameters
@@ -273,15 +286,15 @@ def solve(phi, eps, eta=None, medium="quartic", us=None, geometric=False, method
     phi, eps, eta, medium, us, geometric
         The problem, validated as :class:`mtlib.model.Params` (the load, the longitudinal coupling, the
         quartic nonlinearity, the medium — a name in ``mtlib.model.MEDIA`` or a SymPy expression W(u) —,
-        its strain scale, and the exact shortening √(1+u'²) − 1 instead of ½u'²).
+        its strain scale, and the exact shortening √(1+u'²) − 1 instead of ½u'²); or a :class:`mtlib.Problem` in
+        place of ``phi``, holding the parameters and the scene whole (then none of the others).
     method : str
         A registered method (:func:`names`; ``mtlib solve --help`` lists them with their summaries).
     tol : float
         The target relative accuracy, 0 < tol < 1. Each method's ``error_estimate`` is its own measure of the
         error; for the full numerics (the default), ``converged`` means every estimate of the energy, max|u|, the
-        decay length and the wavenumber is <= tol relative. That estimate was measured at 2.7-4x the actual error
-        (Fig 1, tol 1e-3 … 1e-8), so the delivered error is below tol/2: typically tol/6 in the worst field at
-        tol <= 1e-5, and far below tol at loose tol, where the grid's spacing floor (h <= 0.1) holds it near 2e-6
+        decay length and the wavenumber is <= tol relative. At Fig 1 that estimate is 2.7-4x the actual error, so
+        the delivered error is below tol/2, and far below tol at loose tol, where the grid's spacing floor (h <= 0.1) holds it
         (docs/physics.md §7, tests/methods/test_tol_contract.py).
     **options
         The medium's own parameters by name (``medium="u**2/2 + a*u**4/4", a=0.5``); every other keyword is
@@ -301,16 +314,35 @@ def solve(phi, eps, eta=None, medium="quartic", us=None, geometric=False, method
         problem (saying why), or — as :class:`mtlib.model.StrainLimitError` — a state beyond the medium's
         strain limit.
     """
-    own, options = split_medium_parameters(medium, options)
+    problem, options = problem_of(phi, eps, eta, medium, us, geometric, options)
+    return run(method, problem, tol=tol, **options)
+
+
+def problem_of(phi, eps=None, eta=None, medium="quartic", us=None, geometric=False, keywords=None,
+               reserved=()) -> tuple[Problem, dict]:
+    """(the Problem, the other keywords) of :func:`solve`'s spelling, which every workflow shares: a
+    :class:`mtlib.Problem` in place of ``phi`` (then no other parameter and no scene keyword), or the parameters, the
+    medium's own by name among ``keywords`` and the scene's keywords there (``length``, ``far_end``, ... or
+    ``scene=``). ``reserved``: the caller's own keywords, which a medium's parameter may not shadow."""
+    keywords = dict(keywords or {})
+    if isinstance(phi, Problem):
+        given = sorted(k for k, v in dict(eps=eps, eta=eta, us=us).items() if v is not None)
+        given += ["medium"] * (medium != "quartic") + ["geometric"] * bool(geometric)
+        given += sorted(k for k in SCENE_KEYWORDS if keywords.get(k) is not None)
+        if given:
+            raise ValueError(f"give these in the Problem, not beside it: {given}")
+        return phi, keywords
+    own, keywords = split_medium_parameters(medium, keywords, reserved)
     params = Params(phi=phi, eps=eps, eta=eta, medium=medium, us=us, geometric=geometric, medium_params=own)
-    return run(method, params, tol=tol, **options)
+    scene, keywords = Scene.from_keywords(keywords)
+    return Problem(params, scene), keywords
 
 
 #: the keywords of :func:`solve` and the options of the full numerics and of the scene (the reduced methods' own are
 #: read from their signatures, :func:`option_names`): a medium's own parameter may not be named like one of them
 OPTION_NAMES = frozenset({
     "phi", "eps", "eta", "medium", "us", "geometric", "method", "tol",  # solve's own
-    "scene", "length", "far_end", "stretch_modulus", "profile", "problem",  # the scene (Scene.from_keywords)
+    *SCENE_KEYWORDS,  # the scene (Scene.from_keywords)
     "spacing", "initial", "refine", "max_length", "maxiter", "time_limit", "gtol", "observed_order", "warm_only",
     "fit_window", "screen_starts", "equilibrium",  # the full numerics' (solve_full and its options)
 })

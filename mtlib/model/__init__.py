@@ -8,6 +8,7 @@ from .energy import (BENDING, COUPLING, FOUNDATION, NONLINEARITY, PARAMETER_SYMB
 from .medium import (MEDIA, Medium, StrainLimitError, effective_eta, medium_parameters, parse, parse_medium,
                      remove_abs_near_zero)
 from .params import MAX_GRID_POINTS, Params, check_grid, check_number, check_points_per_wavelength, check_tol
+from .problem import Problem
 from .scene import FAR_ENDS, Scene
 
 __all__ = ["BENDING", "COUPLING", "FOUNDATION", "NONLINEARITY", "PARAMETER_SYMBOLS", "SHORTENING",
@@ -16,4 +17,4 @@ __all__ = ["BENDING", "COUPLING", "FOUNDATION", "NONLINEARITY", "PARAMETER_SYMBO
            "medium_parameters", "parse", "parse_medium", "remove_abs_near_zero", "Params", "check_number", "check_grid",
            "check_points_per_wavelength",
            "MAX_GRID_POINTS",
-           "check_tol", "Scene", "FAR_ENDS"]
+           "check_tol", "Scene", "FAR_ENDS", "Problem"]

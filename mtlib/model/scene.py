@@ -6,7 +6,8 @@ part is the paper's: a semi-infinite, inextensible rod in a uniform medium, push
 is unchanged. Every method declares which scenes it treats (``Method.scenes``); :func:`mtlib.solve` refuses any other
 with the reason, naming the methods that do. The keywords ``length=``, ``far_end=``, ``stretch_modulus=``,
 ``profile=`` of :func:`mtlib.solve` build it (the older ``problem=`` — one_end, clamped_end, free_end, symmetric — still
-works, with a DeprecationWarning naming its far_end); ``scene=Scene(...)`` passes one whole.
+works, with a DeprecationWarning naming its far_end); ``scene=Scene(...)`` passes one whole, and a
+:class:`mtlib.Problem` holds one with the parameters.
 
 ``far_end``: ``"hinged"`` (u = u'' = 0, held axially), ``"clamped"`` (u = u' = 0, held axially), ``"free"`` (no moment,
 no shear and no axial force: the end moves, and the medium alone holds the rod against its load; needs a ``length``)
@@ -14,10 +15,18 @@ or ``"loaded"`` (pushed at both ends by the same load: the paper's own numerics,
 ``length`` the method picks one long enough that the far end is not felt (within tol): a hinged far end is then the
 paper's semi-infinite rod itself.
 
+**A field is its declaration.** Each field is declared once below, with its help text (:func:`scene_field`), and
+validated by the method ``_check_<name>`` of :class:`Scene`; the command line's flags
+(:func:`mtlib.interfaces.cli`), the sweep's axes and the refusals of the methods that do not treat it
+(:meth:`Scene.parts`) are generated from the declarations. The code that uses it reads it from the scene it is given
+(the full numerics: ``Discretisation.scene``).
+
 >>> Scene().is_default(), Scene(length=40.0, far_end="clamped").problem, Scene(far_end="hinged").is_default()
 (True, 'clamped_end', True)
 >>> Scene(stretch_modulus=10.0).parts()
 ['a compressible rod (stretch_modulus=10)']
+>>> Scene(length=40.0, far_end="clamped").keywords()
+{'length': 40.0, 'far_end': 'clamped'}
 >>> Scene(far_end="sliding")
 Traceback (most recent call last):
 ...
@@ -31,62 +40,107 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
 
 from .params import check_number
 
-__all__ = ["Scene", "FAR_ENDS", "SCENE_KEYWORDS", "profile_values"]
+__all__ = ["Scene", "FAR_ENDS", "SCENE_FIELDS", "SCENE_KEYWORDS", "SCENE_AXES", "scene_field", "profile_values"]
 
 #: far end -> the full numerics' problem
 FAR_ENDS = {"hinged": "one_end", "clamped": "clamped_end", "free": "free_end", "loaded": "symmetric"}
 _PROBLEM_FAR_END = {v: k for k, v in FAR_ENDS.items()}
-#: the keywords of :func:`mtlib.solve` that describe the scene
-SCENE_KEYWORDS = ("scene", "length", "far_end", "stretch_modulus", "profile", "problem")
 #: the shortest rod the full numerics solve (four wavelengths); shorter ones: only their threshold (notebook 13)
 MIN_LENGTH = 8 * math.pi
+
+
+def scene_field(help: str, *, kind=float, metavar: str | None = None, choices=None, words=None, cli: bool = True):
+    """Declare a field of :class:`Scene`: absent (None) by default, which is the paper's rod.
+
+    Parameters
+    ----------
+    help : str
+        One line for the command line's ``--help`` and the docs.
+    kind : type
+        What the command line and a sweep axis parse its value as (``float`` fields are sweep axes).
+    metavar, choices
+        The command line's placeholder and allowed values.
+    words : callable, optional
+        ``words(scene) -> str or None``: the field's part of :meth:`Scene.parts`, in words (default: ``"name=value"``).
+    cli : bool
+        Offered as a flag ``--name`` by ``mtlib solve``, ``states`` and ``branch`` (False: a value the command line
+        cannot spell, such as a dict).
+    """
+    return field(default=None, metadata=dict(help=help, kind=kind, metavar=metavar, choices=choices, words=words,
+                                             cli=cli))
+
+
+def _length_words(scene) -> str | None:
+    return None if scene.length is None else (
+        f"a finite rod (length={scene.length:g}, far_end={scene.far_end or 'hinged'!r})")
+
+
+def _far_end_words(scene) -> str | None:
+    if scene.length is not None or scene.far_end is None:
+        return None  # said with the length, or the paper's
+    return {"loaded": "a rod pushed at both ends (far_end='loaded')",
+            "clamped": "a clamped far end (far_end='clamped')"}.get(scene.far_end, f"far_end={scene.far_end!r}")
 
 
 @dataclass(frozen=True)
 class Scene:
     """A rod's length and far end, its compressibility and a medium varying along it (see the module docstring)."""
 
-    length: float | None = None
-    far_end: str | None = None
-    stretch_modulus: float | None = None
-    profile: tuple | None = None
+    length: float | None = scene_field(
+        "a finite rod of this length (>= 8π; without it, the semi-infinite rod)", metavar="L", words=_length_words)
+    far_end: str | None = scene_field(
+        "the far end: hinged | clamped | free (needs --length) | loaded (pushed at both ends)", kind=str,
+        metavar="END", choices=tuple(FAR_ENDS), words=_far_end_words)
+    stretch_modulus: float | None = scene_field(
+        "a compressible rod: its stretch modulus mu/(alpha_perp l0^2) (> 0)", metavar="MU",
+        words=lambda s: None if s.stretch_modulus is None else
+        f"a compressible rod (stretch_modulus={s.stretch_modulus:g})")
+    profile: tuple | None = scene_field(
+        "medium parameters varying along the rod: name -> expression in x", kind=dict, cli=False,
+        words=lambda s: f"a medium varying along the rod (profile={dict(s.profile)})" if s.profile else None)
 
     def __post_init__(self):
-        if self.length is not None:
-            length = check_number("length", self.length, low=0.0, low_open=True, zero=False,
-                                  allowed=f"a rod length >= 8π = {MIN_LENGTH:.4g} (four wavelengths); leave it out for "
-                                          "the semi-infinite rod")
-            if length < MIN_LENGTH:
-                raise ValueError(f"parameter length={length:g} is out of range; allowed: length >= 8π = "
-                                 f"{MIN_LENGTH:.4g} (four wavelengths; a shorter rod's threshold is computed in "
-                                 "notebook 13)")
-            object.__setattr__(self, "length", length)
-        if self.far_end is not None:
-            if not isinstance(self.far_end, str) or self.far_end not in FAR_ENDS:
-                raise ValueError(f"parameter far_end={self.far_end!r} is unknown; allowed: {list(FAR_ENDS)}")
-            if self.length is None and self.far_end == "hinged":  # the semi-infinite rod's own truncation
-                object.__setattr__(self, "far_end", None)
-            if self.length is None and self.far_end == "free":
-                raise ValueError("far_end='free' needs the rod's length=: a free end's rod is held by the medium alone, "
-                                 "along its whole length")
-        if self.stretch_modulus is not None:
-            object.__setattr__(self, "stretch_modulus", check_number(
-                "stretch_modulus", self.stretch_modulus, low=0.0, low_open=True, zero=False,
-                allowed="a stretch modulus mu/(alpha_perp l0^2) > 0 (mtlib.units converts from the rod's radius and "
-                        "Young's modulus); leave it out for an inextensible rod"))
-        if self.profile is not None:
-            prof = self.profile
-            if isinstance(prof, tuple) and all(isinstance(p, tuple) and len(p) == 2 for p in prof):
-                prof = dict(prof)  # a Scene's own (sorted pairs)
-            if not (isinstance(prof, dict) and all(isinstance(k, str) for k in prof)
-                    and all(isinstance(v, (str, int, float)) and not isinstance(v, bool) for v in prof.values())):
-                raise ValueError(f"option profile={self.profile!r} must be a dict of parameter name -> expression in "
-                                 "x (a string), e.g. {'eta': '1 + 9*exp(-x/5)'}")
-            object.__setattr__(self, "profile", tuple(sorted(prof.items())) or None)
+        for f in fields(self):  # each field's own check, in the order declared (far_end reads the length)
+            if getattr(self, f.name) is not None:
+                value = getattr(self, "_check_" + f.name)(getattr(self, f.name))
+                object.__setattr__(self, f.name, value)
+
+    def _check_length(self, length):
+        length = check_number("length", length, low=0.0, low_open=True, zero=False,
+                              allowed=f"a rod length >= 8π = {MIN_LENGTH:.4g} (four wavelengths); leave it out for "
+                                      "the semi-infinite rod")
+        if length < MIN_LENGTH:
+            raise ValueError(f"parameter length={length:g} is out of range; allowed: length >= 8π = "
+                             f"{MIN_LENGTH:.4g} (four wavelengths; a shorter rod's threshold is computed in "
+                             "notebook 13)")
+        return length
+
+    def _check_far_end(self, far_end):
+        if not isinstance(far_end, str) or far_end not in FAR_ENDS:
+            raise ValueError(f"parameter far_end={far_end!r} is unknown; allowed: {list(FAR_ENDS)}")
+        if self.length is None and far_end == "free":
+            raise ValueError("far_end='free' needs the rod's length=: a free end's rod is held by the medium alone, "
+                             "along its whole length")
+        return None if self.length is None and far_end == "hinged" else far_end  # the semi-infinite rod's own end
+
+    def _check_stretch_modulus(self, mu):
+        return check_number("stretch_modulus", mu, low=0.0, low_open=True, zero=False,
+                            allowed="a stretch modulus mu/(alpha_perp l0^2) > 0 (mtlib.units converts from the rod's "
+                                    "radius and Young's modulus); leave it out for an inextensible rod")
+
+    def _check_profile(self, profile):
+        prof = profile
+        if isinstance(prof, tuple) and all(isinstance(p, tuple) and len(p) == 2 for p in prof):
+            prof = dict(prof)  # a Scene's own (sorted pairs)
+        if not (isinstance(prof, dict) and all(isinstance(k, str) for k in prof)
+                and all(isinstance(v, (str, int, float)) and not isinstance(v, bool) for v in prof.values())):
+            raise ValueError(f"option profile={profile!r} must be a dict of parameter name -> expression in "
+                             "x (a string), e.g. {'eta': '1 + 9*exp(-x/5)'}")
+        return tuple(sorted(prof.items())) or None
 
     @property
     def problem(self) -> str:
@@ -97,33 +151,34 @@ class Scene:
         """The paper's scene: semi-infinite, inextensible, uniform medium, one load."""
         return self == Scene()
 
+    def given(self) -> list[str]:
+        """The names of the fields set (not the paper's)."""
+        return [f.name for f in fields(self) if getattr(self, f.name) is not None]
+
     def parts(self) -> list[str]:
         """What this scene adds to the paper's, in words (empty for the default scene)."""
         out = []
-        if self.length is not None:
-            out.append(f"a finite rod (length={self.length:g}, far_end={self.far_end or 'hinged'!r})")
-        elif self.far_end == "loaded":
-            out.append("a rod pushed at both ends (far_end='loaded')")
-        elif self.far_end == "clamped":
-            out.append("a clamped far end (far_end='clamped')")
-        if self.stretch_modulus is not None:
-            out.append(f"a compressible rod (stretch_modulus={self.stretch_modulus:g})")
-        if self.profile:
-            out.append(f"a medium varying along the rod (profile={dict(self.profile)})")
+        for f in fields(self):
+            words = f.metadata["words"]
+            part = words(self) if words else (None if getattr(self, f.name) is None else
+                                              f"{f.name}={getattr(self, f.name)!r}")
+            if part:
+                out.append(part)
         return out
 
-    def options(self) -> dict:
-        """The keywords of the full numerics for this scene (none for the default one)."""
-        out = {}
-        if self.problem != "one_end":
-            out["problem"] = self.problem
-        if self.length is not None:
-            out["length"] = self.length
-        if self.stretch_modulus is not None:
-            out["stretch_modulus"] = self.stretch_modulus
-        if self.profile:
-            out["profile"] = dict(self.profile)
-        return out
+    def keywords(self) -> dict:
+        """The keywords that build this scene again (``Scene(**s.keywords()) == s``; JSON-ready: a profile as a dict)."""
+        return {name: dict(getattr(self, name)) if name == "profile" else getattr(self, name) for name in self.given()}
+
+    def info(self) -> dict:
+        """The scene's own fields in a result's ``info``: those beyond the rod's length and far end."""
+        return {k: v for k, v in self.keywords().items() if k not in ("length", "far_end")}
+
+    def without(self, *names: str) -> "Scene":
+        """This scene with the fields ``names`` left out (the paper's there)."""
+        from dataclasses import replace
+
+        return replace(self, **{n: None for n in names})
 
     @classmethod
     def from_keywords(cls, options: dict) -> tuple["Scene", dict]:
@@ -151,6 +206,14 @@ class Scene:
         if "length" in given and "far_end" not in given:
             given["far_end"] = "hinged"
         return cls(**given), rest
+
+
+#: the scene's fields, in the order declared
+SCENE_FIELDS = tuple(f.name for f in fields(Scene))
+#: the keywords of :func:`mtlib.solve` that describe the scene (its fields, ``scene=`` and the deprecated ``problem=``)
+SCENE_KEYWORDS = ("scene",) + SCENE_FIELDS + ("problem",)
+#: the fields a sweep can take as an axis (the numbers)
+SCENE_AXES = tuple(f.name for f in fields(Scene) if f.metadata["kind"] is float)
 
 
 def _caller_level() -> int:

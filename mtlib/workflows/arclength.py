@@ -47,7 +47,8 @@ from ..methods.registry import split_medium_parameters
 from ..model import Params, check_grid, parse
 from ..model.params import NUMERIC_PARAMETERS
 from ..model.energy import u as U
-from ..model.scene import Scene
+from ..model.problem import Problem
+from ..model.scene import SCENE_FIELDS, SCENE_KEYWORDS, Scene
 
 __all__ = ["branch", "ArcBranch", "snap_barrier", "SnapBarrier"]
 
@@ -88,9 +89,9 @@ class ArcBranch:
 TIME_LIMIT_STOP = "time limit reached"
 
 
-def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quartic", us=None, initial=None,
-           length=None, far_end=None, spacing=0.1, ds=0.02, ds_max=None, max_points=200, bounds=None, time_limit=None,
-           **medium_params) -> ArcBranch:
+def branch(parameter, start, stop, problem: Problem | None = None, *, phi=None, eps=None, eta=None, medium="quartic",
+           us=None, initial=None, spacing=0.1, ds=0.02, ds_max=None, max_points=200, bounds=None, time_limit=None,
+           **keywords) -> ArcBranch:
     """Follow the buckled branch in ``parameter`` from ``start`` towards ``stop``, through folds (see the module
     docstring), on the grids h, 2h and 4h: the folds are located exactly on each and extrapolated, with their error.
 
@@ -100,15 +101,18 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
         What is followed: "phi", "eps", "eta", "us" or a medium's own parameter.
     start, stop : float
         The first value, and the value the first step heads for.
-    phi, eps, eta, medium, us, **medium_params
-        The problem, as for :func:`mtlib.solve` (the followed parameter's own keyword may be omitted).
+    problem : Problem, optional
+        The problem whole (:class:`mtlib.Problem`: the parameters and the scene; the followed parameter's value in it
+        is replaced by ``start``); or give it by keyword:
+    phi, eps, eta, medium, us, **keywords
+        The problem, as for :func:`mtlib.solve` (the followed parameter's own keyword may be omitted): the medium's
+        own parameters by name, and the scene's fields ``length``, ``far_end`` ("hinged", "clamped", "free",
+        "loaded"), ``stretch_modulus``, ``profile`` (or ``scene=``); a length is required for a medium without a
+        positive quartic term.
     initial : tuple or str, optional
         ``(x, u)``, a start profile (default: the lowest stable buckled state Newton finds from a few amplitudes), or "straight"
         (``parameter="phi"``): start on the straight rod and switch, at its onset on the grid (the branch point), onto
         the branch that bifurcates there (``start`` then only bounds the range).
-    length, far_end : optional
-        The rod, as for :func:`mtlib.solve` ("hinged", "clamped", "free", "loaded"); a length is required for a medium
-        without a positive quartic term.
     spacing : float
         The finest grid's h.
     ds, ds_max : float
@@ -143,10 +147,11 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
     """
     t0 = time.perf_counter()
     deadline = None if time_limit is None else t0 + check_time_limit(time_limit)
-    params, name = _problem(parameter, start, stop, phi, eps, eta, medium, us, medium_params)
+    params, name, scene = _problem(parameter, start, stop, problem, dict(phi=phi, eps=eps, eta=eta, medium=medium,
+                                                                         us=us), keywords)
     _check_stiffens(params)
-    L = _length(params, length)
-    problem = Scene(length=L, far_end=far_end).problem
+    L = _length(params, scene.length)
+    grid_scene = replace(scene, length=L)  # the rod of the grids: the semi-infinite one cut at L
     for label, val, lo in (("spacing", spacing, 0.0), ("ds", ds, 0.0)):
         if not (isinstance(val, (int, float)) and math.isfinite(val) and val > lo):
             raise ValueError(f"parameter {label}={val!r} is out of range; allowed: a finite number > 0")
@@ -156,11 +161,11 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
     if not lo <= start <= hi:
         raise ValueError(f"start={start} lies outside bounds=({lo}, {hi})")
     step = (ds, 5 * ds if ds_max is None else ds_max)
-    _disc(params, name, L, spacing, problem)  # the finest grid checked against the memory budget before any is built
+    _disc(params, name, L, spacing, grid_scene)  # the finest grid checked against the memory budget before any is built
     runs = []
     for h in (spacing, 2 * spacing, 4 * spacing):
         timed = _Deadline(deadline)
-        runs.append(_run(params, name, start, stop, (lo, hi), L, h, initial, step, max_points, timed, problem)
+        runs.append(_run(params, name, start, stop, (lo, hi), L, h, initial, step, max_points, timed, grid_scene)
                     if not timed.passed() else dict(points=[], folds=[], stop=TIME_LIMIT_STOP))
     fine = runs[0]
     exhausted = [h for h, r in zip((spacing, 2 * spacing, 4 * spacing), runs) if r["stop"] == TIME_LIMIT_STOP]
@@ -173,7 +178,7 @@ def branch(parameter, start, stop, *, phi=None, eps=None, eta=None, medium="quar
             if _Deadline(deadline).passed():
                 exhausted.append("the branch point's onsets")
                 break
-            bp_grids.append(onset_load(_disc(params, name, L, h, problem)(0.0)))
+            bp_grids.append(onset_load(_disc(params, name, L, h, grid_scene)(0.0)))
         bp, bp_err = _richardson3(bp_grids) if len(bp_grids) == 3 else (None, None)
     messages = [f"fold {k} on the grid h = {h:g} ({name} = {f['lam']:.8g}) is not located exactly (the corrector failed "
                 "or the extremum lay beyond the points around it): it is the parabola's, its error the cubic's; a "
@@ -219,10 +224,25 @@ class _Deadline:
         return timed
 
 
-def _problem(parameter, start, stop, phi, eps, eta, medium, us, medium_params):
-    own, rest = split_medium_parameters(medium, medium_params)
+def _problem(parameter, start, stop, problem, given: dict, keywords: dict) -> tuple[Params, str, Scene]:
+    """(the params at ``start``, the followed parameter's name, the scene) of :func:`branch`'s call."""
+    if problem is not None:
+        if not isinstance(problem, Problem):
+            raise ValueError(f"problem={problem!r} must be a mtlib.Problem")
+        stray = sorted(k for k, v in given.items() if v is not None and v != "quartic") + sorted(keywords)
+        if stray:
+            raise ValueError(f"give these in the Problem, not beside it: {stray}")
+        if problem.params.geometric:
+            raise ValueError("branch follows the small-slope shortening u'**2/2 only; give a Problem with "
+                             "geometric=False")
+        given = {k: getattr(problem.params, k) for k in ("phi", "eps", "eta", "medium", "us")}
+        keywords = dict(problem.scene.keywords(), **dict(problem.params.medium_params))
+    medium = given["medium"]
+    own, rest = split_medium_parameters(medium, {k: v for k, v in keywords.items() if k not in SCENE_KEYWORDS})
     if rest:
-        raise ValueError(f"unknown keyword(s) {sorted(rest)}; allowed: the medium's own parameters")
+        raise ValueError(f"unknown keyword(s) {sorted(rest)}; allowed: the medium's own parameters and the scene's "
+                         f"fields {list(SCENE_FIELDS)}")
+    scene, _ = Scene.from_keywords({k: v for k, v in keywords.items() if k in SCENE_KEYWORDS})
     names = MODEL_PARAMETERS + tuple(parse(medium).own_parameters)
     if parameter not in names:
         raise ValueError(f"parameter {parameter!r} cannot be followed; allowed: {', '.join(names)}")
@@ -231,12 +251,12 @@ def _problem(parameter, start, stop, phi, eps, eta, medium, us, medium_params):
             raise ValueError(f"parameter {label}={val!r} is out of range; allowed: a finite number")
     if start == stop:
         raise ValueError("start and stop are equal: give a range to follow")
-    values = dict(phi=phi, eps=eps, eta=eta, us=us)
+    values = {k: given.get(k) for k in ("phi", "eps", "eta", "us")}
     if parameter in values:
         values[parameter] = start
     else:
         own[parameter] = start
-    return Params(medium=medium, medium_params=own, **values), parameter
+    return Params(medium=medium, medium_params=own, **values), parameter, scene
 
 
 def _check_stiffens(params: Params):
@@ -260,19 +280,19 @@ def _length(params: Params, length):
         raise ValueError(f"give length=: no decay length is known for this problem ({exc})") from None
 
 
-def _disc(params: Params, name, L, h, problem="one_end"):
+def _disc(params: Params, name, L, h, scene: Scene | str = "one_end"):
     check_grid(L / h + 1, what=f"the branch's grid (L = {L:.4g}, h = {h:.3g})", fix="raise spacing")
     N = max(8, int(round(L / h)))
     if name in MODEL_PARAMETERS:
-        return lambda lam: Discretisation(replace(params, **{name: lam}), L, N, problem)
+        return lambda lam: Discretisation(replace(params, **{name: lam}), L, N, scene)
     own = dict(params.medium_params)
     return lambda lam: Discretisation(replace(params, medium_params=tuple(sorted({**own, name: lam}.items()))), L, N,
-                                      problem)
+                                      scene)
 
 
-def _run(params, name, start, stop, bounds, L, h, initial, step, max_points, timed=None, problem="one_end"):
+def _run(params, name, start, stop, bounds, L, h, initial, step, max_points, timed=None, scene="one_end"):
     timed = _Deadline(None) if timed is None else timed
-    disc = timed.wrap(_disc(params, name, L, h, problem))
+    disc = timed.wrap(_disc(params, name, L, h, scene))
     spent = dict(points=[], folds=[], stop=TIME_LIMIT_STOP)
     try:
         if isinstance(initial, str):  # "straight": switch onto the branch that bifurcates from the straight rod
@@ -310,8 +330,8 @@ def _switch(disc, bounds):
                 continue
             for a in SWITCH_AMPLITUDES:
                 r = equilibrium_newton(disc(lam), a * w)
-                if r["converged"] and np.max(np.abs(r["y"])) > 1e-4:
-                    return r["y"], lam, onset
+                if r.converged and np.max(np.abs(r.y)) > 1e-4:
+                    return r.y, lam, onset
     raise ValueError(f"no branch found bifurcating from the straight rod at its onset phi_c = {onset:.6g} within "
                      f"bounds {tuple(bounds)} (tried phi_c ± {SWITCH_OFFSETS} with the critical mode): widen bounds "
                      "around phi_c")
@@ -329,19 +349,19 @@ def _start_state(d: Discretisation, initial, deadline=None):
     if initial is not None:
         x, u = (np.asarray(a, dtype=float) for a in initial)
         r = newton_minimise(d, resample(x, u, d), time_limit=left())
-        return r["y"]
+        return r.y
     best = None
     for amp in (0.5, 1.0, 1.5):
         r = newton_minimise(d, d.initial_guess(amp, 4 * math.pi), time_limit=left())
-        buckled = np.max(np.abs(r["y"])) > 1e-6
-        if r["converged"] and buckled and (r["lambda_min"] or 0) > 0 and (best is None or r["energy"] < best["energy"]):
+        buckled = np.max(np.abs(r.y)) > 1e-6
+        if r.converged and buckled and (r.lambda_min or 0) > 0 and (best is None or r.energy < best.energy):
             best = r
     if best is None and deadline is not None and time.perf_counter() >= deadline:
         raise _BudgetSpent("the time budget ran out")  # the Newton runs were cut short: no verdict on the start
     if best is None:
         raise ValueError("no stable buckled state at the start value (Newton from amplitudes 0.5, 1, 1.5 reached "
                          "only the straight rod): start where the rod buckles, or give initial=(x, u)")
-    return best["y"]
+    return best.y
 
 
 def _folds_refined(runs):
@@ -414,7 +434,8 @@ def snap_barrier(phi, eps, eta=None, medium="quartic", us=None, *, length=None, 
     >>> b.saddle_morse_index, round(b.height, 4), round(b.release, 4)
     (1, 0.0129, 0.0016)
     """
-    params, _ = _problem("phi", phi, phi + 1.0, phi, eps, eta, medium, us, medium_params)
+    params, _, _ = _problem("phi", phi, phi + 1.0, None, dict(phi=phi, eps=eps, eta=eta, medium=medium, us=us),
+                            medium_params)
     _check_stiffens(params)
     L = _length(params, length)
     grids = [_disc(params, "phi", L, h)(phi) for h in (spacing, 2 * spacing, 4 * spacing)]
@@ -427,17 +448,17 @@ def snap_barrier(phi, eps, eta=None, medium="quartic", us=None, *, length=None, 
     path = string_method(d, zero, yb, images=images,
                          initial_path=np.linspace(0.0, 1.0, images)[:, None] * yb[None, :])
     saddle = equilibrium_newton(d, path["saddle"])
-    E_b, E_s = [d.energy(yb)], [saddle["energy"]]
+    E_b, E_s = [d.energy(yb)], [saddle.energy]
     for dc in grids[1:]:
-        E_b.append(float(dc.energy(newton_minimise(dc, resample(d.x, d.full_u(yb), dc))["y"])))
-        E_s.append(equilibrium_newton(dc, resample(d.x, d.full_u(saddle["y"]), dc))["energy"])
+        E_b.append(float(dc.energy(newton_minimise(dc, resample(d.x, d.full_u(yb), dc)).y)))
+        E_s.append(equilibrium_newton(dc, resample(d.x, d.full_u(saddle.y), dc)).energy)
     (eb, eb_err), (es, es_err) = _richardson3(E_b), _richardson3(E_s)
     return SnapBarrier(phi=float(phi), buckled_energy=eb, buckled_energy_error=eb_err, saddle_energy=es,
                        saddle_energy_error=es_err, height=es, release=es - eb,
-                       saddle_morse_index=morse_index(d, saddle["y"])[0],
-                       saddle_amplitude=float(np.max(np.abs(saddle["y"]))), path_arclength=path["arclength"],
-                       path_energy=path["energies"], string_converged=bool(path["converged"] and saddle["converged"]),
-                       x=d.x, u_buckled=d.full_u(yb), u_saddle=d.full_u(saddle["y"]))
+                       saddle_morse_index=morse_index(d, saddle.y)[0],
+                       saddle_amplitude=float(np.max(np.abs(saddle.y))), path_arclength=path["arclength"],
+                       path_energy=path["energies"], string_converged=bool(path["converged"] and saddle.converged),
+                       x=d.x, u_buckled=d.full_u(yb), u_saddle=d.full_u(saddle.y))
 
 
 def _richardson3(values):

@@ -59,10 +59,10 @@ from ..methods.full.scene import START_SPACING, adiabatic_start, adiabatic_start
     cached_onset, choose_scene, intervals, resample
 from ..methods.full.scene import predicted_seconds
 from ..methods.full.solve import DeadlinePassed, check_time_limit, solve_full
-from ..methods.registry import split_medium_parameters
+from ..methods.registry import problem_of
 from ..methods.solution import Solution
 from ..model import Params, check_tol
-from ..model.scene import Scene
+from ..model.scene import SCENE_FIELDS, Scene
 
 __all__ = ["states", "States", "barrier", "Barrier"]
 
@@ -114,14 +114,16 @@ class States(list):
                 for s in self]
 
 
-def states(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, tol=1e-4, n_max=6, time_limit=None,
-           length=None, far_end=None, **medium_params) -> States:
+def states(phi, eps=None, eta=None, medium="quartic", us=None, geometric=False, *, tol=1e-4, n_max=6, time_limit=None,
+           **keywords) -> States:
     """The distinct equilibria at one point of the problem, lowest energy first (see the module docstring).
 
     Parameters
     ----------
-    phi, eps, eta, medium, us, geometric, **medium_params
-        The problem, as for :func:`mtlib.solve`.
+    phi, eps, eta, medium, us, geometric, **keywords
+        The problem, as for :func:`mtlib.solve`: the parameters, the medium's own by name and the scene's fields
+        (``length``, ``far_end``, ``stretch_modulus``, ``profile``, or ``scene=``); or a :class:`mtlib.Problem` in place
+        of ``phi``.
     tol : float
         The target relative accuracy of each state's refinement by the full numerics.
     n_max : int
@@ -129,10 +131,9 @@ def states(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, to
     time_limit : float, optional
         The whole search's wall-time budget (s), checked between Newton runs and passed to each refinement (and its
         Morse eigen-solve); default none (each refinement has the full numerics' own default budget).
-    length, far_end : optional
-        The rod, as for :func:`mtlib.solve` (:class:`mtlib.model.scene.Scene`). On a rod of given length every state
-        of that rod is kept, however loud its far end; without one, states that lean on the far end are set aside as
-        modes of the finite domain.
+
+    On a rod of given ``length`` every state of that rod is kept, however loud its far end; without one, states that
+    lean on the far end are set aside as modes of the finite domain.
 
     Returns
     -------
@@ -157,8 +158,7 @@ def states(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, to
     deadline = None if time_limit is None else t0 + check_time_limit(time_limit)
     if isinstance(n_max, bool) or not isinstance(n_max, int) or not 1 <= n_max <= 20:
         raise ValueError(f"parameter n_max={n_max!r} is out of range; allowed: an integer from 1 to 20")
-    params = _params(phi, eps, eta, medium, us, geometric, medium_params, reserved=("length", "far_end"))
-    scene = Scene(length=length, far_end=far_end)
+    params, scene = _problem(phi, eps, eta, medium, us, geometric, keywords, reserved=("n_max",))
     d, roots, rounds, undecided = _search(params, tol, n_max, deadline=deadline, scene=scene)
     out = States()
     notes = [] if not _out_of_time(deadline) else ["the search on the start grid was cut short"]
@@ -219,19 +219,22 @@ class _Timed:
         return self._d.gradient(y)
 
 
-def _params(phi, eps, eta, medium, us, geometric, medium_params, reserved=()) -> Params:
-    own, rest = split_medium_parameters(medium, medium_params, reserved=("n_max", "time_limit") + tuple(reserved))
+def _problem(phi, eps, eta, medium, us, geometric, keywords, reserved=()) -> tuple[Params, Scene]:
+    """(params, scene) of the workflow's call, spelled as for :func:`mtlib.solve` (:func:`registry.problem_of`)."""
+    problem, rest = problem_of(phi, eps, eta, medium, us, geometric, keywords,
+                               reserved=("time_limit", "tol") + tuple(reserved))
     if rest:
-        raise ValueError(f"unknown keyword(s) {sorted(rest)}; allowed: the medium's own parameters")
-    return Params(phi=phi, eps=eps, eta=eta, medium=medium, us=us, geometric=geometric, medium_params=own)
+        raise ValueError(f"unknown keyword(s) {sorted(rest)}; allowed: the medium's own parameters and the scene's "
+                         f"fields {list(SCENE_FIELDS)}")
+    return problem.params, problem.scene
 
 
 def _start_grid(params: Params, tol, scene: Scene = Scene()):
     """(the start grid of the scene, the onset load of its coarse grid)."""
     sizes = choose_scene(params, tol)
     L = sizes["length"] if scene.length is None else scene.length
-    d = Discretisation(params, L, intervals(L, START_SPACING), scene.problem)
-    return d, cached_onset(params, L, intervals(L, sizes["coarse_spacing"]), d.problem)
+    d = Discretisation(params, L, intervals(L, START_SPACING), scene)
+    return d, cached_onset(params, L, intervals(L, sizes["coarse_spacing"]), scene)
 
 
 def _search(params: Params, tol, n_max, random_starts=RANDOM_STARTS, deadline=None, scene: Scene = Scene()):
@@ -277,22 +280,21 @@ def _robust_root(d, y0, known, newton, undecided: list, deadline=None):
     """The root that ``newton`` reaches from y0, if it is new (none of ``known``, nor the straight rod) and
     the same root is reached from y0 perturbed by each of ``ROBUST_PERTURBATIONS`` (relative, in a fixed smooth
     pattern); else None (a start whose root changed is appended to ``undecided``). A start whose root changes under such a perturbation lies on the fractal boundary between
-    Newton's basins, where round-off — another CPU, another BLAS kernel — decides the outcome (measured at Fig 1:
-    1 of the 40 seeded random starts, 37–40 Newton steps, ended at E = −0.0393, −0.0496 or not at all; the other 39 in
-    3–20 steps, the same root under both perturbations). Its root is not taken, so the list of states does not depend on
-    the machine. Only a new root is checked: a start that reaches a known one adds nothing either way."""
+    Newton's basins, where round-off — another CPU, another BLAS kernel — decides the outcome (at Fig 1 one of the
+    40 seeded random starts: benchmarks/RESULTS.md, "Why the constants are what they are"). Its root is not taken, so
+    the list of states does not depend on the machine. Only a new root is checked: a start that reaches a known one adds nothing either way."""
     r = newton(y0)
-    if not r["converged"] or _straight(d, r["y"], y0) or _is_known(d, r["y"], known):
+    if not r.converged or _straight(d, r.y, y0) or _is_known(d, r.y, known):
         return None
     pattern = np.cos(0.37 * np.arange(np.size(y0)))
     for delta in ROBUST_PERTURBATIONS:
         if _out_of_time(deadline):  # not checked: not taken (the budget, not the basin, decided)
             return None
         q = newton(y0 * (1.0 + delta * pattern))
-        if not (q["converged"] and _is_known(d, q["y"], [r["y"]])):
+        if not (q.converged and _is_known(d, q.y, [r.y])):
             undecided.append(y0)
             return None
-    return r["y"]
+    return r.y
 
 
 def _straight(d, y, y0) -> bool:
@@ -346,9 +348,9 @@ def _is_known(d, y, known) -> bool:
                for k in known)
 
 
-#: a Morse index counts as certain when no eigenvalue of H/h lies within this of zero: at Fig 1 the lowest six moved by
-#: at most 6e-4 between the start grid (h = 0.2) and the reported grid of the same rod (tol 1e-3 and 1e-5), and the
-#: nearest to zero was 0.021 away (the discrete soft modes, O(1/L²))
+#: a Morse index counts as certain when no eigenvalue of H/h lies within this of zero: above how far the lowest ones
+#: move between the start grid and the reported grid, below the distance of the nearest (the discrete soft modes,
+#: O(1/L²)) from zero (benchmarks/RESULTS.md, "Why the constants are what they are")
 INDEX_MARGIN = 5e-3
 
 
@@ -371,8 +373,8 @@ def _refine(params: Params, d: Discretisation, y, tol, deadline=None, scene: Sce
         if predicted_seconds(L / sizes["spacing"], L) > deadline - time.perf_counter():
             return None
     try:
-        return solve_full(params, tol=tol, initial=(d.x, d.full_u(y)), warm_only=True, equilibrium=True,
-                          **scene.options(), **_budget(deadline))
+        return solve_full(params, tol=tol, initial=(d.x, d.full_u(y)), warm_only=True, equilibrium=True, scene=scene,
+                          **_budget(deadline))
     except ValueError as exc:  # the up-front budget check (a race with the one above): the budget, not the input
         if deadline is not None and "time_limit" in str(exc):
             return None
@@ -430,8 +432,8 @@ class Barrier:
     budget_exhausted: bool = False
 
 
-def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, tol=1e-4, images=21, time_limit=None,
-            length=None, far_end=None, **medium_params) -> Barrier:
+def barrier(phi, eps=None, eta=None, medium="quartic", us=None, geometric=False, *, tol=1e-4, images=21, time_limit=None,
+            **keywords) -> Barrier:
     """How hard it is to flip the buckled rod to its mirror image: the minimum-energy path from u to −u and its saddle.
 
     The path is found by the string method (:func:`mtlib.methods.full.path.string_method`, started from the wave
@@ -440,8 +442,8 @@ def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, t
 
     Parameters
     ----------
-    phi, eps, eta, medium, us, geometric, **medium_params
-        The problem, as for :func:`mtlib.solve` (it must buckle: phi above the onset).
+    phi, eps, eta, medium, us, geometric, **keywords
+        The problem, as for :func:`states` (it must buckle: phi above the onset).
     tol : float
         The target relative accuracy of the ground state and of the saddle.
     images : int
@@ -449,8 +451,6 @@ def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, t
     time_limit : float, optional
         The wall-time budget (s) of the whole computation, shared by the ground state's solve, the string method
         (checked at every image's gradient) and the saddle's refinement; default none.
-    length, far_end : optional
-        The rod, as for :func:`states`.
 
     Returns
     -------
@@ -475,9 +475,8 @@ def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, t
     deadline = None if time_limit is None else t0 + check_time_limit(time_limit)
     if isinstance(images, bool) or not isinstance(images, int) or not 5 <= images <= 101:
         raise ValueError(f"parameter images={images!r} is out of range; allowed: an integer from 5 to 101")
-    params = _params(phi, eps, eta, medium, us, geometric, medium_params, reserved=("images", "length", "far_end"))
-    scene = Scene(length=length, far_end=far_end)
-    ground = solve_full(params, tol=tol, **scene.options(), **_budget(deadline))
+    params, scene = _problem(phi, eps, eta, medium, us, geometric, keywords, reserved=("images",))
+    ground = solve_full(params, tol=tol, scene=scene, **_budget(deadline))
     if ground.info.get("state") != "buckled":
         raise ValueError(f"load phi={params.phi} does not buckle the rod (the straight rod is the only state): "
                          "no barrier between buckled states; raise phi above the onset load "
@@ -494,7 +493,7 @@ def barrier(phi, eps, eta=None, medium="quartic", us=None, geometric=False, *, t
     if deadline is not None and (_out_of_time(deadline) or ground.info.get("budget_exhausted")):
         return cut_short("in the ground state's solve")
     d, onset = _start_grid(params, tol, scene)
-    ya = newton_minimise(d, resample(ground.x, ground.u, d), check_stability=False, **_budget(deadline))["y"]
+    ya = newton_minimise(d, resample(ground.x, ground.u, d), check_stability=False, **_budget(deadline)).y
     try:
         path = string_method(d if deadline is None else _Timed(d, deadline), ya, -ya, images=images,
                              initial_path=_sliding_wave(d, params, onset, images))

@@ -82,11 +82,11 @@ def test_observed_order_is_two():
         else:
             y0 = np.interp(d.x, x_prev, u_prev)[1:-1]
         r = newton_minimise(d, y0, check_stability=False)
-        assert r["converged"]
-        energies.append(r["energy"])
-        x_prev, u_prev = d.x, d.full_u(r["y"])
+        assert r.converged
+        energies.append(r.energy)
+        x_prev, u_prev = d.x, d.full_u(r.y)
         amps.append(mtlib.analysis.amplitude(x_prev, u_prev))
-        y_prev = r["y"]
+        y_prev = r.y
     for q in (energies, amps):
         order = math.log2(abs(q[0] - q[1]) / abs(q[1] - q[2]))
         assert 1.9 < order < 2.1, order
@@ -95,7 +95,7 @@ def test_observed_order_is_two():
 def test_one_end_equals_symmetric_near_the_load():
     p = Params(phi=2.5, eps=0.1, eta=1.0)
     a = solve_full(p, tol=1e-4, length=120.0, refine=False)
-    b = solve_full(p, tol=1e-4, length=240.0, problem="symmetric", refine=False)
+    b = solve_full(p, tol=1e-4, length=240.0, far_end="loaded", refine=False)
     assert a.converged and b.converged
     near = a.x <= 40.0
     ub = np.interp(a.x[near], b.x, b.u)
@@ -110,9 +110,9 @@ def test_newton_leaves_the_saddle_and_reports_a_stable_minimum():
     d = Discretisation(p, 60.0, 300)
     # a start very close to the saddle u = 0: Newton alone would converge to it
     r = newton_minimise(d, d.initial_guess(1e-6, 11.0))
-    assert r["converged"] and r["lambda_min"] > 0
-    assert np.max(np.abs(d.full_u(r["y"]))) > 0.5
-    assert r["energy"] < d.energy(np.zeros(d.size)) - 0.1
+    assert r.converged and r.lambda_min > 0
+    assert np.max(np.abs(d.full_u(r.y))) > 0.5
+    assert r.energy < d.energy(np.zeros(d.size)) - 0.1
     # u = 0 itself is a saddle with negative curvature above the onset
     assert smallest_eigenvalue(d, np.zeros(d.size)) < 0
 
@@ -144,7 +144,7 @@ def test_lowest_of_several_minima_is_returned():
     L = 60.0
     x = np.linspace(0, L, 601)
     prof = 0.66 * np.exp(-x / 11) * np.sin(x)
-    s = solve_full(p, tol=1e-3, problem="symmetric", length=L, initial=(x, prof - prof[::-1]), refine=False,
+    s = solve_full(p, tol=1e-3, far_end="loaded", length=L, initial=(x, prof - prof[::-1]), refine=False,
                    screen_starts=True)
     starts = {st["name"]: st for st in s.info["starts"]}
     assert set(starts) == {"initial", "ansatz", "ansatz_long"}
@@ -194,7 +194,7 @@ def test_iteration_cap_is_reported_honestly():
     assert "iteration cap 1 reached" in s.message
     d = Discretisation(Params(phi=2.5, eps=0.1, eta=1.0), 60.0, 600)
     r = scipy_minimise(d, d.initial_guess(0.6, 11.0), algorithm="CG", maxiter=20, check_stability=False)
-    assert not r["converged"] and "gradient norm" in r["message"]
+    assert not r.converged and "gradient norm" in r.message
 
 
 @pytest.mark.parametrize("kwargs, word", [
@@ -236,7 +236,7 @@ def test_cg_and_lbfgs_reach_the_same_minimum_on_a_small_grid():
     rn = newton_minimise(d, y0)
     for method in ("cg", "lbfgs"):
         r = scipy_minimise(d, y0, algorithm={"cg": "CG", "lbfgs": "L-BFGS-B"}[method], gtol=1e-6, maxiter=50000, check_stability=False)
-        assert r["energy"] == pytest.approx(rn["energy"], abs=1e-8)
+        assert r.energy == pytest.approx(rn.energy, abs=1e-8)
 
 
 def test_stability_is_certified_on_the_reported_grid_and_the_certificate_can_fail():
@@ -345,9 +345,9 @@ def test_two_grids_predict_a_finer_grids_minimum_better_than_the_finer_one_carri
         d = Discretisation(params, 120.0, n)
         r = newton_minimise(d, d.initial_guess(0.7, 11.0) if not prev else S._predicted(run, prev, d),
                             check_stability=False)
-        prev.append((d.x, d.full_u(r["y"]), d.h, r))
+        prev.append((d.x, d.full_u(r.y), d.h, r))
     target = Discretisation(params, 120.0, 2400)
-    exact = newton_minimise(target, S._predicted(run, prev, target), check_stability=False)["y"]
+    exact = newton_minimise(target, S._predicted(run, prev, target), check_stability=False).y
     carried, predicted = S._predicted(run, prev[-1:], target), S._predicted(run, prev, target)
     err_c, err_p = (float(np.max(np.abs(y - exact))) for y in (carried, predicted))
     assert err_p <= 0.1 * err_c, (err_p, err_c)

@@ -13,6 +13,7 @@ import mtlib
 from mtlib.methods.full.deflation import deflated_newton, l2_distance
 from mtlib.methods.full.discretisation import Discretisation
 from mtlib.methods.full.stability import morse_index
+from mtlib.methods.newton import NewtonResult
 from mtlib.model import Params
 from mtlib.workflows.states import barrier, states
 
@@ -64,7 +65,7 @@ def test_a_root_whose_refinement_left_it_is_set_aside_and_counted():
     left_root, not listed; every listed state is its own root refined (changed by far less than half its amplitude)."""
     from mtlib.workflows import states as W
 
-    params = W._params(PHI, EPS, ETA, "quartic", None, False, {})
+    params = Params(phi=PHI, eps=EPS, eta=ETA)
     d, roots, _, _ = W._search(params, 1e-3, 6)
     refined = [W._refine(params, d, y, 1e-3) for y in roots]
     left = [W._left_root(d, y, s) for y, s in zip(roots, refined)]
@@ -82,7 +83,7 @@ def test_a_root_whose_refinement_left_it_is_set_aside_and_counted():
 def _search_energies(phi, eps, eta, tol, n_max):
     from mtlib.workflows import states as S
 
-    d, roots, _, undecided = S._search(S._params(phi, eps, eta, "quartic", None, False, {}), tol, n_max)
+    d, roots, _, undecided = S._search(Params(phi=phi, eps=eps, eta=eta), tol, n_max)
     return np.array([d.energy(y) for y in roots]), undecided
 
 
@@ -146,7 +147,8 @@ def test_a_start_whose_root_changes_under_a_small_perturbation_is_not_taken():
     def fickle(y):  # a stand-in Newton whose root flips with the start's last digits
         calls.append(y)
         sign = 1.0 if len(calls) == 1 else -1.0
-        return dict(converged=True, y=d.initial_guess(0.5, 11.0, phase=0.3 * (sign > 0)))
+        return NewtonResult(y=d.initial_guess(0.5, 11.0, phase=0.3 * (sign > 0)), energy=np.nan, gradient=None,
+                            converged=True)
     undecided = []
     assert S._robust_root(d, d.initial_guess(0.5, 11.0), [np.zeros(d.size)], fickle, undecided) is None
     assert len(undecided) == 1
@@ -172,10 +174,10 @@ def test_the_index_is_flagged_when_an_eigenvalue_is_near_zero():
 def test_deflation_does_not_return_a_state_it_knows():
     d = Discretisation(Params(phi=PHI, eps=EPS, eta=ETA), length=60.0, intervals=300)
     ground = deflated_newton(d, d.initial_guess(0.7, 11.0), [])
-    assert ground["converged"]
-    for y0 in (ground["y"] + 1e-3 * d.initial_guess(1.0, 5.0), -ground["y"], d.initial_guess(0.7, 11.0)):
-        r = deflated_newton(d, y0, [ground["y"]], maxiter=30)
-        assert not r["converged"] or min(l2_distance(d, r["y"], s * ground["y"]) for s in (1, -1)) > 0.1
+    assert ground.converged
+    for y0 in (ground.y + 1e-3 * d.initial_guess(1.0, 5.0), -ground.y, d.initial_guess(0.7, 11.0)):
+        r = deflated_newton(d, y0, [ground.y], maxiter=30)
+        assert not r.converged or min(l2_distance(d, r.y, s * ground.y) for s in (1, -1)) > 0.1
 
 
 def test_the_morse_index_of_the_straight_rod_counts_its_unstable_modes():

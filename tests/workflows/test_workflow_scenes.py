@@ -86,3 +86,18 @@ def test_the_command_line_takes_the_rod_for_states_and_branch(capsys):
     assert cli.main(["branch", "phi", "2.5", "2.6", "--eps", "0.1", "--eta", "1", "--length", "40", "--far-end",
                      "sliding"]) == 2
     assert "far_end='sliding' is unknown" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scene", [dict(stretch_modulus=10.0), dict(profile={"eta": "1 + 9*exp(-x/5)"})],
+                         ids=["compressible", "profile"])
+def test_states_and_barrier_treat_a_compressible_rod_and_a_varying_medium(scene):
+    """The whole scene reaches every grid of the search and every refinement: the ground state is solve's (within the
+    two estimates), and the barrier's saddle has Morse index 1."""
+    rod = mtlib.Problem(phi=3.5 if "stretch_modulus" in scene else 2.5, eps=0.1, eta=1.0, **scene)
+    found, ground = mtlib.states(rod, n_max=2, tol=1e-3), mtlib.solve(rod, tol=1e-3)
+    assert found[0].info["morse_index"] == 0
+    assert abs(found[0].energy - ground.energy) <= found[0].error_estimate["energy"] + ground.error_estimate["energy"]
+    assert {k: found[0].info[k] for k in scene} == {k: ground.info[k] for k in scene}
+    b = mtlib.barrier(rod, tol=1e-3, images=13)
+    assert b.saddle.info["morse_index"] == 1 and b.height > 10 * b.height_error

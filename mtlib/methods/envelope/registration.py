@@ -25,13 +25,11 @@ def _exponential_or_finite_tail(params: Params) -> str | None:
 def _scenes(scene) -> str | None:
     """The envelope treats the paper's rod, its own truncation at a ``length`` (A(L) = 0, V(L) = 0: a hinged, held
     far end) and a profile of η (where it varies slowly: :func:`eta_profile_of`); any other scene is refused."""
-    from ...model.scene import Scene
-
     if scene.profile and set(dict(scene.profile)) - {"eta"}:
         return (f"method 'envelope' takes a profile of eta only, not of {sorted(set(dict(scene.profile)) - {'eta'})}: "
                 "use method newton")
-    rest = Scene(length=scene.length, far_end=scene.far_end, stretch_modulus=scene.stretch_modulus)
-    if scene.far_end in (None, "hinged") and scene.stretch_modulus is None:
+    rest = scene.without("profile")
+    if rest.far_end in (None, "hinged") and set(rest.given()) <= {"length", "far_end"}:
         return None
     return registry.paper_scene_only(rest)
 

@@ -27,7 +27,7 @@ NAME = "envelope"
 @held_to_tol
 def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | None = None,
                    length: float | None = None, points_per_wavelength: int = POINTS_PER_WAVELENGTH,
-                   refine: bool = True, guess=None, profile=None, **options) -> Solution:
+                   refine: bool = True, guess=None, profile=None, scene=None, **options) -> Solution:
     """Minimise the envelope energy F[A] on the slow scale and report u = A(x) sin x.
 
     ``tol`` sets the domain length (the envelope falls to ~tol/100 of its start at the far end) and the
@@ -44,7 +44,8 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
     the two refinement solves (``error_estimate`` then holds NaN); ``guess`` = (X, A) warm-starts Newton;
     ``profile={"eta": "1 + 9*exp(-x/40)"}`` lets the quartic medium's η vary along the rod where the slow-scale
     reduction is measured to hold (η evaluated at the elements, :func:`eta_profile_of`; the scalar ``eta`` is the far
-    field's).
+    field's). ``scene``: a :class:`mtlib.model.scene.Scene` of those two (its ``length`` and ``profile``; the registry
+    passes the scene whole, and the method's ``scenes`` refuses every other field).
 
     ``info``: state, onset, eta_used, xi (load boundary layer), Lambda_exponential, A0_exponential,
     nodes_per_scale, levels (per-level numbers), iterations, gradient_norm, lambda_min (the eigenvalue of
@@ -59,6 +60,10 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
     'straight'
     """
     t0 = time.perf_counter()
+    if scene is not None:
+        if length is not None or profile is not None:
+            raise ValueError("give length and profile in the scene, not beside it")
+        length, profile = scene.length, scene.profile and dict(scene.profile)
     _check_options(params, tol, nodes_per_scale, length, points_per_wavelength, options)
     eta, note = effective_eta(params)
     onset = envelope_onset()
@@ -81,12 +86,12 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
     res, (x, u, v) = quantities(prob, A, points_per_wavelength, params.geometric)
     levels = {"reported": dict(nodes=prob.M + 1, length=L, **pick_fields(res))}
     err = {k: math.nan for k in _FIELDS}
-    converged = it["converged"] and it_c["converged"]
+    converged = it.converged and it_c.converged
     if refine:
         err, more, it_L = refinement(params, eta, L, xi, lam, n, (prob_c, A_c), res, points_per_wavelength,
                                       eta_profile)
         levels.update(more)
-        converged = converged and it_L["converged"]
+        converged = converged and it_L.converged
     model_error = wavenumber_shift_gain(params, prob, A)
     discretisation = dict(err)
     err = {k: err[k] + MODEL_ERROR_SAFETY * model_error / abs(res["energy"]) * abs(res[k]) for k in _FIELDS}
@@ -94,7 +99,7 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
     stable = lam_min > 0
     info = {"state": "buckled" if res["amplitude"] > 0 else "straight", "onset_load": onset, "eta_used": eta,
             "xi": xi, "Lambda_exponential": lam, "A0_exponential": a0, "nodes_per_scale": 2 * n, "levels": levels,
-            "iterations": it["iterations"], "gradient_norm": it["gradient_norm"], "lambda_min": lam_min,
+            "iterations": it.iterations, "gradient_norm": it.gradient_norm, "lambda_min": lam_min,
             "X": prob.X, "A": A, "slope_at_load": float((A[1] - A[0]) / prob.h[0]), "fit_window": res["fit_window"],
             "n_peaks": res["n_peaks"], "sample_points": int(x.size),
             "model_error": {"energy": model_error}, "discretisation_error": discretisation}
@@ -105,7 +110,7 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
 
 
 def _message(it, prob, L, lam_min, note):
-    msg = (f"envelope model: Newton |grad| {it['gradient_norm']:.1e} after {it['iterations']} steps on "
+    msg = (f"envelope model: Newton |grad| {it.gradient_norm:.1e} after {it.iterations} steps on "
            f"{prob.M + 1} nodes (L = {L:.4g}); error_estimate is the discretisation error plus the model's "
            "truncation (MODEL_ERROR_SAFETY x the wavenumber-shift gain)")
     if not lam_min > 0:

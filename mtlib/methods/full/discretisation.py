@@ -63,6 +63,7 @@ import scipy.sparse as sps
 from scipy.linalg import lapack
 
 from ...model import Params
+from ...model.scene import Scene
 from .banded import assemble_local_band, newton_band, pair_plan
 from .codegen import Kernels, build_kernels, profile_kernels  # noqa: F401  (Kernels: re-exported)
 from .compression import Compression, coupling_curvature
@@ -97,15 +98,30 @@ class AxialForce(NamedTuple):
 class Discretisation:
     """The discretised energy of one problem on one grid.
 
-    Parameters: ``params`` (a Params), ``length`` L, ``intervals`` N, ``problem`` one of
-    ``PROBLEMS``. The optimisation vector y holds u_1..u_{N-1} (u_1..u_N at a free far end) and, for the
-    symmetric problem and an inextensible rod's free far end, the axial translation c = v(L) as its last entry.
+    Parameters: ``params`` (a Params), ``length`` L, ``intervals`` N, and the ``scene``: a
+    :class:`mtlib.model.scene.Scene` (its far end, compressibility, medium profile and every further field, read from
+    ``self.scene`` by the code that treats it; its length is the caller's, ``length`` here is the grid's), or, spelled
+    low-level, the full numerics' problem name (one of ``PROBLEMS``) with ``profile`` and ``stretch_modulus``. The
+    optimisation vector y holds u_1..u_{N-1} (u_1..u_N at a free far end) and, for the symmetric problem and an
+    inextensible rod's free far end, the axial translation c = v(L) as its last entry.
     """
 
-    def __init__(self, params: Params, length: float, intervals: int, problem: str = "one_end", profile=None,
+    def __init__(self, params: Params, length: float, intervals: int, scene: Scene | str = "one_end", profile=None,
                  stretch_modulus: float | None = None):
-        if problem not in PROBLEMS:
-            raise ValueError(f"parameter problem={problem!r} is unknown; allowed: {list(PROBLEMS)}")
+        self._spelling = (scene, profile, stretch_modulus)  # for like()
+        if isinstance(scene, Scene):
+            if profile is not None or stretch_modulus is not None:
+                raise ValueError("give the profile and the stretch modulus in the scene, not beside it")
+            problem = scene.problem
+        else:
+            problem = scene
+            if problem not in PROBLEMS:
+                raise ValueError(f"parameter problem={problem!r} is unknown; allowed: {list(PROBLEMS)}")
+            scene = Scene(stretch_modulus=stretch_modulus, profile=profile)  # the far end: the problem's
+        #: the scene: every field beyond the far end (which ``problem`` names) is read from it
+        self.scene = scene
+        profile = dict(scene.profile) if scene.profile else None
+        stretch_modulus = scene.stretch_modulus
         length = float(length)
         if not (np.isfinite(length) and length > 0):
             raise ValueError(f"parameter length={length!r} is out of range; allowed: a finite L > 0")
@@ -145,6 +161,14 @@ class Discretisation:
         if self.free_shift and problem == "free_end" and coupling_curvature(self.k, N + 1) is None:
             raise ValueError("a free far end needs a coupling quadratic in v (eps*v**2/2): its straight state, and with "
                              "it the onset, are computed in closed form")
+
+    def like(self, params: Params | None = None, length: float | None = None,
+             intervals: int | None = None) -> "Discretisation":
+        """The same scene (far end, compressibility, profile, every field) with other parameters or another grid."""
+        scene, profile, stretch_modulus = self._spelling
+        return Discretisation(self.params if params is None else params, self.length if length is None else length,
+                              self.N if intervals is None else intervals, scene, profile=profile,
+                              stretch_modulus=stretch_modulus)
 
     @cached_property
     def stencils(self):

@@ -14,10 +14,9 @@ from .stability import DeadlinePassed
 
 #: the order of the discretised energy, and of its Richardson extrapolation over two nested grids
 ORDER, EXTRAPOLATED_ORDER = 2, 4
-#: the error estimate of the extrapolated fields: this times Richardson's point estimate |R_h − R_2h|/15. Checked
-#: against solve_bvp references by benchmarks/bvp_comparison.py (RESULTS.md): at or above the actual error in 22 of
-#: 24 checks (E and max|u|, three cases, tol 1e-4 .. 1e-10); the two others are near onset (max|u| at 1e-8, E at
-#: 1e-10, by 2-3x), within the reference's own uncertainty there (1.9e-9 in E, 6.8e-9 in max|u|)
+#: the error estimate of the extrapolated fields: this times Richardson's point estimate |R_h − R_2h|/15, at or above
+#: the actual error against solve_bvp references except near onset, where it misses by less than the references' own
+#: uncertainty (benchmarks/bvp_comparison.py; benchmarks/RESULTS.md, "Why the constants are what they are")
 EXTRAPOLATION_SAFETY = 3.0
 
 
@@ -38,8 +37,8 @@ def _extrapolate(d_fine, r_fine, d_coarse, r_coarse, window=None) -> dict:
     factor = (d_coarse.h / d_fine.h) ** ORDER - 1.0
     qf = _quantities(d_fine, r_fine, window)
     qc = _quantities(d_coarse, r_coarse, qf["fit_window"])
-    v_f = d_fine.v(r_fine["y"])
-    v_c = CubicSpline(d_coarse.x, d_coarse.v(r_coarse["y"]))(d_fine.x)
+    v_f = d_fine.v(r_fine.y)
+    v_c = CubicSpline(d_coarse.x, d_coarse.v(r_coarse.y))(d_fine.x)
     return {"fields": _richardson(qf, qc, factor), "coarse": qc, "v": v_f + (v_f - v_c) / factor}
 
 
@@ -51,9 +50,9 @@ def _richardson(fine: dict, coarse: dict, factor: float) -> dict:
 def _quantities(d, r, window, spread=True):
     """The fields of a minimiser; ``spread``: with max|u|'s amplitude_spread (the nested levels' error estimate needs
     it, the domain part's rods do not)."""
-    u = d.full_u(r["y"])
+    u = d.full_u(r.y)
     a = analysis.analyse(d.x, u, window=window, spread=spread)
-    a["energy"] = r["energy"]
+    a["energy"] = r.energy
     return a
 
 
@@ -127,7 +126,7 @@ def _refinement(run: Run, seq: Sequence, ext, tol, refine, msgs, own_length=Fals
         return dict(nan), levels, (nan, nan)
     d_c, r_c = seq.d_c, seq.r_c
     d_0 = run.level(seq.L, seq.n0, 0)
-    r_0 = seq.r_0 or run.minimise(d_0, resample(d_c.x, d_c.full_u(r_c["y"]), d_0, run.warp(d_c.h, d_0.h)))
+    r_0 = seq.r_0 or run.minimise(d_0, resample(d_c.x, d_c.full_u(r_c.y), d_0, run.warp(d_c.h, d_0.h)))
     # level 0 in the crests the coarse level used (qc's window), as the extrapolation of each pair does
     q0 = _quantities(d_0, r_0, qc["fit_window"])
     qlow = _richardson(qc, q0, (d_0.h / d_c.h) ** ORDER - 1.0)
@@ -150,8 +149,8 @@ def _refinement(run: Run, seq: Sequence, ext, tol, refine, msgs, own_length=Fals
     err = {k: grid[k] + domain[k] for k in ERROR_FIELDS}
     levels["domain_error"] = domain
     for name, r in checked:
-        if not r["converged"]:
-            msgs.append(f"{name}: {r['message']}")
+        if not r.converged:
+            msgs.append(f"{name}: {r.message}")
     worst = worst_relative(err, qf)
     if worst > tol:
         msgs.append(f"estimated relative error {worst:.1e} exceeds tol={tol:g}")
@@ -164,9 +163,9 @@ def _crest_part(q2, q1, q0) -> float:
     through the extrapolations, R_h = (4Q_h − Q_2h)/3 and R_2h = (4Q_2h − Q_4h)/3: the reported value is off by up to
     δR_h, and the grid part's difference R_h − R_2h by up to δR_h + δR_2h.
 
-    The crest next to the load sits 3.5 samples from it on the coarsest level (h = 0.4), where the spread reached
-    6.0e-6 relative against 2.2e-8 at h = 0.2. Without this part max|u|'s estimate was up to 12.6x below its actual
-    error (the Fung medium at φ = 2.5, ε = 0.1, tol 1e-5, against solve_bvp; benchmarks/media_bounds.py)."""
+    The crest next to the load sits 3.5 samples from it on the coarsest level (h = 0.4), where the spread is largest;
+    without this part max|u|'s estimate falls below its actual error for the Fung medium (benchmarks/media_bounds.py;
+    benchmarks/RESULTS.md, "Why the constants are what they are")."""
     d2, d1, d0 = (q.get("amplitude_spread", 0.0) for q in (q2, q1, q0))
     own, below = (4 * d2 + d1) / 3, (4 * d1 + d0) / 3
     # δ is itself a near-exact point estimate (0.42-1.08 of the sextic's actual crest error on an analytic profile at
@@ -179,20 +178,19 @@ def _domain_part(run: Run, seq: Sequence, d_0, r_0, q0, window, wavenumber):
     is made long, at two lengths an eighth of a wavelength apart, sqrt(d(L)² + d(L + λ/8)²), d(L) = Q_2L − Q_L.
 
     The far end reflects a little of the wave, and the crests of the fit window feel it with the phase 2qL: the decay
-    length's domain error oscillates with L with a period of half a wavelength (measured at φ = 3.7, ε = 0.02, η = 50,
-    L = 1193: from −1.1e-4 to +1.4e-4 relative over λ/4). One length measures that amplitude at one phase, and the
-    phase differs between grids: the coarsest grid's d(L) was 2.4x below the reported grid's actual error there, 5x
-    at φ = 3, ε = 0.003, η = 3 (benchmarks/domain_estimate.py). With the second length 90° further on, the root of
-    the sum of squares is the amplitude.
+    length's domain error oscillates with L with a period of half a wavelength. One length measures that amplitude at
+    one phase, and the phase differs between grids, so the coarsest grid's d(L) alone can fall several times below the
+    reported grid's actual error (benchmarks/RESULTS.md, "The domain part of the error estimate"). With the second
+    length 90° further on, the root of the sum of squares is the amplitude.
     Measured on the coarsest grid (level 0, or the start grid where that is coarser, then both rods minimised to a
     full Newton step: a soft mode leaves the gradient test's state error in the difference)."""
     d_dom, r_dom, q_dom, opts = d_0, r_0, q0, None
     if seq.start is not None:
         opts = dict(run.options, strict=True)
         d_dom = seq.start[0]
-        r_dom = run.minimise(d_dom, seq.start[1]["y"], options=opts)
+        r_dom = run.minimise(d_dom, seq.start[1].y, options=opts)
         q_dom = _quantities(d_dom, r_dom, window, spread=False)
-    u_dom, h = d_dom.full_u(r_dom["y"]), d_dom.h
+    u_dom, h = d_dom.full_u(r_dom.y), d_dom.h
     q = wavenumber if (math.isfinite(wavenumber) and wavenumber > 0) else 1.0
     shift = max(1, round(math.pi / (4 * q) / h))  # λ/8 in whole intervals of this spacing
     rods = []
@@ -205,10 +203,9 @@ def _domain_part(run: Run, seq: Sequence, d_0, r_0, q0, window, wavenumber):
     return domain, [("domain_base", d_dom.length, d_dom, r_dom, q_dom)] + rods
 
 
-#: the domain part is this times the amplitude measured on the coarsest grid: against the change of the reported
-#: grid's own fields when its rod was made three times longer, that amplitude was up to 1.65x low (11 cases, φ = 2.05 …
-#: 4, ε/η = 4e-4 … 0.1, tol 1e-4 … 1e-2, where the change exceeds 1e-8; the reflected wave's amplitude depends a little
-#: on the grid), and the single-length change it replaces up to 85x (benchmarks/domain_estimate.py, RESULTS.md)
+#: the domain part is this times the amplitude measured on the coarsest grid: a margin for the reflected wave's
+#: amplitude, which depends a little on the grid (benchmarks/domain_estimate.py; benchmarks/RESULTS.md, "Why the
+#: constants are what they are")
 DOMAIN_SAFETY = 2.0
 
 
@@ -217,5 +214,5 @@ def observed_order(run: Run, seq: Sequence):
     d_f = seq.d_f
     d_q = run.level(seq.L, seq.n0, 3)
     r_q = run.minimise(d_q, resample(d_f.x, seq.u_f, d_q, run.warp(d_f.h, d_q.h)))
-    e1, e2, e3 = seq.r_c["energy"], seq.r_f["energy"], r_q["energy"]
+    e1, e2, e3 = seq.r_c.energy, seq.r_f.energy, r_q.energy
     return math.log2(abs(e1 - e2) / abs(e2 - e3)) if e2 != e3 else math.inf

@@ -1,6 +1,6 @@
 """The options of the full numerics: the minimisers with their defaults (iteration caps, the strict stopping test
 below ``STRICT_TOL``; :data:`.solve.MINIMISERS` names them), the options :func:`.solve.solve_full` accepts and their checks, the default time
-budget and domain cap, and the scene as the caller's ``length`` / ``spacing`` set it."""
+budget and domain cap, and the domain and grid of a scene with the caller's ``spacing``."""
 from __future__ import annotations
 
 import math
@@ -9,23 +9,18 @@ from typing import Callable
 
 from ...model import check_tol
 from ...model.scene import MIN_LENGTH, Scene
-from .discretisation import PROBLEMS
 from .minimise import newton_minimise, scipy_minimise
 from .scene import choose_scene, compression_reach
 
 
 #: Below this tol every minimisation of a solve stops only on a full Newton step below xtol, never on the gradient norm
-#: alone (gtol 1e-9·‖u‖): with a soft mode of curvature λ_min the gradient test leaves an error ~ g/λ_min in the state, up
-#: to 1e-5 relative near onset (λ_min = 4e-3 at φ = 2.01, max|u| = 0.033). Measured there, at tol 1e-7: the doubled
-#: rod's decay length differed from level 0's by 4e-7 relative at L = 656 (by 1e-13 once both were converged), an
-#: apparent domain error that lengthened the rod twice (64 065 points, 0.29 s; strict: 28 473 points, 0.12 s); strict
-#: for those two levels alone left the reported max|u| 3e-8 off, twice its estimate. Above it the test costs a
-#: Newton step per grid (+20 % at tol 0.1) for an error far below tol
+#: alone (gtol 1e-9·‖u‖): with a soft mode of curvature λ_min the gradient test leaves an error ~ g/λ_min in the state
+#: near onset, which the domain estimate reads as a domain error and lengthens the rod for; above it the strict test
+#: costs a Newton step per grid for an error far below tol (benchmarks/RESULTS.md, "Why the constants are what they are")
 STRICT_TOL = 1e-5
-#: Newton's default iteration cap per minimisation. A stiffening medium near its strain limit (φ = 20, max|u| = 0.96 us)
-#: needs 149 on its start grid: the barrier at us cuts most steps short, and the first stationary point reached is a
-#: saddle, left along its unstable mode. At 100 that start ended unfinished, and whether the later grids then found the
-#: minimum or a saddle depended on round-off
+#: Newton's default iteration cap per minimisation: enough for a stiffening medium near its strain limit, whose start
+#: grid takes the most steps (the barrier at us cuts most steps short, and the first stationary point reached is a
+#: saddle, left along its unstable mode; benchmarks/RESULTS.md, "Why the constants are what they are")
 NEWTON_MAXITER = 250
 
 
@@ -63,24 +58,18 @@ MAX_LENGTH = 2e4
 
 
 _OPTIONS = ("maxiter", "time_limit", "gtol", "observed_order", "warm_only", "fit_window", "screen_starts",
-            "equilibrium", "profile", "stretch_modulus")
+            "equilibrium")
 
 
-def check_options(problem, tol, length, spacing, options):
-    """Refuse an unknown problem or option, and a tol, length, spacing, medium profile, stretch modulus or time limit
-    out of range."""
-    if problem not in PROBLEMS:
-        raise ValueError(f"parameter problem={problem!r} is unknown; allowed: {list(PROBLEMS)}")
+def check_options(scene: Scene, tol, spacing, options):
+    """Refuse an unknown option, a tol, spacing or time limit out of range, and a scene the full numerics do not treat
+    (the scene's fields are validated by the Scene itself)."""
     check_tol(tol)
-    for name, val in (("length", length), ("spacing", spacing)):
-        if val is not None and not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
-            raise ValueError(f"parameter {name}={val!r} is out of range; allowed: a finite number > 0")
-    # the profile and the stretch modulus are validated as the Scene validates them (one rule)
-    Scene(stretch_modulus=options.get("stretch_modulus"), profile=options.get("profile"))
-    if options.get("stretch_modulus") is not None:
-        if problem == "symmetric":
-            raise ValueError("stretch_modulus is treated for problem='one_end' and 'clamped_end'; the symmetric rod "
-                             "(loads at both ends) is not")
+    if spacing is not None and not (isinstance(spacing, (int, float)) and math.isfinite(spacing) and spacing > 0):
+        raise ValueError(f"parameter spacing={spacing!r} is out of range; allowed: a finite number > 0")
+    if scene.stretch_modulus is not None and scene.far_end == "loaded":
+        raise ValueError("stretch_modulus is treated for far_end='hinged', 'clamped' and 'free'; the rod loaded at "
+                         "both ends (far_end='loaded') is not")
     unknown = set(options) - set(_OPTIONS)
     if unknown:
         raise ValueError(f"unknown option(s) {sorted(unknown)}; allowed: {', '.join(_OPTIONS)}")
@@ -94,20 +83,21 @@ def check_time_limit(limit) -> float:
     return float(limit)
 
 
-def checked_scene(params, tol, length, spacing, max_length, stretch_modulus=None) -> dict:
-    """The scene of :func:`.scene.choose_scene`, with the caller's length / spacing, checked; a compressible rod's is
-    long enough for the onset's Airy mode (:func:`.scene.compression_reach`)."""
-    scene = choose_scene(params, tol, max_length=max_length)
-    if stretch_modulus is not None:
-        scene["length"] = min(max(scene["length"], compression_reach(params, stretch_modulus, tol)), max_length)
-    if length is not None:
-        scene["length"] = float(length)
+def checked_grid(params, tol, scene: Scene, spacing, max_length) -> dict:
+    """The domain and grid of :func:`.scene.choose_scene` for ``scene``, with the caller's spacing, checked: a rod of
+    its own length keeps it; a compressible rod's is long enough for the onset's Airy mode
+    (:func:`.scene.compression_reach`)."""
+    grid = choose_scene(params, tol, max_length=max_length)
+    if scene.stretch_modulus is not None:
+        grid["length"] = min(max(grid["length"], compression_reach(params, scene.stretch_modulus, tol)), max_length)
+    if scene.length is not None:
+        grid["length"] = float(scene.length)
     if spacing is not None:
-        scene["spacing"] = float(spacing)
-        scene["coarse_spacing"] = 2 * float(spacing)
-    L, h_fine = scene["length"], scene["spacing"]
+        grid["spacing"] = float(spacing)
+        grid["coarse_spacing"] = 2 * float(spacing)
+    L, h_fine = grid["length"], grid["spacing"]
     if L < MIN_LENGTH:
         raise ValueError(f"domain length {L:.3g} is too short; allowed: at least four wavelengths (8π)")
     if L / h_fine > 2e7:
         raise ValueError(f"the grid would have {L / h_fine:.3g} points; allowed: at most 2e7 (raise tol or spacing)")
-    return scene
+    return grid

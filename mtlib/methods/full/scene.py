@@ -30,11 +30,10 @@ START_SPACING = 0.2
 #: measured on the Fig 1 case, worst field the decay length); the scene aims at a third of tol
 ERROR_CONSTANT = 7e-3
 #: the domain of a medium with a quartic first term (an exponential tail over Λ) reaches L = Λ·(REACH_OFFSET +
-#: ln(10/tol)/REACH_RATE) + two wavelengths. Measured (Fig 1, ε = 0.01, φ = 2.01 and 4; L = 3…16Λ against 30Λ, the
-#: fields in one fit window): the energy and max|u| change by about the square of the far end's relative amplitude
-#: (1e-9 by L = 8Λ), the decay length, whose fit window ends near 4Λ, by e^-1.3 … e^-1.8 per Λ beyond 5Λ: tol/10 at
-#: 6Λ (tol 1e-1), 8.5Λ (1e-4), 11Λ (1e-6), 14.5Λ (1e-8). The law covers these; the doubled-domain estimate of every
-#: solve measures what is left, and the solve lengthens the rod when that exceeds tol
+#: ln(10/tol)/REACH_RATE) + two wavelengths: where cutting the rod changes the fields by less than tol/10 (the decay
+#: length, whose fit window ends near 4Λ, the slowest); the doubled-domain estimate of every solve measures what is
+#: left, and the solve lengthens the rod when that exceeds tol (benchmarks/RESULTS.md, "Why the constants are what
+#: they are")
 REACH_OFFSET, REACH_RATE = 2.5, 1.6
 #: the far end is quiet when (max|u| there / max|u|)^DOMAIN_POWER <= tol (energy and max|u| change by about its square)
 DOMAIN_POWER = 2.0
@@ -114,19 +113,16 @@ def _reach_in_decay_lengths(tol, onset_share=0.0):
     ln(10/tol), is the shorter, except near the onset (``onset_share``: the share 8/(φ−2) of Λ², from 0 to 1, weighs
     the two). There the envelope is flat at the load and takes the shape of a sech further out, so the fit window ends
     later in units of Λ: at 4.5Λ at φ = 2.01, ε = 0.1 and at φ = 2.003, ε = 0.01, against 3.9Λ at φ = 2.5, ε = 0.1.
-    At tol 0.1 the rod of ln(10/tol)·Λ ended 0.5Λ beyond it, the decay length's domain part exceeded tol and the
-    solve lengthened the rod (φ = 2.01, ε = 0.1: 2285 points and 25 ms; with the weighing 1729 and 14 ms; tested in
-    tests/methods/test_hard_cases.py)."""
+    Without the weighing a rod of ln(10/tol)·Λ ends too near that window at loose tol, and the solve has to lengthen it
+    (benchmarks/RESULTS.md, "Why the constants are what they are"; tested in tests/methods/test_hard_cases.py)."""
     law = REACH_OFFSET + math.log(10 / tol) / REACH_RATE
     return onset_share * law + (1.0 - onset_share) * min(math.log(10 / tol), law)
 
 
-#: the measured cost of the full numerics (newton, φ = 2.5, η = 1, idle 2-core machine, one BLAS thread; commit "Speed:
-#: the kernels print small integer powers ..."), N the scene's points and L its length: 0.29 s at N = 3.4e4 (L = 3371),
-#: 0.66 s at 8.0e4 (4369), 1.8 s at 1.1e5 (10634), 4.1 s at 1.5e5 (15033), 9.4 s at 5.0e5 (13787, one refinement),
-#: 8.8 s at 1.0e6 (3371, a given spacing). Per point it is about COST_PER_POINT · (1 + (L/COST_LENGTH)²) s: a long rod's
-#: Newton needs more steps (its soft decay-length mode). The prediction is COST_SAFETY times that (a loaded machine
-#: takes up to twice as long); the old law, 1.5 s · (N/4e4)², predicted 937 s for the 8.8 s solve of 1e6 points
+#: the measured cost of the full numerics, N the scene's points and L its length: about COST_PER_POINT ·
+#: (1 + (L/COST_LENGTH)²) s per point (a long rod's Newton needs more steps: its soft decay-length mode), fitted to
+#: solves of 3.4e4 … 1e6 points; the prediction is COST_SAFETY times that, as a loaded machine takes up to twice as
+#: long (benchmarks/RESULTS.md, "Why the constants are what they are")
 COST_PER_POINT, COST_LENGTH, COST_SAFETY = 9e-6, 1e4, 2.0
 
 
@@ -305,9 +301,9 @@ def phase_warp(params, est, h_from, h_to):
 def compression_reach(params: Params, stretch_modulus: float, tol: float) -> float:
     """The length a compressible rod's onset mode needs. Near onset its envelope is Airy's, Ai((x − x_t)/w) with
     w = (2ℓ_c)^{1/3}, ℓ_c = √(μ/ε), turning at x_t = |a'₁| w (:mod:`mtlib.symbolic.compression`): the rod reaches to
-    where (2/3) z^{3/2} = ln(10/tol), the mode fallen to tol/10; 0 well above onset (``AIRY_NEAR``). Measured at μ = 1e8 (w = 40): the onset's excess
-    φ_c − 2 is 1.3 % off the Airy law on the default scene's 125, 0.3 % on this reach (307 at tol 1e-4), 0.07 % (374 at
-    tol 1e-6)."""
+    where (2/3) z^{3/2} = ln(10/tol), the mode fallen to tol/10; 0 well above onset (``AIRY_NEAR``). The default
+    scene's rod is too short for the onset's Airy law, this reach is not (benchmarks/RESULTS.md, "Why the constants
+    are what they are")."""
     if params.eps <= 0:
         return math.inf
     ell = math.sqrt(stretch_modulus / params.eps)
@@ -322,7 +318,7 @@ def compression_reach(params: Params, stretch_modulus: float, tol: float) -> flo
 AIRY_TURNING = 1.0187929716474710
 #: the Airy reach is taken up to this many times the onset's excess 2^{4/3}|a'₁| ℓ_c^{-2/3} above 2 (at and below onset,
 #: the straight rod's threshold and the weakly buckled states; above it the buckled zone, which the default scene and
-#: the domain estimate size, reaches less far: at Fig 1's φ = 2.5 and μ = 1e8 the Airy reach made the solve 2.4x dearer)
+#: the domain estimate size, reaches less far: at Fig 1's φ = 2.5 and μ = 1e8 the Airy reach makes the solve 2.4x dearer)
 AIRY_NEAR = 4.0
 
 
@@ -331,14 +327,14 @@ def intervals(length, spacing):
 
 
 @lru_cache(maxsize=256)
-def _onset_of(params_at_zero_load: Params, length: float, intervals: int, problem: str, stretch_modulus=None) -> float:
-    return onset_load(Discretisation(params_at_zero_load, length, intervals, problem, stretch_modulus=stretch_modulus))
+def _onset_of(params_at_zero_load: Params, length: float, intervals: int, scene, stretch_modulus=None) -> float:
+    return onset_load(Discretisation(params_at_zero_load, length, intervals, scene, stretch_modulus=stretch_modulus))
 
 
-def cached_onset(params: Params, length, intervals, problem, stretch_modulus=None) -> float:
-    """``onset_load`` of a grid, cached: it does not depend on φ (H(φ) = A − φK at u = 0), so a load
-    sweep or a continuation on one scene computes it once."""
-    return _onset_of(replace(params, phi=0.0), float(length), int(intervals), problem, stretch_modulus)
+def cached_onset(params: Params, length, intervals, scene="one_end", stretch_modulus=None) -> float:
+    """``onset_load`` of a grid of the ``scene`` (a Scene, or a problem name with ``stretch_modulus``), cached: it does
+    not depend on φ (H(φ) = A − φK at u = 0), so a load sweep or a continuation on one scene computes it once."""
+    return _onset_of(replace(params, phi=0.0), float(length), int(intervals), scene, stretch_modulus)
 
 
 def discrete_onset(params: Params, length: float, spacing: float, problem="one_end") -> float:

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...model import Params
+from ...model.scene import Scene
 from .deflation import equilibrium_newton
 from .discretisation import Discretisation
 from .options import NEWTON_MAXITER, Minimiser
@@ -19,13 +20,18 @@ from .stability import DeadlinePassed
 
 @dataclass(frozen=True)
 class Run:
-    """What every step of one solve shares: the problem, the minimiser and the asymptotic estimates."""
+    """What every step of one solve shares: the parameters and the scene, the minimiser and the asymptotic estimates."""
 
     params: Params
-    problem: str
+    scene: Scene
     minimiser: Minimiser
     options: dict
     est: dict
+
+    @property
+    def problem(self) -> str:
+        """The full numerics' name of the scene's far end (one of ``PROBLEMS``)."""
+        return self.scene.problem
 
     def grid(self, length, spacing) -> Discretisation:
         return self.level(length, intervals(length, spacing), 0)
@@ -39,13 +45,11 @@ class Run:
 
     def level(self, length, n0: int, k: int) -> Discretisation:
         """Level k of a nested sequence: n0·2^k intervals, so every node of level k is a node of level k+1. One object
-        per grid in a solve: its band-assembly plans are built once (a 10⁶-point grid's took 0.16 s a solve when
-        level 0 was built three times)."""
+        per grid in a solve: its band-assembly plans are built once (on a 10⁶-point grid they are dear;
+        benchmarks/RESULTS.md, "Why the constants are what they are")."""
         key = (float(length), n0 * 2**k)
         if key not in self.grids:
-            self.grids[key] = Discretisation(self.params, length, n0 * 2**k, self.problem,
-                                             profile=self.options.get("profile"),
-                                             stretch_modulus=self.options.get("stretch_modulus"))
+            self.grids[key] = Discretisation(self.params, length, n0 * 2**k, self.scene)
         return self.grids[key]
 
     def minimise(self, d, y0, check_stability=False, options=None):
@@ -58,7 +62,7 @@ class Run:
         left = max(options["deadline"] - time.perf_counter(), 0.0)
         r = self.minimiser.run(d, y0, check_stability, dict(options, time_limit=left))
         d.forget_states()  # the grid is kept for the solve (level), its states need not be
-        self.log.append((d.N, d.length, int(r["iterations"])))
+        self.log.append((d.N, d.length, int(r.iterations)))
         return r
 
     def out_of_time(self) -> bool:
@@ -80,10 +84,9 @@ class Run:
 
 
 def _start_spacing(scene):
-    """The start grid's spacing: START_SPACING, or the coarse level's where that is coarser. (It was capped at four
-    times the coarse spacing; on fine grids that made the start grid, its iterations from the adiabatic start and its
-    Lanczos dear: 10⁶ points at ε = 1e-4 took 15 Newton steps on 125 000 intervals, 1.5 s, against 14 on 16 858 now,
-    0.2 s; level 0, then solved first from it, takes 8 steps instead of 3.)"""
+    """The start grid's spacing: START_SPACING, or the coarse level's where that is coarser (not tied to a fine coarse
+    spacing: that would make the start grid, its iterations from the adiabatic start and its Lanczos dear;
+    benchmarks/RESULTS.md, "Why the constants are what they are")."""
     return max(scene["coarse_spacing"], START_SPACING)
 
 
@@ -150,9 +153,9 @@ def screen_starts(run: Run, d_s, starts) -> dict:
         opts = run.options if k == 0 else dict(
             run.options, maxiter=min(run.options.get("maxiter", NEWTON_MAXITER), run.minimiser.screen_maxiter))
         results.append((name, run.minimise(d_s, y0, True, opts)))
-    best_name, best = min(results, key=lambda nr: nr[1]["energy"])
-    start_info = [dict(name=name, energy=r["energy"], converged=r["converged"], lambda_min=r["lambda_min"],
-                       same_state=bool(_same_state(d_s, r["y"], best["y"]))) for name, r in results]
+    best_name, best = min(results, key=lambda nr: nr[1].energy)
+    start_info = [dict(name=name, energy=r.energy, converged=r.converged, lambda_min=r.lambda_min,
+                       same_state=bool(_same_state(d_s, r.y, best.y))) for name, r in results]
     elsewhere = [s["name"] for s in start_info if not s["same_state"] and s["converged"]]
     unfinished = [s["name"] for s in start_info[1:] if not s["converged"] and s["name"] != best_name]
     return dict(best=best, best_name=best_name, info=start_info, elsewhere=elsewhere, unfinished=unfinished)
@@ -185,7 +188,7 @@ def sequence_grids(run: Run, d_s, best, scene, tol, length, max_length) -> Seque
     (an explicit ``length`` is kept)."""
     L, h_coarse = scene["length"], scene["coarse_spacing"]
     doublings = 0
-    prev = [(d_s.x, d_s.full_u(best["y"]), d_s.h, best)]  # the states solved so far (x, u, h, minimiser), newest last
+    prev = [(d_s.x, d_s.full_u(best.y), d_s.h, best)]  # the states solved so far (x, u, h, minimiser), newest last
     while True:
         n0 = _level0_intervals(L, h_coarse)
         d_c = d_s if (d_s.N == 2 * n0 and d_s.length == L) else run.level(L, n0, 1)
@@ -195,12 +198,12 @@ def sequence_grids(run: Run, d_s, best, scene, tol, length, max_length) -> Seque
             d_0 = run.level(L, n0, 0)
             prev = _bridge(run, L, n0, prev)
             r_0 = run.minimise(d_0, _predicted(run, prev, d_0))
-            prev.append((d_0.x, d_0.full_u(r_0["y"]), d_0.h, r_0))
+            prev.append((d_0.x, d_0.full_u(r_0.y), d_0.h, r_0))
         r_c = best if d_c is d_s else run.minimise(d_c, _predicted(run, prev, d_c))
         d_f = run.level(L, n0, 2)
         r_0, y_f = _fine_start(run, d_c, r_c, d_f, r_0)
         r_f = run.minimise(d_f, y_f, options=_with_omega(run, [r_c, r_0] + [p[3] for p in prev], d_c))
-        u_f = d_f.full_u(r_f["y"])
+        u_f = d_f.full_u(r_f.y)
         far = _far_end_ratio(d_f, u_f, run.problem)
         if quiet(far, tol) or 2 * L > max_length or length is not None or run.out_of_time():
             start = (d_s, best) if (d_s.length == L and d_s.h > 1.5 * L / n0 and not d_s.free_shift) else None
@@ -219,9 +222,8 @@ def _bridge(run: Run, L, n0, prev):
     more than BRIDGE_RATIO times finer, the grids of 4^j times its spacing (j = 1, 2, …) that are at least twice as fine
     as the newest, coarsest first, each started from the ones before it (:func:`_predicted`).
 
-    10⁶ points (ε = 1e-4, L = 3372 at a given spacing): level 0 (249 988 intervals, h = 0.013) took 8 Newton steps
-    (0.9 s) from the start grid at h = 0.2. Bridged by 62 497 intervals (7 steps, 0.15 s), it takes 3 (0.33 s) from
-    their prediction, and level 1 takes 2 steps instead of 3 from that of the bridge and level 0."""
+    On a large grid the bridge costs less than the Newton steps it saves on level 0 and level 1 (benchmarks/RESULTS.md,
+    "Why the constants are what they are")."""
     h_prev, h0 = prev[-1][2], L / n0
     if h_prev / h0 <= BRIDGE_RATIO:
         return prev
@@ -229,7 +231,7 @@ def _bridge(run: Run, L, n0, prev):
     for h in reversed(spacings):
         d = run.level(L, max(4, round(L / h)), 0)
         r = run.minimise(d, _predicted(run, prev, d))
-        prev = prev + [(d.x, d.full_u(r["y"]), d.h, r)]
+        prev = prev + [(d.x, d.full_u(r.y), d.h, r)]
     return prev
 
 
@@ -259,13 +261,13 @@ def _fine_start(run: Run, d_c, r_c, d_f, r_0):
     to it: at ε = 1e-5 the coarse state, copied to h/2, slipped by 0.09 rad and fell 1 % short in amplitude over 10⁴,
     and Newton took 14 steps on the largest grid to unwind it. Level 0 is needed anyway (the error estimate); solved
     first, it makes the prediction."""
-    u_c = d_c.full_u(r_c["y"])
+    u_c = d_c.full_u(r_c.y)
     if d_c.N < EXTRAPOLATED_START_MIN or d_f.free_shift:
         return r_0, resample(d_c.x, u_c, d_f, run.warp(d_c.h, d_f.h))
     d_0 = run.level(d_c.length, d_c.N // 2, 0)
     if r_0 is None:
         r_0 = run.minimise(d_0, resample(d_c.x, u_c, d_0, run.warp(d_c.h, d_0.h)))
-    return r_0, _predicted(run, [(d_0.x, d_0.full_u(r_0["y"]), d_0.h, r_0), (d_c.x, u_c, d_c.h, r_c)], d_f)
+    return r_0, _predicted(run, [(d_0.x, d_0.full_u(r_0.y), d_0.h, r_0), (d_c.x, u_c, d_c.h, r_c)], d_f)
 
 
 def _with_omega(run: Run, solved, d_c):
@@ -275,7 +277,7 @@ def _with_omega(run: Run, solved, d_c):
     method; :class:`mtlib.methods.newton.NewtonOptions`). None elsewhere (the run's own)."""
     if d_c.N < EXTRAPOLATED_START_MIN or d_c.free_shift or solved[1] is None:
         return None
-    omegas = [r.get("omega", math.nan) for r in solved if r is not None]
+    omegas = [r.omega for r in solved if r is not None]
     omegas = [w for w in omegas if w is not None and math.isfinite(w)]
     return dict(run.options, omega=max(omegas)) if omegas else None
 

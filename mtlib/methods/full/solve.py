@@ -7,7 +7,7 @@ the methods "newton" (default: exact banded Newton, see :mod:`.discretisation`),
 
 The pipeline of one solve (``solve_full`` is a short driver over one module-level function per step):
 
-1. **Scene** (:func:`.options.checked_scene`, from :func:`.scene.choose_scene`): the expected decay length Λ = √(12η/ε)
+1. **Domain and grid** (:func:`.options.checked_grid`, from :func:`.scene.choose_scene`): the expected decay length Λ = √(12η/ε)
    (η the medium's effective quartic coefficient, corrected for the geometric nonlinearity) and the
    wavelength 2π fix the domain L = Λ·min(ln(10/tol), 2.5 + ln(10/tol)/1.6) + 2·2π (where the fields' change
    from cutting the rod has fallen below tol/10, measured) and the grid: 2h = min(0.2, (tol/7e-3)^¼) for the
@@ -50,13 +50,14 @@ import time
 import numpy as np
 
 from ...model import Params
+from ...model.scene import Scene
 from .. import registry
 from ..conditions import stiffening
 from ..solution import Solution
 from .discretisation import Discretisation
 from .estimate import ORDER, observed_order, resolve
 from .options import DEFAULT_TIME_LIMIT, MAX_LENGTH, STRICT_TOL, Minimiser, check_options, check_time_limit, \
-    checked_scene, newton_minimiser, scipy_minimiser
+    checked_grid, newton_minimiser, scipy_minimiser
 from .scene import asymptotic_estimates, cached_onset, check_budget, choose_scene, discrete_onset, intervals
 from .sequencing import Run, Sequence, make_starts, screen_starts, start_grid
 from .stability import DeadlinePassed, onset_load
@@ -76,8 +77,7 @@ def _straight(params, d, method, t0, onset, est, scene, problem):
                 scene=scene, lambda_min=None, message_detail="phi <= onset load of the discretised straight rod")
     if d.compression is not None:  # the straight compressible rod carries its force P(x) = μe along the rod
         # its energy is second order in h: extrapolated over h and 2h, with Richardson's estimate (not exact)
-        d_c = Discretisation(params, d.length, max(4, d.N // 2), d.problem, profile=d.profile,
-                             stretch_modulus=d.stretch_modulus)
+        d_c = d.like(intervals=max(4, d.N // 2))
         e_f, e_c = d.energy(np.zeros(d.size)), d_c.energy(np.zeros(d_c.size))
         factor = (d_c.h / d.h) ** ORDER - 1.0
         info.update(stretch_modulus=d.stretch_modulus)
@@ -97,32 +97,30 @@ def _straight(params, d, method, t0, onset, est, scene, problem):
                                       f"problem (asymptotic phi_c = {est['phi_c']:.6f})"))
 
 
-def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", problem: str = "one_end",
-               length: float | None = None, spacing: float | None = None, initial=None,
-               refine: bool = True, max_length: float | None = None, **options) -> Solution:
+def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", scene: Scene | None = None,
+               spacing: float | None = None, initial=None, refine: bool = True, max_length: float | None = None,
+               **options) -> Solution:
     """Minimise the discretised energy for ``params`` to relative accuracy ``tol``.
 
     ``tol`` guarantees: when ``converged``, ``error_estimate[k] <= tol·|Q_k|`` for every field of ``TOL_FIELDS``
     (energy, amplitude, decay_length, wavenumber; the envelope prefactor carries its estimate but is not held to tol).
-    Measured (Fig 1, φ = 2.5, ε = 0.1, η = 1, tol 1e-3 … 1e-8, against tol 1e-10 in the same fit window,
-    tests/methods/test_tol_contract.py): the estimate is 2.7-4x the actual error (actual/estimate 0.25-0.37), so the
-    delivered error is below tol/2; typically the worst field delivers tol/6 where the spacing law sets the grid
-    (tol <= 1e-5 there) and far less at loose tol, where the spacing floor 2h <= 0.2 holds it near 2e-6 (tol/50 at
-    1e-4, tol/500 at 1e-3). ``refine=False`` gives NaN estimates, and ``converged`` then checks no estimate.
+    At Fig 1 the estimate is 2.7-4x the actual error, so the delivered error is below tol/2 (docs/physics.md §7,
+    tests/methods/test_tol_contract.py; benchmarks/RESULTS.md, "tol contract"). ``refine=False`` gives NaN estimates,
+    and ``converged`` then checks no estimate.
 
-    Options: ``method`` "newton" | "cg" | "lbfgs"; ``problem`` "one_end" (load at x = 0, v(L) = 0)
-    or "symmetric" (the paper's loads at both ends) or "clamped_end" (a finite rod clamped at x = L: give its
-    ``length``); ``length`` / ``spacing`` override the scene (a given ``length`` is the rod's own: the fields and
-    ``error_estimate`` are that finite rod's, with no domain part, however loud its far end);
+    Options: ``method`` "newton" | "cg" | "lbfgs"; ``scene`` a :class:`mtlib.model.scene.Scene` (or its keywords
+    ``length``, ``far_end``, ``stretch_modulus``, ``profile``; every field is treated): a rod of its own ``length``
+    gives that finite rod's fields and ``error_estimate``, with no domain part, however loud its far end; a
+    ``profile={"eta": "1 + 9*exp(-x/5)"}`` lets medium parameters vary along the rod (expressions in x, see
+    :func:`.discretisation.profile_kernels`; the scalar values in ``params`` size the domain and the start, so give
+    the far-field medium there); ``spacing`` overrides the grid;
     ``initial`` = (x, u) adds a warm start; ``refine=False`` skips the refinement solves (then
     ``error_estimate`` holds NaN); ``maxiter`` (per minimisation) and ``time_limit`` (s, the whole solve; default
     ``DEFAULT_TIME_LIMIT`` = 60) cap the minimisers — reaching a cap gives ``converged=False`` with the best state
     so far and says so in ``message``; a scene predicted beyond the budget (:func:`.scene.check_budget`: a decay
     longer than the default ``max_length`` = 2e4 holds, a grid beyond memory or ``time_limit``) is refused up front; ``fit_window`` =
     (x_first, x_last) measures the fields in that window (another solution's ``info['fit_window']``);
-    ``profile={"eta": "1 + 9*exp(-x/5)"}`` lets medium parameters vary along the rod (expressions in x, see
-    :func:`.discretisation.profile_kernels`; the scalar values in ``params`` size the scene and the start, so give the
-    far-field medium there); ``screen_starts=True`` adds a longer-decaying start; ``equilibrium=True`` (with ``initial=``) refines *any*
+    ``screen_starts=True`` adds a longer-decaying start; ``equilibrium=True`` (with ``initial=``) refines *any*
     equilibrium, a saddle as well as a minimum: every grid is solved by Newton on ∇E = 0 (no energy descent, no
     saddle escape), and ``info`` carries its ``morse_index`` (negative Hessian eigenvalues on the reported grid)
     and lowest ``eigenvalues`` instead of the stability verdict (see :mod:`mtlib.workflows.states`).
@@ -145,20 +143,22 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
     t0 = time.perf_counter()
     if method not in MINIMISERS:
         raise ValueError(f"parameter method={method!r} is unknown; allowed: {list(MINIMISERS)}")
-    check_options(problem, tol, length, spacing, options)
+    scene, options = scene_of(scene, options)
+    check_options(scene, tol, spacing, options)
+    length = scene.length  # the rod's own length, or None: the semi-infinite rod, cut where its far end is quiet
     capped, max_length = max_length is None and length is None, MAX_LENGTH if max_length is None else max_length
     budget = options.get("time_limit", DEFAULT_TIME_LIMIT)
-    run = Run(params, problem, MINIMISERS[method], dict(options, deadline=t0 + budget, strict=tol < STRICT_TOL),
-               asymptotic_estimates(params))
-    scene = checked_scene(params, tol, length, spacing, max_length, options.get("stretch_modulus"))
-    check_budget(params, tol, scene, time_limit=budget, capped=capped)
-    L = scene["length"]
-    onset = cached_onset(params, L, intervals(L, scene["coarse_spacing"]), problem, options.get("stretch_modulus"))
+    run = Run(params, scene, MINIMISERS[method], dict(options, deadline=t0 + budget, strict=tol < STRICT_TOL),
+              asymptotic_estimates(params))
+    grid = checked_grid(params, tol, scene, spacing, max_length)
+    check_budget(params, tol, grid, time_limit=budget, capped=capped)
+    L = grid["length"]
+    onset = cached_onset(params, L, intervals(L, grid["coarse_spacing"]), scene)
     if params.phi <= onset:
-        return _straight(params, run.grid(L, scene["spacing"]), method, t0, onset, run.est, scene, problem)
-    d_s = start_grid(run, scene)
+        return _straight(params, run.grid(L, grid["spacing"]), method, t0, onset, run.est, grid, scene.problem)
+    d_s = start_grid(run, grid)
     starts = screen_starts(run, d_s, make_starts(run, d_s, onset, initial))
-    seq, ext, err, levels, err_msgs = resolve(run, d_s, starts["best"], scene, tol, length, spacing, max_length,
+    seq, ext, err, levels, err_msgs = resolve(run, d_s, starts["best"], grid, tol, length, spacing, max_length,
                                               refine)
     qf = ext["fields"]
     msgs = messages(seq, starts, tol, length) + err_msgs
@@ -169,7 +169,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", pro
         observed = observed_order(run, seq) if options.get("observed_order") and not run.out_of_time() else None
     except DeadlinePassed:
         observed = None
-    info = dict(_info(run, onset, scene, starts, seq, stab, qf, levels, observed), budget_exhausted=bool(exhausted))
+    info = dict(_info(run, onset, grid, starts, seq, stab, qf, levels, observed), budget_exhausted=bool(exhausted))
     return Solution.from_profile(params, method, seq.d_f.x, seq.u_f, ext["v"], energy=qf["energy"], measured=qf,
                                  error_estimate=err, converged=converged, message="; ".join(msgs), info=info,
                                  budget_exhausted=bool(exhausted), grid_points=seq.d_f.N + 1, domain_length=seq.L,
@@ -180,9 +180,9 @@ def _info(run: Run, onset, scene, starts, seq: Sequence, stab, qf, levels, obser
     best = starts["best"]
     return dict(state="buckled", onset_load=onset, phi_c_asymptotic=run.est["phi_c"],
                 onset_minus_phi_c=onset - run.est["phi_c"], problem=run.problem, scene=scene,
-                iterations={"start": best["iterations"], "coarse": seq.r_c["iterations"],
-                            "reported": seq.r_f["iterations"]}, minimisations=list(run.log),
-                gradient_norm=seq.r_f["gradient_norm"], newton_step=seq.r_f.get("newton_step"), **stab,
+                iterations={"start": best.iterations, "coarse": seq.r_c.iterations,
+                            "reported": seq.r_f.iterations}, minimisations=list(run.log),
+                gradient_norm=seq.r_f.gradient_norm, newton_step=seq.r_f.newton_step, **stab,
                 starts=starts["info"], ended_elsewhere=starts["elsewhere"], unfinished_starts=starts["unfinished"],
                 best_start=starts["best_name"], far_end_ratio=seq.far, domain_doublings=seq.doublings,
                 fit_window=qf["fit_window"], n_peaks=qf["n_peaks"], levels=levels, observed_order=observed,
@@ -190,15 +190,20 @@ def _info(run: Run, onset, scene, starts, seq: Sequence, stab, qf, levels, obser
 
 
 def _scene_info(run: Run) -> dict:
-    """The scene's own fields in ``info``: the profile of a varying medium, a compressible rod's stretch modulus and
-    its compression decay length."""
-    out, options = {}, run.options
-    if options.get("profile"):
-        out["profile"] = dict(options["profile"])
-    if options.get("stretch_modulus") is not None:
-        out["stretch_modulus"] = float(options["stretch_modulus"])
-        out["compression_decay_length"] = math.sqrt(out["stretch_modulus"] / run.params.eps)
+    """The scene's own fields in ``info`` (a varying medium's profile, a compressible rod's stretch modulus, ...: every
+    field beyond the length and far end), and a compressible rod's compression decay length."""
+    out = run.scene.info()
+    if run.scene.stretch_modulus is not None:
+        out["compression_decay_length"] = math.sqrt(run.scene.stretch_modulus / run.params.eps)
     return out
+
+
+def scene_of(scene: Scene | None, options: dict) -> tuple[Scene, dict]:
+    """(the scene, the other options): ``scene=`` whole, or built from the keywords ``length``, ``far_end``,
+    ``stretch_modulus``, ``profile`` (:meth:`mtlib.model.scene.Scene.from_keywords`); not both."""
+    if scene is None:
+        return Scene.from_keywords(options)
+    return Scene.from_keywords(dict(options, scene=scene))
 
 
 #: the methods of the full numerics, each a minimiser of the same discrete energy, registered below

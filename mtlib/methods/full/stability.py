@@ -96,9 +96,8 @@ def smallest_eigenvalue(d: Discretisation, y, *, return_vector=False, tol=1e-6, 
     return (lam, vecs[:, 0]) if return_vector else lam
 
 
-#: the smallest Lanczos basis of the shift-invert iteration (4k + 8 vectors beyond k = 1): against 24, measured in
-#: the solves of Fig 1, eps = 0.01, 1e-3, 1e-4, phi = 2.02 and 3.5 at tol 1e-3 and 1e-6, the stability checks took
-#: 0.55-0.96x the time (never longer) and gave the same lambda_min to 1e-12 relative
+#: the smallest Lanczos basis of the shift-invert iteration (4k + 8 vectors beyond k = 1): smaller than 24, faster and
+#: with the same lambda_min (benchmarks/RESULTS.md, "Why the constants are what they are")
 NCV_MIN = 12
 
 
@@ -177,7 +176,7 @@ def _onset_from_sine_modes(d: Discretisation):
     μ_k = (4/h²) sin²(kπ/2N); the load's work is −(c₀ + aφ) v(0)): φ_k = (w0 + b μ_k² + c₀ g''(0) μ_k)/(a g''(0) μ_k).
     """
     if d.problem in ("clamped_end", "free_end") or d.compression is not None:  # sine modes: hinged ends, uniform force
-        return None
+        return None  # (a profile is read at the scalar parameters: the straight rod's onset of the far-field medium)
     z = np.zeros(1)
     parts = []
     for phi in (0.0, 1.0):
@@ -198,12 +197,10 @@ def _onset_from_sine_modes(d: Discretisation):
 
 def _onset_by_lanczos(d: Discretisation) -> float:
     """The smallest generalised eigenvalue of A s = φ K s by shift-invert Lanczos (sparse LU)."""
-    D = Discretisation
     zero = np.zeros(d.size)
     # (a compressible rod's straight state carries the force P(x) ∝ φ, so H(φ) = A − φK still holds at u = 0; so does an
     # inextensible rod's with a free far end, at its translation c ∝ φ: Discretisation.straight)
-    d0, d1 = (D(replace(d.params, phi=phi), d.length, d.N, d.problem, profile=d.profile,
-                stretch_modulus=d.stretch_modulus) for phi in (0.0, 1.0))
+    d0, d1 = (d.like(replace(d.params, phi=phi)) for phi in (0.0, 1.0))
     A = d0.local_hessian(zero)
     K = (A - d1.local_hessian(d1.straight())).tocsc()
     # Every generalised eigenvalue is >= 2 sqrt(W''(0)) / g''(0) (sine modes: μ + W''(0)/μ over

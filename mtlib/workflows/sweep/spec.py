@@ -14,6 +14,7 @@ import reprlib
 from dataclasses import asdict, dataclass, field
 
 from ...model.params import PARAMETER_FIELDS
+from ...model.scene import SCENE_FIELDS
 
 #: the parameters of mtlib.solve a sweep point may set (everything else is a solver option)
 POINT_PARAMETERS = PARAMETER_FIELDS + ("tol",)
@@ -57,7 +58,7 @@ class SweepSpec:
     >>> SweepSpec(grid={"eta": [1, 2]}, fixed={"phi": 2.5, "epsilon": 0.01})
     Traceback (most recent call last):
     ...
-    ValueError: sweep parameter 'epsilon' is unknown; allowed: ['eps', 'eta', 'geometric', 'medium', 'phi', 'tol', 'us']
+    ValueError: sweep parameter 'epsilon' is unknown; allowed: ['eps', 'eta', 'far_end', 'geometric', 'length', 'medium', 'phi', 'profile', 'stretch_modulus', 'tol', 'us']
     """
 
     grid: dict
@@ -80,7 +81,7 @@ class SweepSpec:
             raise ValueError(f"sweep grid={short(self.grid)} must be a non-empty mapping axis -> values")
         if not isinstance(self.fixed, dict):
             raise ValueError(f"sweep fixed={short(self.fixed)} must be a mapping parameter -> value")
-        allowed = POINT_PARAMETERS + self._own_parameters()
+        allowed = POINT_PARAMETERS + SCENE_FIELDS + self._own_parameters()  # a scene's field is an axis too
         for key in list(self.grid) + list(self.fixed):
             if key not in allowed:
                 raise ValueError(f"sweep parameter {short(key)} is unknown; allowed: {sorted(allowed)}")
@@ -112,6 +113,9 @@ class SweepSpec:
         """``options``, ``warm_axis`` and ``chunk_size``: a ValueError saying what to change."""
         if not isinstance(self.options, dict):
             raise ValueError(f"sweep options={short(self.options)} must be a mapping")
+        twice = sorted(set(self.options) & (set(self.grid) | set(self.fixed)))
+        if twice:
+            raise ValueError(f"sweep options {twice} are also point parameters (grid or fixed); give each once")
         clash = sorted(k for k in self.options if k in POINT_PARAMETERS or k == "method")
         if clash:
             raise ValueError(f"sweep options {clash} are not solver options; give point parameters in "
