@@ -58,7 +58,7 @@ def branch_vs_cold(repeat=5):
         t = time.perf_counter()
         b = continue_branch(_disc, y0, 2.5, (2.0, 2.5), ds=0.05, direction=-1.0, with_morse=False)
         arc_t.append(time.perf_counter() - t)
-        phis = [p["lam"] for p in b["points"][1:]]
+        phis = [p.lam for p in b.points[1:]]
         t = time.perf_counter()
         iters = 0
         for phi in phis:
@@ -68,7 +68,7 @@ def branch_vs_cold(repeat=5):
         cold_t.append(time.perf_counter() - t)
     n = len(phis)
     return dict(points=n, arc=statistics.median(arc_t) / n, cold=statistics.median(cold_t) / n,
-                cold_iterations=iters / n, stop=b["stop"], last=phis[-1])
+                cold_iterations=iters / n, stop=b.stop, last=phis[-1])
 
 
 def _distinct(d, ys):

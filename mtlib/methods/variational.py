@@ -210,8 +210,8 @@ def _solve(params: Params, tol, points_per_wavelength, guess) -> Solution:
     except ValueError as exc:
         raise ValueError(f"variational method failed at phi={params.phi}, eps={params.eps}, eta={eta}: {exc}; "
                          f"move phi further above 2 or {USE_FULL}") from None
-    info = {"psi": best["psi"], "Lambda": best["Lambda"], "q": best["q"], "onset_load": onset}
-    return sampled_solution(params, NAME, best["psi"], best["Lambda"], best["q"], best["energy"], tol,
+    info = {"psi": best.psi, "Lambda": best.Lambda, "q": best.q, "onset_load": onset}
+    return sampled_solution(params, NAME, best.psi, best.Lambda, best.q, best.energy, tol,
                             points_per_wavelength, info, t0, parameter_error=_parameter_error(params, eta, best))
 
 
@@ -273,12 +273,12 @@ def _parameter_error(params, eta, best):
     (ψ² = −a2/(2a4) at the corrected (Λ, q)) by."""
     from ..symbolic.kernels import ansatz_coefficient_kernels
 
-    dl, dq = (float(c) for c in best["correction"])
+    dl, dq = (float(c) for c in best.correction)
     k = ansatz_coefficient_kernels("quartic", params.geometric)
-    lam, q = best["Lambda"] * math.exp(dl), best["q"] + dq
+    lam, q = best.Lambda * math.exp(dl), best.q + dq
     a2, a4 = (float(k[n](lam, q, params.phi, params.eps, eta)) for n in ("a2", "a4"))
     psi = math.sqrt(-a2 / (2 * a4)) if a2 < 0 < a4 else math.inf
-    return dl, dq, abs(psi / best["psi"] - 1.0)
+    return dl, dq, abs(psi / best.psi - 1.0)
 
 
 registry.register(registry.Method(

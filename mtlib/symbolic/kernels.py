@@ -14,9 +14,14 @@ Nothing heavy happens at import time: SymPy work starts only when a kernel is as
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 from ..cache import check_lambdify_names
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 def _arguments(medium: str):
@@ -90,21 +95,43 @@ def ansatz_coefficient_kernels(medium: str = "quartic", geometric: bool = False)
     return out
 
 
+@dataclass(frozen=True)
+class AnsatzMinimum:
+    """The minimum of the exact ansatz energy (:func:`minimise_ansatz`).
+
+    Attributes
+    ----------
+    psi, Lambda, q : float
+        The amplitude, decay length and wavenumber of the ansatz ψ e^{−x/Λ} sin(qx).
+    energy : float
+        The energy there, −a2²/(4a4).
+    correction : numpy.ndarray
+        |δ| of one more Newton step in (ln Λ, q): what the minimum's position is still uncertain by.
+    """
+
+    psi: float
+    Lambda: float
+    q: float
+    energy: float
+    correction: np.ndarray
+
+
 def minimise_ansatz(phi: float, eps: float, eta: float, *, guess=None, medium: str = "quartic",
-                    geometric: bool = False, extra=()):
+                    geometric: bool = False, extra=()) -> AnsatzMinimum:
     """Reference minimum (ψ, Λ, q) of the exact ansatz energy, for checking asymptotic formulas.
 
     ψ is eliminated exactly (ψ² = −a2/(2a4)), and ∇_{ln Λ, q}(a2²/a4) = 0 is solved as a root
     problem with the exact gradient kernels, which pins the minimum to ~1e-12 relative (a
     minimiser on the flat energy would stop at ~√(machine ε)). ``guess`` = (Λ, q) defaults to the
-    first-order asymptotic result. Returns a dict with ``psi``, ``Lambda``, ``q``, ``energy``.
+    first-order asymptotic result. Returns an :class:`AnsatzMinimum` (``psi``, ``Lambda``, ``q``, ``energy``,
+    ``correction``).
     The variational solver (mtlib.methods.variational) is the production path; this is a check tool.
 
     The root solve is scipy's ``hybr`` (MINPACK), not the package's Newton (:mod:`mtlib.methods.newton`): a dense
     2-unknown root problem is what MINPACK is the well-kept library for, and mtlib.symbolic may not import mtlib.methods.
 
     >>> r = minimise_ansatz(2.2, 0.001, 1.0)
-    >>> round(r["q"], 6), round(r["Lambda"], 3), round(r["psi"], 6)
+    >>> round(r.q, 6), round(r.Lambda, 3), round(r.psi, 6)
     (1.024727, 105.035, 0.523785)
     """
     import numpy as np
@@ -140,8 +167,8 @@ def minimise_ansatz(phi: float, eps: float, eta: float, *, guess=None, medium: s
     if not np.all(np.abs(grad(sol.x)) <= 1e-9 * max(scale, 1e-300)) or a2 >= 0 or a4 <= 0:
         raise ValueError(f"no buckled minimum of the ansatz energy found at phi={phi}, eps={eps}, eta={eta}: "
                          f"{sol.message}")
-    return {"psi": float(np.sqrt(-a2 / (2 * a4))), "Lambda": lam, "q": qq, "energy": -a2**2 / (4 * a4),
-            "correction": _newton_correction(grad, sol.x)}
+    return AnsatzMinimum(psi=float(np.sqrt(-a2 / (2 * a4))), Lambda=lam, q=qq, energy=-a2**2 / (4 * a4),
+                         correction=_newton_correction(grad, sol.x))
 
 
 def _newton_correction(grad, z):

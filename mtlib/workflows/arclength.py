@@ -35,7 +35,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import sympy as sp
 
-from ..methods.full.arclength import continue_branch
+from ..methods.full.arclength import ContinuationRun, continue_branch
 from ..methods.full.deflation import equilibrium_newton
 from ..methods.full.discretisation import Discretisation
 from ..methods.full.minimise import newton_minimise
@@ -162,17 +162,19 @@ def branch(parameter, start, stop, problem: Problem | None = None, *, phi=None, 
         raise ValueError(f"start={start} lies outside bounds=({lo}, {hi})")
     step = (ds, 5 * ds if ds_max is None else ds_max)
     _disc(params, name, L, spacing, grid_scene)  # the finest grid checked against the memory budget before any is built
-    runs = []
+    runs, onsets = [], []
     for h in (spacing, 2 * spacing, 4 * spacing):
         timed = _Deadline(deadline)
-        runs.append(_run(params, name, start, stop, (lo, hi), L, h, initial, step, max_points, timed, grid_scene)
-                    if not timed.passed() else dict(points=[], folds=[], stop=TIME_LIMIT_STOP))
+        run, onset = (_run(params, name, start, stop, (lo, hi), L, h, initial, step, max_points, timed, grid_scene)
+                      if not timed.passed() else (_spent(), None))
+        runs.append(run)
+        onsets.append(onset)
     fine = runs[0]
-    exhausted = [h for h, r in zip((spacing, 2 * spacing, 4 * spacing), runs) if r["stop"] == TIME_LIMIT_STOP]
+    exhausted = [h for h, r in zip((spacing, 2 * spacing, 4 * spacing), runs) if r.stop == TIME_LIMIT_STOP]
     folds = _folds_refined(runs)
     changes = _stability_changes(fine, folds)
     bp = bp_err = bp_grids = None
-    if ("onset" in fine or (name == "phi" and fine["stop"] == "reached the straight rod")) and not exhausted:
+    if (onsets[0] is not None or (name == "phi" and fine.stop == "reached the straight rod")) and not exhausted:
         bp_grids = []
         for h in (spacing, 2 * spacing, 4 * spacing):
             if _Deadline(deadline).passed():
@@ -180,17 +182,18 @@ def branch(parameter, start, stop, problem: Problem | None = None, *, phi=None, 
                 break
             bp_grids.append(onset_load(_disc(params, name, L, h, grid_scene)(0.0)))
         bp, bp_err = _richardson3(bp_grids) if len(bp_grids) == 3 else (None, None)
-    messages = [f"fold {k} on the grid h = {h:g} ({name} = {f['lam']:.8g}) is not located exactly (the corrector failed "
+    messages = [f"fold {k} on the grid h = {h:g} ({name} = {f.lam:.8g}) is not located exactly (the corrector failed "
                 "or the extremum lay beyond the points around it): it is the parabola's, its error the cubic's; a "
                 "smaller ds puts more points around it"
                 for h, r in zip((spacing, 2 * spacing, 4 * spacing), runs)
-                for k, f in enumerate(r["folds"]) if not f.get("exact", False)]
+                for k, f in enumerate(r.folds) if not f.exact]
     if exhausted:
         messages.append(f"time budget time_limit={time_limit:g} s exhausted: cut short on "
                         f"{', '.join(f'h = {h:g}' if isinstance(h, float) else h for h in exhausted)} (raise time_limit)")
-    return ArcBranch(parameter=name, points=[{k: v for k, v in p.items() if k != "y"} for p in fine["points"]],
+    # ArcBranch.points are the user's dicts: each point without its state (BranchPoint.as_dict)
+    return ArcBranch(parameter=name, points=[p.as_dict() for p in fine.points],
                      folds=folds, stability_changes=changes, branch_point=bp,
-                     stop=TIME_LIMIT_STOP if exhausted else fine["stop"], length=L,
+                     stop=TIME_LIMIT_STOP if exhausted else fine.stop, length=L,
                      spacing=spacing, wall_time_s=time.perf_counter() - t0, messages=messages,
                      branch_point_error=bp_err, branch_point_on_grids=bp_grids, budget_exhausted=bool(exhausted))
 
@@ -290,26 +293,32 @@ def _disc(params: Params, name, L, h, scene: Scene | str = "one_end"):
                                       scene)
 
 
-def _run(params, name, start, stop, bounds, L, h, initial, step, max_points, timed=None, scene="one_end"):
+def _spent() -> ContinuationRun:
+    """The run of a grid the time budget left no time for."""
+    return ContinuationRun(points=[], folds=[], stop=TIME_LIMIT_STOP)
+
+
+def _run(params, name, start, stop, bounds, L, h, initial, step, max_points, timed=None,
+         scene="one_end") -> tuple[ContinuationRun, float | None]:
+    """(the branch followed on the grid h, the straight rod's onset there when it started on the straight rod and the
+    time budget held, else None)."""
     timed = _Deadline(None) if timed is None else timed
     disc = timed.wrap(_disc(params, name, L, h, scene))
-    spent = dict(points=[], folds=[], stop=TIME_LIMIT_STOP)
+    onset = None
     try:
         if isinstance(initial, str):  # "straight": switch onto the branch that bifurcates from the straight rod
             y0, lam0, onset = _switch(disc, bounds)
             run = continue_branch(disc, y0, lam0, bounds, ds=step[0], ds_max=step[1], max_points=max_points,
                                   direction=math.copysign(1.0, lam0 - onset))
-            run = dict(run, onset=onset)
         else:
             y0 = _start_state(disc(start), initial, timed.deadline)
             run = continue_branch(disc, y0, start, bounds, ds=step[0], ds_max=step[1], max_points=max_points,
                                   direction=math.copysign(1.0, stop - start))
     except _BudgetSpent:  # before the branch had a point: nothing to return on this grid
-        return spent
+        return _spent(), None
     if timed.tripped:  # the corrector's steps failed for want of time, not of convergence
-        run = dict(run, stop=TIME_LIMIT_STOP)
-        run.pop("onset", None)
-    return run
+        return replace(run, stop=TIME_LIMIT_STOP), None
+    return run, onset
 
 
 #: the offsets from the onset (in φ) and the amplitudes of the critical mode tried when switching branches
@@ -367,14 +376,14 @@ def _start_state(d: Discretisation, initial, deadline=None):
 def _folds_refined(runs):
     """The folds of the finest run, Richardson-extrapolated over the three grids (matched in order): R_h and its error
     3|R_h − R_2h|/15 (:func:`_richardson3`) plus what the grids' own fold values carry into R_h = (4λ_h − λ_2h)/3."""
-    per = [r["folds"] for r in runs]
+    per = [r.folds for r in runs]
     out = []
     for k, f in enumerate(per[0]):
-        row = dict(value=f["lam"], error=math.nan, amplitude=f["amplitude"], on_grids=[f["lam"]])
+        row = dict(value=f.lam, error=math.nan, amplitude=f.amplitude, on_grids=[f.lam])
         if all(len(p) > k for p in per[1:]):
-            grids = [f["lam"], per[1][k]["lam"], per[2][k]["lam"]]
+            grids = [f.lam, per[1][k].lam, per[2][k].lam]
             value, error = _richardson3(grids)
-            row.update(value=value, error=error + (4 * f["error"] + per[1][k]["error"]) / 3, on_grids=grids)
+            row.update(value=value, error=error + (4 * f.error + per[1][k].error) / 3, on_grids=grids)
         out.append(row)
     return out
 
@@ -383,18 +392,18 @@ def _stability_changes(run, folds):
     """Where the Morse index changes between consecutive points of ``run``: if a fold of the run lies between them and
     the index changes by one, that fold (its extrapolated value and error, ``at_fold`` its index in ``folds``), else
     the two points' midpoint ± half their distance."""
-    at = {f["segment"]: i for i, f in enumerate(run["folds"]) if f.get("segment") is not None}
+    at = {f.segment: i for i, f in enumerate(run.folds) if f.segment is not None}
     out = []
-    for j, (p, q) in enumerate(zip(run["points"], run["points"][1:])):
-        if p["morse_index"] == q["morse_index"]:
+    for j, (p, q) in enumerate(zip(run.points, run.points[1:])):
+        if p.morse_index == q.morse_index:
             continue
-        i = at.get(j) if abs(q["morse_index"] - p["morse_index"]) == 1 else None
+        i = at.get(j) if abs(q.morse_index - p.morse_index) == 1 else None
         if i is not None and math.isfinite(folds[i]["error"]):
-            out.append(dict(value=folds[i]["value"], error=folds[i]["error"], morse_from=p["morse_index"],
-                            morse_to=q["morse_index"], at_fold=i))
+            out.append(dict(value=folds[i]["value"], error=folds[i]["error"], morse_from=p.morse_index,
+                            morse_to=q.morse_index, at_fold=i))
         else:
-            out.append(dict(value=0.5 * (p["lam"] + q["lam"]), error=0.5 * abs(q["lam"] - p["lam"]),
-                            morse_from=p["morse_index"], morse_to=q["morse_index"], at_fold=None))
+            out.append(dict(value=0.5 * (p.lam + q.lam), error=0.5 * abs(q.lam - p.lam),
+                            morse_from=p.morse_index, morse_to=q.morse_index, at_fold=None))
     return out
 
 
@@ -447,7 +456,7 @@ def snap_barrier(phi, eps, eta=None, medium="quartic", us=None, *, length=None, 
     yb = _start_state(d, None)
     path = string_method(d, zero, yb, images=images,
                          initial_path=np.linspace(0.0, 1.0, images)[:, None] * yb[None, :])
-    saddle = equilibrium_newton(d, path["saddle"])
+    saddle = equilibrium_newton(d, path.saddle)
     E_b, E_s = [d.energy(yb)], [saddle.energy]
     for dc in grids[1:]:
         E_b.append(float(dc.energy(newton_minimise(dc, resample(d.x, d.full_u(yb), dc)).y)))
@@ -456,8 +465,8 @@ def snap_barrier(phi, eps, eta=None, medium="quartic", us=None, *, length=None, 
     return SnapBarrier(phi=float(phi), buckled_energy=eb, buckled_energy_error=eb_err, saddle_energy=es,
                        saddle_energy_error=es_err, height=es, release=es - eb,
                        saddle_morse_index=morse_index(d, saddle.y)[0],
-                       saddle_amplitude=float(np.max(np.abs(saddle.y))), path_arclength=path["arclength"],
-                       path_energy=path["energies"], string_converged=bool(path["converged"] and saddle.converged),
+                       saddle_amplitude=float(np.max(np.abs(saddle.y))), path_arclength=path.arclength,
+                       path_energy=path.energies, string_converged=bool(path.converged and saddle.converged),
                        x=d.x, u_buckled=d.full_u(yb), u_saddle=d.full_u(saddle.y))
 
 

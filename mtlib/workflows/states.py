@@ -485,8 +485,8 @@ def barrier(phi, eps=None, eta=None, medium="quartic", us=None, geometric=False,
     def cut_short(where, path=None):
         empty = np.array([])
         return Barrier(ground=ground, saddle=None, height=math.nan, height_error=math.nan,
-                       path_arclength=empty if path is None else path["arclength"],
-                       path_energy=empty if path is None else path["energies"] - path["energies"][0],
+                       path_arclength=empty if path is None else path.arclength,
+                       path_energy=empty if path is None else path.energies - path.energies[0],
                        string_converged=False, wall_time_s=time.perf_counter() - t0, budget_exhausted=True,
                        message=f"{_budget_text(time_limit)} exhausted {where} (raise time_limit)")
 
@@ -499,17 +499,17 @@ def barrier(phi, eps=None, eta=None, medium="quartic", us=None, geometric=False,
                              initial_path=_sliding_wave(d, params, onset, images))
     except DeadlinePassed:
         return cut_short("in the string method (no saddle yet)")
-    saddle = _refine(params, d, path["saddle"], tol, deadline, scene)
+    saddle = _refine(params, d, path.saddle, tol, deadline, scene)
     if saddle is None:
         return cut_short("before the saddle's refinement", path)
     height = saddle.energy - ground.energy
     exhausted = bool(saddle.info.get("budget_exhausted"))
     return Barrier(ground=ground, saddle=saddle, height=float(height),
                    height_error=float(saddle.error_estimate["energy"] + ground.error_estimate["energy"]),
-                   path_arclength=path["arclength"], path_energy=path["energies"] - path["energies"][0],
-                   string_converged=path["converged"], wall_time_s=time.perf_counter() - t0,
+                   path_arclength=path.arclength, path_energy=path.energies - path.energies[0],
+                   string_converged=path.converged, wall_time_s=time.perf_counter() - t0,
                    message=(f"{_budget_text(time_limit)} exhausted in the saddle's refinement; "
-                            if exhausted else "") + path["message"], budget_exhausted=exhausted)
+                            if exhausted else "") + path.message, budget_exhausted=exhausted)
 
 
 def _sliding_wave(d: Discretisation, params: Params, onset, images):

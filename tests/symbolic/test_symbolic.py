@@ -143,7 +143,7 @@ def test_first_order_corrections_converge_at_second_order():
         p = {phi: 2 + t, eps: 0.3 * t**2, eta: 1.0}
         ref = kernels.minimise_ansatz(2 + t, 0.3 * t**2, 1.0)
         for kind, res in (("paper", paper), ("first", fo)):
-            errors[kind].append(max(abs(float(res[k].subs(p)) / ref[k] - 1) for k in ("Lambda", "psi")))
+            errors[kind].append(max(abs(float(res[k].subs(p)) / getattr(ref, k) - 1) for k in ("Lambda", "psi")))
     rate = {k: e[0] / e[1] for k, e in errors.items()}
     assert 1.7 < rate["paper"] < 2.3  # error ∝ t
     assert 3.4 < rate["first"] < 4.6  # error ∝ t²

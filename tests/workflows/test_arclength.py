@@ -103,13 +103,13 @@ def test_a_grids_fold_does_not_depend_on_the_continuations_points():
     disc = lambda lam: Discretisation(replace(params, phi=lam), 120.0, 300)  # noqa: E731
     y0 = newton_minimise(disc(1.88), disc(1.88).initial_guess(1.0, 10.0)).y
     runs = [continue_branch(disc, y0, 1.88, (1.86, 1.9), ds=ds, max_points=10) for ds in (0.02, 0.013)]
-    folds = [r["folds"] for r in runs]
-    assert [len(f) for f in folds] == [1, 1] and all(f[0]["exact"] for f in folds)
+    folds = [r.folds for r in runs]
+    assert [len(f) for f in folds] == [1, 1] and all(f[0].exact for f in folds)
     (a,), (b,) = folds
-    assert abs(a["lam"] - b["lam"]) < 1e-10 and max(a["error"], b["error"]) < 1e-10
-    assert abs(a["parabola"] - a["lam"]) > 1e-8 or abs(b["parabola"] - b["lam"]) > 1e-8
+    assert abs(a.lam - b.lam) < 1e-10 and max(a.error, b.error) < 1e-10
+    assert abs(a.parabola - a.lam) > 1e-8 or abs(b.parabola - b.lam) > 1e-8
     # where λ does not turn (the first points), no interior extremum: the fit is kept and says so
-    assert refine_fold(disc, runs[0]["points"], dict(a, index=1))["exact"] is False
+    assert refine_fold(disc, runs[0].points, replace(a, index=1)).exact is False
 
 
 def test_the_branch_point_is_the_onset_of_the_hinged_rod_within_its_error(s_curve):

@@ -1,13 +1,17 @@
 """The envelope model's error estimate: the refinement levels' discretisation error and the model's own truncation."""
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
+from ..newton import NewtonResult
 from ..solution import ERROR_FIELDS as _FIELDS
 from ..solution import refinement_error
-from .levels import level, quantities
+from .levels import EnvelopeLevel, level, quantities
 
-__all__ = ["REFINEMENT_SAFETY", "MODEL_ERROR_SAFETY", "refinement", "wavenumber_shift_gain", "pick_fields"]
+__all__ = ["REFINEMENT_SAFETY", "MODEL_ERROR_SAFETY", "refinement", "wavenumber_shift_gain", "pick_fields",
+           "Refinement"]
 
 #: the envelope's refinement estimate keeps the whole coarse–reported difference (3× Richardson's point
 #: estimate for its second order): a margin for the stretched grid, whose error constant varies along the rod
@@ -20,19 +24,38 @@ REFINEMENT_SAFETY = 3.0
 MODEL_ERROR_SAFETY = 3.0
 
 
-def refinement(params, eta, L, xi, lam, n, coarse, res, ppw, eta_profile=None):
-    """(error_estimate, levels, the doubled domain's NewtonResult): the coarse level and the doubled domain
-    (n, 2L), analysed in the reported level's fit window."""
-    prob_c, A_c = coarse
+@dataclass(frozen=True)
+class Refinement:
+    """The refinement part of the envelope's error estimate (:func:`refinement`).
+
+    Attributes
+    ----------
+    error : dict
+        The discretisation error of each field.
+    levels : dict
+        The fields of the coarse level and the doubled domain (``info["levels"]``).
+    doubled : NewtonResult
+        Newton's result on the doubled domain.
+    """
+
+    error: dict
+    levels: dict
+    doubled: NewtonResult
+
+
+def refinement(params, eta, L, xi, lam, n, coarse: EnvelopeLevel, res, ppw, eta_profile=None) -> Refinement:
+    """The error estimate from the coarse level and the doubled domain (n, 2L), analysed in the reported level's fit
+    window (``res``: the reported level's fields)."""
+    prob_c, A_c = coarse.problem, coarse.A
     win = res["fit_window"]
-    res_c, _ = quantities(prob_c, A_c, ppw, params.geometric, window=win)
-    prob_L, A_L, it_L = level(params, eta, 2 * L, xi, lam, n, (prob_c.X, A_c), eta_profile=eta_profile)
-    res_L, _ = quantities(prob_L, A_L, ppw, params.geometric, window=win)
+    res_c = quantities(coarse, ppw, params.geometric, window=win).fields
+    doubled = level(params, eta, 2 * L, xi, lam, n, (prob_c.X, A_c), eta_profile=eta_profile)
+    res_L = quantities(doubled, ppw, params.geometric, window=win).fields
     levels = {"coarse": dict(nodes=prob_c.M + 1, length=L, **pick_fields(res_c)),
-              "doubled_domain": dict(nodes=prob_L.M + 1, length=2 * L, **pick_fields(res_L))}
+              "doubled_domain": dict(nodes=doubled.problem.M + 1, length=2 * L, **pick_fields(res_L))}
     err = {k: refinement_error(res[k], res_c[k], order=2, safety=REFINEMENT_SAFETY) + abs(res_L[k] - res_c[k])
            for k in _FIELDS}
-    return err, levels, it_L
+    return Refinement(error=err, levels=levels, doubled=doubled.result)
 
 
 def wavenumber_shift_gain(params, prob, A):

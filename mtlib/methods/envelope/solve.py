@@ -81,17 +81,20 @@ def solve_envelope(params: Params, *, tol: float = 1e-4, nodes_per_scale: int | 
     L, n = extent(tol, length, nodes_per_scale, lam, xi)
     check_budget(L * (2 if refine else 1), n, xi, lam, points_per_wavelength)
     eta_profile = eta_profile_of(params, profile, 2 * L if refine else L, lam)
-    prob_c, A_c, it_c = level(params, eta, L, xi, lam, n, guess, eta_profile=eta_profile)
-    prob, A, it = level(params, eta, L, xi, lam, n, (prob_c.X, A_c), refinements=1, eta_profile=eta_profile)
-    res, (x, u, v) = quantities(prob, A, points_per_wavelength, params.geometric)
+    coarse = level(params, eta, L, xi, lam, n, guess, eta_profile=eta_profile)
+    reported = level(params, eta, L, xi, lam, n, (coarse.problem.X, coarse.A), refinements=1,
+                     eta_profile=eta_profile)
+    prob, A, it = reported.problem, reported.A, reported.result
+    sampled = quantities(reported, points_per_wavelength, params.geometric)
+    res, x, u, v = sampled.fields, sampled.x, sampled.u, sampled.v
     levels = {"reported": dict(nodes=prob.M + 1, length=L, **pick_fields(res))}
     err = {k: math.nan for k in _FIELDS}
-    converged = it.converged and it_c.converged
+    converged = it.converged and coarse.result.converged
     if refine:
-        err, more, it_L = refinement(params, eta, L, xi, lam, n, (prob_c, A_c), res, points_per_wavelength,
-                                      eta_profile)
-        levels.update(more)
-        converged = converged and it_L.converged
+        ref = refinement(params, eta, L, xi, lam, n, coarse, res, points_per_wavelength, eta_profile)
+        err = ref.error
+        levels.update(ref.levels)
+        converged = converged and ref.doubled.converged
     model_error = wavenumber_shift_gain(params, prob, A)
     discretisation = dict(err)
     err = {k: err[k] + MODEL_ERROR_SAFETY * model_error / abs(res["energy"]) * abs(res[k]) for k in _FIELDS}

@@ -24,6 +24,7 @@ a bounded Brent search over c₀ between the neighbours gives the grid's fold to
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import minimize_scalar
@@ -33,7 +34,87 @@ from ..newton import NewtonFailure, NewtonResult, RootOptions
 from .deflation import equilibrium_newton
 from .stability import morse_index
 
-__all__ = ["continue_branch", "locate_folds", "refine_fold"]
+__all__ = ["continue_branch", "locate_folds", "refine_fold", "BranchPoint", "Fold", "ContinuationRun"]
+
+
+@dataclass(frozen=True)
+class BranchPoint:
+    """One equilibrium of a branch.
+
+    Attributes
+    ----------
+    lam : float
+        The parameter's value.
+    y : numpy.ndarray
+        The state (the grid's unknowns).
+    energy, amplitude : float
+        Its energy and max|u|.
+    morse_index : int or None
+        Its Morse index (None without ``with_morse``).
+    """
+
+    lam: float
+    y: np.ndarray
+    energy: float
+    amplitude: float
+    morse_index: int | None
+
+    def as_dict(self) -> dict:
+        """lam, energy, amplitude, morse_index: the point without its state."""
+        return dict(lam=self.lam, energy=self.energy, amplitude=self.amplitude, morse_index=self.morse_index)
+
+
+@dataclass(frozen=True)
+class Fold:
+    """A fold of a branch: located by the parabola (:func:`locate_folds`), then on the grid (:func:`refine_fold`).
+
+    Attributes
+    ----------
+    lam : float
+        The parameter at the fold.
+    error : float
+        Its error.
+    index : int
+        The point of the branch nearest the fold.
+    amplitude : float
+        max|u| at the fold (at that point, until located on the grid).
+    y : numpy.ndarray or None
+        The fold's state, when located exactly.
+    segment : int or None
+        j: the fold lies between points j and j + 1 (None unless located exactly).
+    parabola : float or None
+        The parabola's value (set by :func:`refine_fold`).
+    exact : bool
+        Whether it is located exactly on the grid.
+    """
+
+    lam: float
+    error: float
+    index: int
+    amplitude: float
+    y: np.ndarray | None = None
+    segment: int | None = None
+    parabola: float | None = None
+    exact: bool = False
+
+
+@dataclass(frozen=True)
+class ContinuationRun:
+    """A followed branch (:func:`continue_branch`).
+
+    Attributes
+    ----------
+    points : list of BranchPoint
+        The points, in the order followed.
+    folds : list of Fold
+        Its folds, each located exactly on the grid where it could be.
+    stop : str
+        Why it ended.
+    """
+
+    points: list
+    folds: list
+    stop: str
 
 
 def _dlam_gradient(disc, y, lam, delta):
@@ -109,21 +190,22 @@ def _tangent(h, dy, dl):
     return dy / n, dl / n
 
 
-def _point(disc, y, lam, with_morse):
+def _point(disc, y, lam, with_morse) -> BranchPoint:
     d = disc(lam)
     u = d.full_u(y)
     index = morse_index(d, y)[0] if with_morse else None
-    return dict(lam=float(lam), y=y, energy=float(d.energy(y)), amplitude=float(np.max(np.abs(u))), morse_index=index)
+    return BranchPoint(lam=float(lam), y=y, energy=float(d.energy(y)), amplitude=float(np.max(np.abs(u))),
+                       morse_index=index)
 
 
 def continue_branch(disc, y0, lam0, lam_range, *, ds=0.05, ds_min=1e-4, ds_max=0.5, max_points=200, direction=-1.0,
-                    min_amplitude=1e-3, with_morse=True) -> dict:
+                    min_amplitude=1e-3, with_morse=True) -> ContinuationRun:
     """Follow the branch through (y0, lam0) (see the module docstring) until λ leaves ``lam_range`` = (low, high),
     the amplitude falls below ``min_amplitude`` or a step passes through u = 0 onto the mirror branch (the branch
     reaches the straight rod: a pitchfork, not a fold), ``max_points`` are made, or ds
     falls below ``ds_min``. ``direction`` = ±1 is the sign of the first step in λ.
 
-    Returns a dict: ``points`` (lam, y, energy, amplitude, morse_index), ``folds`` (:func:`locate_folds`, each
+    Returns a :class:`ContinuationRun`: ``points`` (:class:`BranchPoint`), ``folds`` (:func:`locate_folds`, each
     located exactly on the grid by :func:`refine_fold`), ``stop`` (why it ended).
     """
     d0 = disc(lam0)
@@ -138,7 +220,7 @@ def continue_branch(disc, y0, lam0, lam_range, *, ds=0.05, ds_min=1e-4, ds_max=0
     t_y, t_l = _tangent(d0.h, -a * direction, direction)
     stop = "max_points"
     while len(pts) < max_points:
-        y1, l1 = pts[-1]["y"], pts[-1]["lam"]
+        y1, l1 = pts[-1].y, pts[-1].lam
         got = _corrector(disc, y1 + ds * t_y, l1 + ds * t_l, t_y, t_l)
         if not got.converged:
             ds *= 0.5
@@ -150,7 +232,7 @@ def continue_branch(disc, y0, lam0, lam_range, *, ds=0.05, ds_min=1e-4, ds_max=0
         if np.dot(y, y1) < 0:  # through u = 0 onto the mirror branch −u: the branch met the straight rod
             stop = "reached the straight rod"
             break
-        if len(pts) >= 2 and (lam - l1) * (l1 - pts[-2]["lam"]) < 0 and ds > fold_ds:
+        if len(pts) >= 2 and (lam - l1) * (l1 - pts[-2].lam) < 0 and ds > fold_ds:
             ds *= 0.25  # λ turned: a fold; step again, shorter, so that points lie close around it
             continue
         pts.append(_point(disc, y, lam, with_morse))
@@ -159,17 +241,17 @@ def continue_branch(disc, y0, lam0, lam_range, *, ds=0.05, ds_min=1e-4, ds_max=0
         if not lo <= lam <= hi:
             stop = "left the parameter range"
             break
-        if pts[-1]["amplitude"] < min_amplitude:
+        if pts[-1].amplitude < min_amplitude:
             stop = "reached the straight rod"
             break
-    return dict(points=pts, folds=[refine_fold(disc, pts, f) for f in locate_folds(pts, d0.h)], stop=stop)
+    return ContinuationRun(points=pts, folds=[refine_fold(disc, pts, f) for f in locate_folds(pts, d0.h)], stop=stop)
 
 
-def locate_folds(points, h) -> list[dict]:
+def locate_folds(points, h) -> list[Fold]:
     """The folds of a branch: where λ turns between consecutive points, at the vertex of the parabola λ(s) through
     the three points around it; its error is the distance to the extremum of the cubic through four (the parabola
     and the cubic agree to the size of the neglected term)."""
-    lam = np.array([p["lam"] for p in points])
+    lam = np.array([p.lam for p in points])
     s = np.concatenate([[0.0], np.cumsum([math.hypot(*_step(points[j], points[j + 1], h))
                                           for j in range(len(points) - 1)])])
     folds = []
@@ -179,7 +261,7 @@ def locate_folds(points, h) -> list[dict]:
             four = slice(k - 2, k + 2) if k >= 2 else slice(k - 1, k + 3)
             cubic = _extremum(s[four], lam[four], 3, s[k]) if len(lam[four]) == 4 else math.nan
             err = abs(quad - cubic) if math.isfinite(cubic) else abs(quad - lam[k])
-            folds.append(dict(lam=quad, error=err + 1e-12, index=k, amplitude=points[k]["amplitude"]))
+            folds.append(Fold(lam=quad, error=err + 1e-12, index=k, amplitude=points[k].amplitude))
     return folds
 
 
@@ -194,16 +276,16 @@ def _extremum(s, lam, degree, near) -> float:
     return float(np.polyval(c, r))
 
 
-def _step(p, q, h):
-    dy = q["y"] - p["y"]
-    return math.sqrt(h * float(np.dot(dy, dy))), q["lam"] - p["lam"]
+def _step(p: BranchPoint, q: BranchPoint, h):
+    dy = q.y - p.y
+    return math.sqrt(h * float(np.dot(dy, dy))), q.lam - p.lam
 
 
 #: the bounded search's tolerance in c₀, relative to the bracket; the corrector's tolerance there
 FOLD_XTOL, FOLD_TOL = 1e-8, 1e-10
 
 
-def refine_fold(disc, points, fold) -> dict:
+def refine_fold(disc, points, fold: Fold) -> Fold:
     """The fold ``fold`` of :func:`locate_folds` located exactly on the grid (see the module docstring): λ at the
     extremum of λ(c₀) over c₀ between the points on either side of the fold's point (once more between the next ones
     if the λ found is not beyond its values at that bracket's ends), each λ(c₀) by the corrector from the nearest
@@ -212,12 +294,12 @@ def refine_fold(disc, points, fold) -> dict:
     tolerance (round-off and the location together), ``amplitude`` max|u| of the fold's state, ``y`` that state,
     ``segment`` j (the fold lies between points j and j + 1), ``parabola`` the fit's value, and ``exact`` True; if the
     corrector fails or no interior extremum is found, ``fold`` as it was with ``exact`` False."""
-    k = fold["index"]
-    h = disc(points[k]["lam"]).h
-    ell = points[k + 1]["y"] - points[k - 1]["y"]
+    k = fold.index
+    h = disc(points[k].lam).h
+    ell = points[k + 1].y - points[k - 1].y
     ell = ell / math.sqrt(h * float(np.dot(ell, ell)))
-    solved = [(h * float(np.dot(ell, p["y"])), p["y"], p["lam"]) for p in points]
-    sign = 1.0 if points[k]["lam"] < points[k - 1]["lam"] else -1.0  # a minimum of λ, or a maximum
+    solved = [(h * float(np.dot(ell, p.y)), p.y, p.lam) for p in points]
+    sign = 1.0 if points[k].lam < points[k - 1].lam else -1.0  # a minimum of λ, or a maximum
 
     def lam_at(c0):
         c, y, lam = min(solved, key=lambda t: abs(t[0] - c0))
@@ -237,7 +319,7 @@ def refine_fold(disc, points, fold) -> dict:
             r = minimize_scalar(lambda c0: sign * lam_at(c0), bounds=(lo, hi), method="bounded",
                                 options=dict(xatol=xatol))
             lam = lam_at(r.x)
-            if not (r.success and sign * lam < min(sign * points[k - width]["lam"], sign * points[k + width]["lam"])):
+            if not (r.success and sign * lam < min(sign * points[k - width].lam, sign * points[k + width].lam)):
                 continue  # λ there is not beyond its values at both ends of the bracket: the extremum lies outside
             y = solved[-1][1]
             spread = max(abs(lam_at(r.x + s * xatol) - lam) for s in (-1.0, 1.0))
@@ -246,6 +328,6 @@ def refine_fold(disc, points, fold) -> dict:
         u = disc(lam).full_u(y)
         cs = [t[0] for t in solved[:len(points)]]
         segment = k - 1 if (r.x - cs[k]) * (cs[k + 1] - cs[k]) < 0 else k
-        return dict(fold, lam=float(lam), error=float(spread) + 1e-14, amplitude=float(np.max(np.abs(u))), y=y,
-                    segment=segment, parabola=fold["lam"], exact=True)
-    return dict(fold, segment=None, parabola=fold["lam"], exact=False)
+        return replace(fold, lam=float(lam), error=float(spread) + 1e-14, amplitude=float(np.max(np.abs(u))), y=y,
+                       segment=segment, parabola=fold.lam, exact=True)
+    return replace(fold, segment=None, parabola=fold.lam, exact=False)

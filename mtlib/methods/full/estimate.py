@@ -4,6 +4,9 @@ while that exceeds tol (:func:`resolve`), and the observed order of the energies
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+
+import numpy as np
 
 from ...analysis import profile as analysis
 from ..solution import ERROR_FIELDS, refinement_error, worst_relative
@@ -20,7 +23,54 @@ ORDER, EXTRAPOLATED_ORDER = 2, 4
 EXTRAPOLATION_SAFETY = 3.0
 
 
-def _extrapolate(d_fine, r_fine, d_coarse, r_coarse, window=None) -> dict:
+@dataclass(frozen=True)
+class Extrapolation:
+    """The Richardson extrapolation over the nested grids (h, 2h) (:func:`_extrapolate`).
+
+    Attributes
+    ----------
+    fields : dict
+        The extrapolated fields (energy, amplitude, ... by name), with the fine grid's fit window and crest count.
+    coarse : dict
+        The coarse grid's fields, analysed in the fine grid's fit window.
+    v : numpy.ndarray
+        The axial displacement extrapolated at the fine nodes.
+    """
+
+    fields: dict
+    coarse: dict
+    v: np.ndarray
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """The outcome of :func:`resolve`: the grids of the last finished pass, its extrapolation and error estimate.
+
+    Attributes
+    ----------
+    seq : Sequence
+        The coarse and reported grids and their minimisers.
+    fields : dict
+        The extrapolated fields (the Solution's ``measured``).
+    v : numpy.ndarray
+        The extrapolated axial displacement at the reported nodes.
+    error : dict
+        The error estimate of each field (NaN without ``refine``).
+    levels : dict
+        ``info["levels"]``: the quantities of every level and rod of the estimate, and ``refinements``.
+    messages : list of str
+        What the estimate adds to the message.
+    """
+
+    seq: Sequence
+    fields: dict
+    v: np.ndarray
+    error: dict
+    levels: dict
+    messages: list
+
+
+def _extrapolate(d_fine, r_fine, d_coarse, r_coarse, window=None) -> Extrapolation:
     """Richardson extrapolation over two nested grids (h, 2h): Q_R = Q_h + (Q_h − Q_2h)/3.
 
     The discretisation's error expands in even powers of h, at every node and in every field measured in one
@@ -39,7 +89,7 @@ def _extrapolate(d_fine, r_fine, d_coarse, r_coarse, window=None) -> dict:
     qc = _quantities(d_coarse, r_coarse, qf["fit_window"])
     v_f = d_fine.v(r_fine.y)
     v_c = CubicSpline(d_coarse.x, d_coarse.v(r_coarse.y))(d_fine.x)
-    return {"fields": _richardson(qf, qc, factor), "coarse": qc, "v": v_f + (v_f - v_c) / factor}
+    return Extrapolation(fields=_richardson(qf, qc, factor), coarse=qc, v=v_f + (v_f - v_c) / factor)
 
 
 def _richardson(fine: dict, coarse: dict, factor: float) -> dict:
@@ -60,7 +110,7 @@ def _quantities(d, r, window, spread=True):
 MAX_REFINEMENTS = 3
 
 
-def resolve(run: Run, d_s, best, scene, tol, length, spacing, max_length, refine):
+def resolve(run: Run, d_s, best, scene, tol, length, spacing, max_length, refine) -> Estimate:
     """Grid sequencing, extrapolation and its error estimate; while the estimate exceeds ``tol``, act on its larger
     part: the grid's (halve the spacings, if they are the scene's own) or the domain's (lengthen the rod by half,
     if the length is the scene's own; a given length is the rod's, whose domain part is zero, :func:`_refinement`),
@@ -81,10 +131,10 @@ def resolve(run: Run, d_s, best, scene, tol, length, spacing, max_length, refine
             run.budget["notes"].append(f"refinement {refinements} cut short, the previous one reported")
             break
         levels["refinements"] = refinements
-        done = seq, ext, err, levels, msgs
+        done = Estimate(seq=seq, fields=ext.fields, v=ext.v, error=err, levels=levels, messages=msgs)
         run.budget["fallback"] = True
-        grid_part, domain_part = (worst_relative(p, ext["fields"]) for p in parts)
-        if not (refine and worst_relative(err, ext["fields"]) > tol) or run.out_of_time():
+        grid_part, domain_part = (worst_relative(p, ext.fields) for p in parts)
+        if not (refine and worst_relative(err, ext.fields) > tol) or run.out_of_time():
             break
         if domain_part > grid_part:  # a finer grid cannot cut a domain error: lengthen the rod if it is the scene's
             if length is not None or 1.5 * seq.L > max_length:
@@ -105,7 +155,7 @@ def resolve(run: Run, d_s, best, scene, tol, length, spacing, max_length, refine
     return done
 
 
-def _refinement(run: Run, seq: Sequence, ext, tol, refine, msgs, own_length=False):
+def _refinement(run: Run, seq: Sequence, ext: Extrapolation, tol, refine, msgs, own_length=False):
     """(error_estimate, levels, (grid part, domain part)): the grid part is the extrapolation repeated one level
     down (grids 2h and 4h) against the reported one, |R_h − R_2h|/15 times a safety factor; the domain part is the
     change when the rod is made long, on the coarsest grid, at two lengths (:func:`_domain_part`). Each level is
@@ -116,7 +166,7 @@ def _refinement(run: Run, seq: Sequence, ext, tol, refine, msgs, own_length=Fals
     (``own_length``: the answer is that finite rod's, and how it would change on a longer one is no error of it;
     at φ = 2.5, ε = 0.1, η = 1, L = 40 that change is 600 to 3·10⁵ times the actual error). The estimate is then the grid
     part alone, and ``levels`` holds no domain rods."""
-    qf, qc = ext["fields"], ext["coarse"]
+    qf, qc = ext.fields, ext.coarse
     nan = {k: math.nan for k in ERROR_FIELDS}
     levels = {"reported": dict(length=seq.L, intervals=seq.d_f.N, **{k: qf[k] for k in ERROR_FIELDS})}
     if not refine:
@@ -185,10 +235,10 @@ def _domain_part(run: Run, seq: Sequence, d_0, r_0, q0, window, wavenumber):
     Measured on the coarsest grid (level 0, or the start grid where that is coarser, then both rods minimised to a
     full Newton step: a soft mode leaves the gradient test's state error in the difference)."""
     d_dom, r_dom, q_dom, opts = d_0, r_0, q0, None
-    if seq.start is not None:
+    if seq.d_start is not None:
         opts = dict(run.options, strict=True)
-        d_dom = seq.start[0]
-        r_dom = run.minimise(d_dom, seq.start[1].y, options=opts)
+        d_dom = seq.d_start
+        r_dom = run.minimise(d_dom, seq.r_start.y, options=opts)
         q_dom = _quantities(d_dom, r_dom, window, spread=False)
     u_dom, h = d_dom.full_u(r_dom.y), d_dom.h
     q = wavenumber if (math.isfinite(wavenumber) and wavenumber > 0) else 1.0

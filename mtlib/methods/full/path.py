@@ -19,10 +19,12 @@ the metric-free number.
 >>> ya = newton_minimise(d, d.initial_guess(0.7, 11.0)).y
 >>> turn = [d.initial_guess(0.66, 11.0, phase=-s * np.pi) for s in np.linspace(0, 1, 15)]  # the wave slides by π
 >>> p = string_method(d, ya, -ya, initial_path=turn)
->>> p["converged"], round(float(p["saddle_energy"] - p["energies"][0]), 3)
+>>> p.converged, round(float(p.saddle_energy - p.energies[0]), 3)
 (True, 0.119)
 """
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -30,7 +32,44 @@ from scipy.interpolate import CubicSpline
 from .deflation import equilibrium_newton, l2_distance
 from .discretisation import Discretisation
 
-__all__ = ["string_method"]
+__all__ = ["string_method", "StringPath"]
+
+
+@dataclass(frozen=True)
+class StringPath:
+    """The minimum-energy path of :func:`string_method` and its saddle.
+
+    Attributes
+    ----------
+    path : numpy.ndarray
+        The images (images × unknowns), from y_a to y_b.
+    energies : numpy.ndarray
+        Their energies.
+    arclength : numpy.ndarray
+        The L² arc length of each image from y_a.
+    saddle : numpy.ndarray
+        The saddle found by Newton from the highest image.
+    saddle_energy : float
+        Its energy.
+    saddle_index : int
+        The image it was found from.
+    iterations : int
+        The string's iterations.
+    converged : bool
+        The string settled and Newton found the saddle.
+    message : str
+        How the string and the saddle's Newton ended.
+    """
+
+    path: np.ndarray
+    energies: np.ndarray
+    arclength: np.ndarray
+    saddle: np.ndarray
+    saddle_energy: float
+    saddle_index: int
+    iterations: int
+    converged: bool
+    message: str
 
 
 def _respace(d: Discretisation, path: np.ndarray) -> np.ndarray:
@@ -52,13 +91,13 @@ def _tangent(d, path, k):
 
 
 def string_method(d: Discretisation, y_a, y_b, *, images=21, step=0.5, shift=0.5, tol=1e-6, maxiter=600,
-                  initial_path=None) -> dict:
+                  initial_path=None) -> StringPath:
     """The string method from minimum ``y_a`` to minimum ``y_b`` (see the module docstring); ``initial_path``
     (images × unknowns, its ends replaced by y_a and y_b) instead of the straight line between them.
 
-    Returns a dict: ``path`` (images × unknowns), ``energies``, ``arclength`` (L², from y_a), ``saddle`` (y),
-    ``saddle_energy``, ``saddle_index`` (the image it climbed from), ``converged`` (the string settled and Newton
-    found the saddle), ``iterations``, ``message``.
+    Returns a :class:`StringPath`: ``path`` (images × unknowns), ``energies``, ``arclength`` (L², from y_a),
+    ``saddle`` (y), ``saddle_energy``, ``saddle_index`` (the image it climbed from), ``converged`` (the string settled
+    and Newton found the saddle), ``iterations``, ``message``.
     """
     if initial_path is None:
         path = np.linspace(0.0, 1.0, images)[:, None] * (np.asarray(y_b) - np.asarray(y_a))[None, :] + np.asarray(y_a)
@@ -97,10 +136,10 @@ def string_method(d: Discretisation, y_a, y_b, *, images=21, step=0.5, shift=0.5
     k = int(np.argmax(energies[1:-1])) + 1
     saddle = equilibrium_newton(d, path[k])
     steps = np.array([l2_distance(d, path[j + 1], path[j]) for j in range(images - 1)])
-    return dict(path=path, energies=energies, arclength=np.concatenate([[0.0], np.cumsum(steps)]),
-                saddle=saddle.y, saddle_energy=saddle.energy, saddle_index=k, iterations=it,
-                converged=bool(saddle.converged and change <= 100 * tol),
-                message=f"string: last change {change:.1e} after {it} iterations; saddle: {saddle.message}")
+    return StringPath(path=path, energies=energies, arclength=np.concatenate([[0.0], np.cumsum(steps)]),
+                      saddle=saddle.y, saddle_energy=saddle.energy, saddle_index=k, iterations=it,
+                      converged=bool(saddle.converged and change <= 100 * tol),
+                      message=f"string: last change {change:.1e} after {it} iterations; saddle: {saddle.message}")
 
 
 def _respace_around(d, path, climb):

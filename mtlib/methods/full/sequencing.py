@@ -11,6 +11,7 @@ import numpy as np
 
 from ...model import Params
 from ...model.scene import Scene
+from ..newton import NewtonResult
 from .deflation import equilibrium_newton
 from .discretisation import Discretisation
 from .options import NEWTON_MAXITER, Minimiser
@@ -143,7 +144,64 @@ def make_starts(run: Run, d_s, onset, initial):
     return [warm] if run.options.get("warm_only") else [warm] + starts
 
 
-def screen_starts(run: Run, d_s, starts) -> dict:
+@dataclass(frozen=True)
+class ScreenedStart:
+    """One start minimised on the start grid.
+
+    Attributes
+    ----------
+    name : str
+        "ansatz", "ansatz_long" or "initial".
+    energy, lambda_min : float
+        Its minimiser's energy and smallest Hessian eigenvalue.
+    converged : bool
+        Whether its minimisation converged.
+    same_state : bool
+        Whether it ended in the best start's state (up to u -> -u).
+    """
+
+    name: str
+    energy: float
+    converged: bool
+    lambda_min: float | None
+    same_state: bool
+
+    def as_dict(self) -> dict:
+        """The entry of ``info["starts"]``."""
+        return dict(name=self.name, energy=self.energy, converged=self.converged, lambda_min=self.lambda_min,
+                    same_state=self.same_state)
+
+
+@dataclass(frozen=True)
+class Starts:
+    """The starts screened on the start grid (:func:`screen_starts`).
+
+    Attributes
+    ----------
+    best : NewtonResult
+        The minimiser of lowest energy.
+    best_name : str
+        Its start's name.
+    screened : tuple of ScreenedStart
+        Every start, in the order they ran.
+    elsewhere : list of str
+        The converged starts that ended in another state.
+    unfinished : list of str
+        The screening starts that did not converge (the best excepted).
+    """
+
+    best: NewtonResult
+    best_name: str
+    screened: tuple[ScreenedStart, ...]
+    elsewhere: list
+    unfinished: list
+
+    def as_info(self) -> list[dict]:
+        """``info["starts"]``: one dict per start (name, energy, converged, lambda_min, same_state)."""
+        return [s.as_dict() for s in self.screened]
+
+
+def screen_starts(run: Run, d_s, starts) -> Starts:
     """Minimise every start (with the stability check); the lowest energy wins."""
     results = []
     for k, (name, y0) in enumerate(starts):
@@ -154,11 +212,11 @@ def screen_starts(run: Run, d_s, starts) -> dict:
             run.options, maxiter=min(run.options.get("maxiter", NEWTON_MAXITER), run.minimiser.screen_maxiter))
         results.append((name, run.minimise(d_s, y0, True, opts)))
     best_name, best = min(results, key=lambda nr: nr[1].energy)
-    start_info = [dict(name=name, energy=r.energy, converged=r.converged, lambda_min=r.lambda_min,
-                       same_state=bool(_same_state(d_s, r.y, best.y))) for name, r in results]
-    elsewhere = [s["name"] for s in start_info if not s["same_state"] and s["converged"]]
-    unfinished = [s["name"] for s in start_info[1:] if not s["converged"] and s["name"] != best_name]
-    return dict(best=best, best_name=best_name, info=start_info, elsewhere=elsewhere, unfinished=unfinished)
+    screened = tuple(ScreenedStart(name=name, energy=r.energy, converged=r.converged, lambda_min=r.lambda_min,
+                                   same_state=bool(_same_state(d_s, r.y, best.y))) for name, r in results)
+    elsewhere = [s.name for s in screened if not s.same_state and s.converged]
+    unfinished = [s.name for s in screened[1:] if not s.converged and s.name != best_name]
+    return Starts(best=best, best_name=best_name, screened=screened, elsewhere=elsewhere, unfinished=unfinished)
 
 
 @dataclass
@@ -170,17 +228,19 @@ class Sequence:
     L: float
     n0: int
     d_c: Discretisation
-    r_c: dict
+    r_c: NewtonResult
     d_f: Discretisation
-    r_f: dict
+    r_f: NewtonResult
     u_f: np.ndarray
     far: float
     doublings: int
     #: level 0's minimiser, when the start grid was level 0 or a large grid solved it first (:func:`_fine_start`); else
     #: None, and the error estimate (:mod:`.estimate`) solves it
-    r_0: dict | None = None
-    #: (the start grid, its minimiser) when it is a grid of this length coarser than level 0 (the domain part's grid)
-    start: tuple | None = None
+    r_0: NewtonResult | None = None
+    #: the start grid and its minimiser when it is a grid of this length coarser than level 0 (the domain part's
+    #: grid); else None
+    d_start: Discretisation | None = None
+    r_start: NewtonResult | None = None
 
 
 def sequence_grids(run: Run, d_s, best, scene, tol, length, max_length) -> Sequence:
@@ -206,8 +266,9 @@ def sequence_grids(run: Run, d_s, best, scene, tol, length, max_length) -> Seque
         u_f = d_f.full_u(r_f.y)
         far = _far_end_ratio(d_f, u_f, run.problem)
         if quiet(far, tol) or 2 * L > max_length or length is not None or run.out_of_time():
-            start = (d_s, best) if (d_s.length == L and d_s.h > 1.5 * L / n0 and not d_s.free_shift) else None
-            return Sequence(L, n0, d_c, r_c, d_f, r_f, u_f, far, doublings, r_0, start)
+            coarser = d_s.length == L and d_s.h > 1.5 * L / n0 and not d_s.free_shift
+            return Sequence(L, n0, d_c, r_c, d_f, r_f, u_f, far, doublings, r_0, d_start=d_s if coarser else None,
+                            r_start=best if coarser else None)
         doublings += 1
         prev = [(d_f.x, u_f, d_f.h, r_f)]
         L = 2 * L

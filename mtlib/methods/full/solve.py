@@ -59,9 +59,9 @@ from .estimate import ORDER, observed_order, resolve
 from .options import DEFAULT_TIME_LIMIT, MAX_LENGTH, STRICT_TOL, Minimiser, check_options, check_time_limit, \
     checked_grid, newton_minimiser, scipy_minimiser
 from .scene import asymptotic_estimates, cached_onset, check_budget, choose_scene, discrete_onset, intervals
-from .sequencing import Run, Sequence, make_starts, screen_starts, start_grid
+from .sequencing import Run, Sequence, Starts, make_starts, screen_starts, start_grid
 from .stability import DeadlinePassed, onset_load
-from .verdict import messages, morse, stability, verdict
+from .verdict import Stability, messages, morse, stability, verdict
 
 # the constants of the steps, importable from here as well
 from .estimate import DOMAIN_SAFETY, EXTRAPOLATED_ORDER, EXTRAPOLATION_SAFETY, MAX_REFINEMENTS  # noqa: F401
@@ -158,33 +158,34 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", sce
         return _straight(params, run.grid(L, grid["spacing"]), method, t0, onset, run.est, grid, scene.problem)
     d_s = start_grid(run, grid)
     starts = screen_starts(run, d_s, make_starts(run, d_s, onset, initial))
-    seq, ext, err, levels, err_msgs = resolve(run, d_s, starts["best"], grid, tol, length, spacing, max_length,
-                                              refine)
-    qf = ext["fields"]
-    msgs = messages(seq, starts, tol, length) + err_msgs
+    estimate = resolve(run, d_s, starts.best, grid, tol, length, spacing, max_length, refine)
+    seq, qf = estimate.seq, estimate.fields
+    msgs = messages(seq, starts, tol, length) + estimate.messages
     stab = (morse(run, seq.d_f, seq.r_f, msgs) if options.get("equilibrium")
-            else stability(run, d_s, starts["best"], seq.d_f, seq.r_f, msgs))
-    converged, exhausted = verdict(run, seq, err, qf, stab, tol, length, budget, msgs)
+            else stability(run, d_s, starts.best, seq.d_f, seq.r_f, msgs))
+    converged, exhausted = verdict(run, seq, estimate.error, qf, stab, tol, length, budget, msgs)
     try:
         observed = observed_order(run, seq) if options.get("observed_order") and not run.out_of_time() else None
     except DeadlinePassed:
         observed = None
-    info = dict(_info(run, onset, grid, starts, seq, stab, qf, levels, observed), budget_exhausted=bool(exhausted))
-    return Solution.from_profile(params, method, seq.d_f.x, seq.u_f, ext["v"], energy=qf["energy"], measured=qf,
-                                 error_estimate=err, converged=converged, message="; ".join(msgs), info=info,
+    info = dict(_info(run, onset, grid, starts, seq, stab, qf, estimate.levels, observed),
+                budget_exhausted=bool(exhausted))
+    return Solution.from_profile(params, method, seq.d_f.x, seq.u_f, estimate.v, energy=qf["energy"], measured=qf,
+                                 error_estimate=estimate.error, converged=converged, message="; ".join(msgs), info=info,
                                  budget_exhausted=bool(exhausted), grid_points=seq.d_f.N + 1, domain_length=seq.L,
                                  started=t0)
 
 
-def _info(run: Run, onset, scene, starts, seq: Sequence, stab, qf, levels, observed) -> dict:
-    best = starts["best"]
+def _info(run: Run, onset, scene, starts: Starts, seq: Sequence, stab: Stability, qf, levels, observed) -> dict:
+    """The ``info`` of a buckled solve: the starts and the stability as the dicts and lists the user reads."""
+    best = starts.best
     return dict(state="buckled", onset_load=onset, phi_c_asymptotic=run.est["phi_c"],
                 onset_minus_phi_c=onset - run.est["phi_c"], problem=run.problem, scene=scene,
                 iterations={"start": best.iterations, "coarse": seq.r_c.iterations,
                             "reported": seq.r_f.iterations}, minimisations=list(run.log),
-                gradient_norm=seq.r_f.gradient_norm, newton_step=seq.r_f.newton_step, **stab,
-                starts=starts["info"], ended_elsewhere=starts["elsewhere"], unfinished_starts=starts["unfinished"],
-                best_start=starts["best_name"], far_end_ratio=seq.far, domain_doublings=seq.doublings,
+                gradient_norm=seq.r_f.gradient_norm, newton_step=seq.r_f.newton_step, **stab.as_info(),
+                starts=starts.as_info(), ended_elsewhere=starts.elsewhere, unfinished_starts=starts.unfinished,
+                best_start=starts.best_name, far_end_ratio=seq.far, domain_doublings=seq.doublings,
                 fit_window=qf["fit_window"], n_peaks=qf["n_peaks"], levels=levels, observed_order=observed,
                 **_scene_info(run))
 
