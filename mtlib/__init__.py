@@ -38,9 +38,10 @@ _LAZY = {
     "states": ("mtlib.workflows.states", "states"),
     "barrier": ("mtlib.workflows.states", "barrier"),
     "branch": ("mtlib.workflows.arclength", "branch"),
+    "maxwell_load": ("mtlib.workflows.maxwell", "maxwell_load"),
 }
 
-__all__ = ["solve", "states", "barrier", "branch", "describe", "Params", "Scene", "Problem", "Solution", "Medium", "MEDIA", "StrainLimitError", "registry", "units"]
+__all__ = ["solve", "states", "barrier", "branch", "maxwell_load", "describe", "Params", "Scene", "Problem", "Solution", "Medium", "MEDIA", "StrainLimitError", "registry", "units"]
 __version__ = "0.1.0"
 
 

@@ -53,3 +53,16 @@ def test_a_compressible_solves_grid_onset_lies_2_6e_5_below_the_converged_onset(
     solve = mtlib.solve(phi=1.0, eps=eps, eta=1.0, stretch_modulus=mu, tol=1e-6)
     lower = rich[1] - solve.info["onset_load"]
     assert math.isclose(round(lower, 6), 2.6e-5), lower
+
+
+def test_the_subcritical_numbers_of_physics_7e():
+    """docs/physics.md §7e: the strut's Maxwell load at a = 1, the one-harmonic value, the rod's Maxwell load at
+    eps = 0.01 and the ground state's amplitude at phi = 2.5, eps = 0.1, a = 0.5."""
+    medium = "u**2/2 - a*u**4/4 + u**6/6"
+    for text in ("1.8234360562", "1.8234583", "1.89942 $\\pm 2\\cdot10^{-7}$", "max|u| 0.98900"):
+        assert text in PHYSICS, text
+    strut = mtlib.maxwell_load(eps=0.0, medium=medium, a=1.0)
+    assert round(strut.value, 10) == 1.8234360562 and round(strut.one_harmonic, 7) == 1.8234583
+    rod = mtlib.maxwell_load(eps=0.01, medium=medium, a=1.0, tol=1e-6)
+    assert round(rod.value, 5) == 1.89942 and rod.error < 2.5e-7
+    assert round(mtlib.solve(phi=2.5, eps=0.1, medium=medium, a=0.5, tol=1e-6).amplitude, 5) == 0.98900

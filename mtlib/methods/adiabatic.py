@@ -26,8 +26,9 @@ import numpy as np
 
 from ..model import Params
 from ..symbolic.averaged import averaged_kernel, leading_laws
+from .local_wave import local_wave, subcritical, upper_amplitude
 
-__all__ = ["Adiabatic", "adiabatic_state", "local_amplitude", "amplitude_at"]
+__all__ = ["Adiabatic", "adiabatic_state", "front_state", "local_amplitude", "amplitude_at"]
 
 #: the table's smallest P − 2, relative to the load's φ − 2 (the leading-order law continues below it)
 _DEPTH = 1e-40
@@ -42,11 +43,13 @@ class Adiabatic:
     P: np.ndarray
     A: np.ndarray
     tail: str
-    zone_end: float  # where the force reaches P = 2 (finite zone), else inf
+    zone_end: float  # where the force reaches P = 2 (finite zone) or the front's compression (front), else inf
+    #: the compression beyond the zone: 2, or the front's (a subcritical medium: the straight rod carries it on)
+    far: float = 2.0
 
     def compression(self, x) -> np.ndarray:
-        """P at ``x`` (2 beyond the table)."""
-        return np.interp(x, self.x, self.P, right=2.0)
+        """P at ``x`` (``far`` beyond the table)."""
+        return np.interp(x, self.x, self.P, right=self.far)
 
     def amplitude(self, x) -> np.ndarray:
         """A at ``x`` (0 beyond the table)."""
@@ -122,7 +125,10 @@ def amplitude_at(params: Params, Y, top: float) -> np.ndarray:
 
 @lru_cache(maxsize=64)
 def adiabatic_state(params: Params, onset: float = 2.0, stretch: float = 1.0) -> Adiabatic:
-    """The adiabatic state for ``params`` (from P(0) = 2 + max(φ − 2, φ − onset); ``stretch`` scales x)."""
+    """The adiabatic state for ``params`` (from P(0) = 2 + max(φ − 2, φ − onset); ``stretch`` scales x); of a
+    subcritical medium, the upper-branch wave down to a front (:func:`front_state`)."""
+    if subcritical(params):
+        return front_state(params, stretch=stretch)
     excess = max(params.phi - 2.0, params.phi - onset, 1e-8)
     eps = params.eps if params.eps > 0 else 1e-12
     y = np.geomspace(excess, excess * _DEPTH, _POINTS)[::-1]        # P − 2, increasing
@@ -147,3 +153,32 @@ def adiabatic_state(params: Params, onset: float = 2.0, stretch: float = 1.0) ->
         zone *= stretch
     tail = "exponential" if beta == 1 else ("finite zone" if beta < 1 else "algebraic")
     return Adiabatic(x=x, P=P, A=A, tail=tail, zone_end=zone)
+
+
+def front_state(params: Params, stretch: float = 1.0, front: float | None = None) -> Adiabatic:
+    """The adiabatic state of a subcritical medium (:mod:`.local_wave`): the stable local wave A(P) of the upper
+    branch from P(0) = φ down to a front at P = ``front`` (default: the local Maxwell load if φ exceeds it, else midway
+    between the fold and φ), beyond which the rod is straight and carries P = ``front`` on (its shortening is zero).
+    With ½P'² = εF(P), F(P) = ∫_front^P (p/8)A(p)² dp, the zone ends at x(front) = ∫_front^φ dp/√(2εF(p)), finite
+    (F grows linearly from the front): tabulated in s = √(P − front), where the integrand is regular."""
+    wave = local_wave(params)
+    phi = params.phi
+    if phi <= wave.fold:
+        raise ValueError(f"load phi={phi} is below the local wave's fold {wave.fold:.6g} of medium {params.medium!r}: "
+                         "no buckled state to start from; allowed: phi above the fold")
+    if front is None:
+        front = wave.maxwell if phi > wave.maxwell else 0.5 * (wave.fold + phi)
+    eps = params.eps if params.eps > 0 else 1e-12
+    s = np.linspace(0.0, math.sqrt(phi - front), _POINTS)
+    P = front + s**2
+    A = upper_amplitude(params, P)
+    f = P / 8 * A**2
+    F = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] * s[1:] + f[:-1] * s[:-1]) * 2 * np.diff(s))])
+    with np.errstate(divide="ignore"):
+        g = np.where(s > 0, 2 * s / np.sqrt(2 * eps * np.maximum(F, 1e-300)), 2 / np.sqrt(2 * eps * f[0]))
+    g[0] = 2 / math.sqrt(2 * eps * f[0])
+    x = np.concatenate([np.cumsum((0.5 * (g[1:] + g[:-1]) * np.diff(s))[::-1])[::-1], [0.0]])  # x(s): 0 at the load
+    zone = float(x[0]) * stretch
+    x, P, A = x[::-1] * stretch, P[::-1], A[::-1]
+    return Adiabatic(x=np.append(x, zone * (1 + 1e-12)), P=np.append(P, front), A=np.append(A, 0.0), tail="front",
+                     zone_end=zone, far=float(front))

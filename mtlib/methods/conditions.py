@@ -7,6 +7,7 @@ from __future__ import annotations
 from ..model import Params
 from .registry import USE_FULL
 from ..symbolic import asymptotic_eta
+from .local_wave import local_wave, subcritical
 
 
 def quartic_leading(params: Params) -> bool:
@@ -20,16 +21,30 @@ def stiffening(params: Params) -> str | None:
     """The medium stiffens at small u (its first nonlinear term c|u|^p has c > 0; for a quartic first term the
     effective η with the geometric correction > 0): the buckling is supercritical, with a small-amplitude
     branch to start from and to size the scene by."""
+    if params.medium_type.supercritical(params) and subcritical(params):
+        wave = local_wave(params)
+        return (f"medium {params.medium!r} softens before it stiffens: the buckling is subcritical (the local wave's "
+                f"fold at phi = {wave.fold:.4g}, its Maxwell load {wave.maxwell:.4g}) and the stable buckled state lies "
+                f"at a finite amplitude, beyond this small-amplitude model: {USE_FULL}")
     if not quartic_leading(params):
         return params.medium_type.supercritical(params)
     eta = asymptotic_eta(params)
     if eta > 0:
         return None
     geo = " (with the geometric correction η + φc/2)" if params.geometric else ""
-    return (f"medium {params.medium!r} softens: its effective eta{geo} is {eta:.4g} <= 0, so the buckling is "
-            "subcritical: no small-amplitude buckled branch psi ~ sqrt((phi - phi_c)/eta) exists to start from and "
-            "size the rod by (where the medium stiffens later, its stable buckled state lies at a finite max|u|: "
-            "follow it with mtlib.branch(..., length=...)); allowed: a medium with effective eta > 0")
+    return (f"medium {params.medium!r} softens: its effective eta{geo} is {eta:.4g} <= 0 and it does not stiffen at "
+            "larger strain, so no bounded buckled state exists (the energy falls without bound as the rod buckles); "
+            "allowed: a medium with effective eta > 0, or one that stiffens at larger strain (a subcritical medium: "
+            "the full numerics solve it)")
+
+
+def bounded_state(params: Params) -> str | None:
+    """A bounded buckled state exists: the medium stiffens from the start (:func:`stiffening`), or it softens first and
+    stiffens later (subcritical: :func:`mtlib.methods.local_wave.subcritical`), so that the full energy has a minimum
+    at a finite amplitude."""
+    if subcritical(params):
+        return None
+    return stiffening(params)
 
 
 def quartic_first_term(params: Params, method: str) -> str | None:

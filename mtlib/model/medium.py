@@ -156,9 +156,10 @@ class Medium:
         if c > 0:
             return None
         return (f"medium {self.name!r} softens: its first nonlinear term is {c:.4g}*|u|**{p:g} (coefficient <= 0), "
-                "so the buckling is subcritical: no small-amplitude buckled branch exists to start from and size the "
-                "rod by (where the medium stiffens later, its stable buckled state lies at a finite max|u|: follow it "
-                "with mtlib.branch(..., length=...)); allowed: a medium whose first nonlinear term has c > 0")
+                "so the buckling is subcritical: no small-amplitude buckled branch exists (a medium that stiffens "
+                "later has a buckled state at finite amplitude, which the full numerics find; one that never stiffens "
+                "has none: its energy falls without bound); allowed: a medium whose first nonlinear term has c > 0, "
+                "or one that stiffens at larger strain")
 
     def eta_effective(self, params) -> float:
         """The quartic coefficient of the small-u expansion, W ≈ ½u² + (η_eff/4)u⁴, at ``params``."""

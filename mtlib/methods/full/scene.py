@@ -20,6 +20,7 @@ from ...model import Params, check_grid, check_tol
 from ...symbolic import asymptotic_eta
 from ...symbolic.asymptotics import asymptotic_functions
 from ..adiabatic import adiabatic_state
+from ..local_wave import subcritical
 from ..conditions import quartic_leading
 from .discretisation import Discretisation
 from .stability import onset_load
@@ -55,9 +56,9 @@ def asymptotic_estimates(params: Params) -> dict:
     (True, 0.974, 9.89)
     """
     reason = params.medium_type.supercritical(params)
-    if reason:
+    if reason and not subcritical(params):
         raise ValueError(reason)
-    if not quartic_leading(params):
+    if reason or not quartic_leading(params):  # a subcritical medium too: its buckled zone ends in a front
         st = adiabatic_state(params)
         return {"Lambda": st.length_to(math.exp(-1)), "psi": float(st.A[0]), "phi_c": 2.0, "eta": math.nan,
                 "adiabatic": True}
@@ -183,7 +184,9 @@ def _adiabatic_reach(params, tol, est):
     over its e-folding length Λ)."""
     st = adiabatic_state(params)
     reach = st.length_to(tol / 10)
-    if st.tail == "finite zone":  # beyond the zone the rod is nearly straight and u decays exponentially,
+    if st.tail == "front":  # beyond the front the straight rod under P_f < 2 decays as e^{-x√(2 - P_f)/2}
+        reach = st.zone_end + 2 / math.sqrt(max(2 - st.far, 1e-6)) * math.log(10 / tol)
+    elif st.tail == "finite zone":  # beyond the zone the rod is nearly straight and u decays exponentially,
         reach = st.zone_end + est["Lambda"] * math.log(10 / tol)  # measured: over about the zone's e-length
     return est["Lambda"], reach, {"tail": st.tail}
 

@@ -52,7 +52,8 @@ import numpy as np
 from ...model import Params
 from ...model.scene import Scene
 from .. import registry
-from ..conditions import stiffening
+from ..conditions import bounded_state
+from ..local_wave import subcritical
 from ..solution import Solution
 from .discretisation import Discretisation
 from .estimate import ORDER, observed_order, resolve
@@ -61,6 +62,7 @@ from .options import DEFAULT_TIME_LIMIT, MAX_LENGTH, STRICT_TOL, Minimiser, chec
 from .scene import asymptotic_estimates, cached_onset, check_budget, choose_scene, discrete_onset, intervals
 from .sequencing import Run, Sequence, Starts, make_starts, screen_starts, start_grid
 from .stability import DeadlinePassed, onset_load
+from .ground_state import ground_state, may_buckle_below_onset
 from .verdict import Stability, messages, morse, stability, verdict
 
 # the constants of the steps, importable from here as well
@@ -154,8 +156,18 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", sce
     check_budget(params, tol, grid, time_limit=budget, capped=capped)
     L = grid["length"]
     onset = cached_onset(params, L, intervals(L, grid["coarse_spacing"]), scene)
+    straight = None
     if params.phi <= onset:
-        return _straight(params, run.grid(L, grid["spacing"]), method, t0, onset, run.est, grid, scene.problem)
+        straight = _straight(params, run.grid(L, grid["spacing"]), method, t0, onset, run.est, grid, scene.problem)
+        if not may_buckle_below_onset(params):
+            return straight
+    buckled = _buckled(run, grid, onset, initial, tol, spacing, max_length, refine, budget, method, t0)
+    return ground_state(straight, buckled, params) if subcritical(params) else buckled
+
+
+def _buckled(run: Run, grid, onset, initial, tol, spacing, max_length, refine, budget, method, t0) -> Solution:
+    """The buckled state: the starts screened on the start grid, the grid sequence, the estimate and the verdict."""
+    length, options, params = run.scene.length, run.options, run.params
     d_s = start_grid(run, grid)
     starts = screen_starts(run, d_s, make_starts(run, d_s, onset, initial))
     estimate = resolve(run, d_s, starts.best, grid, tol, length, spacing, max_length, refine)
@@ -220,7 +232,7 @@ MINIMISERS = {
 for _rank, (_name, _minimiser) in enumerate(MINIMISERS.items()):
     _summary = _minimiser.summary
     registry.register(registry.Method(
-        name=_name, rank=_rank, family="full", summary=_summary, supports=stiffening, exact_medium=True,
+        name=_name, rank=_rank, family="full", summary=_summary, supports=bounded_state, exact_medium=True,
         run=lambda params, *, tol=1e-4, _name=_name, **options: solve_full(params, tol=tol, method=_name, **options),
         style=dict(marker="o", markersize=4.5, linestyle="none", label="numerics") if _rank == 0 else None,
         interactive=False, auto_tols=(1e-2, 1e-3, 1e-4) if _rank == 0 else (), scenes=registry.every_scene))

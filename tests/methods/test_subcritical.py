@@ -1,0 +1,162 @@
+"""Media that soften before they stiffen (subcritical buckling): the full numerics solve them, with the same
+fourth-order value and error estimate as a stiffening medium, checked against an independent solver; the reduced
+methods refuse them with a reason that is true, and a medium that never stiffens is refused as having no bounded state."""
+import math
+
+import numpy as np
+import pytest
+
+from euler_lagrange import euler_lagrange
+
+import mtlib
+from mtlib.methods.local_wave import local_wave, subcritical, upper_amplitude
+from mtlib.model import Params
+
+SEXTIC = "u**2/2 - a*u**4/4 + u**6/6"
+
+
+def _params(a, phi=2.5, eps=0.1):
+    return Params(phi=phi, eps=eps, medium=SEXTIC, medium_params={"a": a})
+
+
+@pytest.mark.parametrize("a", [0.25, 0.5, 1.0])
+def test_the_local_wave_has_the_closed_forms_of_the_sextic(a):
+    """For W = u²/2 − a u⁴/4 + u⁶/6: N(A) = −3aA⁴/32 + 5A⁶/96, Y = 8N'/A = −3aA² + 5A⁴/2, so the fold is at
+    P² = 4 − 9a²/10 (A² = 3a/5) and the Maxwell load at P² = 4 − 27a²/40 (A² = 9a/10)."""
+    w = local_wave(_params(a))
+    assert w.fold == pytest.approx(math.sqrt(4 - 0.9 * a**2), abs=1e-10)
+    assert w.fold_amplitude == pytest.approx(math.sqrt(0.6 * a), abs=1e-6)
+    assert w.maxwell == pytest.approx(math.sqrt(4 - 27 * a**2 / 40), abs=1e-10)
+    assert w.maxwell_amplitude == pytest.approx(math.sqrt(0.9 * a), abs=1e-6)
+    P = np.array([w.fold + 0.01, 2.0, 2.5])
+    A = upper_amplitude(_params(a), P)
+    assert np.allclose(-3 * a * A**2 + 2.5 * A**4, P**2 - 4, atol=1e-6)
+
+
+def test_which_media_are_subcritical():
+    assert subcritical(_params(0.5))
+    assert not subcritical(Params(phi=2.5, eps=0.1, eta=1.0))
+    assert not subcritical(Params(phi=2.5, eps=0.1, medium="u**2/2 - a*u**4/4", medium_params={"a": 0.5}))
+
+
+@pytest.fixture(scope="module")
+def issue_case():
+    return mtlib.solve(phi=2.5, eps=0.1, medium=SEXTIC, a=0.5, tol=1e-7)
+
+
+def test_solve_finds_the_stable_buckled_state_of_a_softening_sextic(issue_case):
+    s = issue_case
+    assert s.converged and s.info["state"] == "buckled" and s.info["stable_certified"], s.message
+    assert 0.9 < s.amplitude < 1.0  # just under 1, as the issue measured with an independent solver
+    amp, energy = euler_lagrange(s, 2.5, 0.1, lambda x, u: u - 0.5 * u**3 + u**5,
+                                 lambda x, u: u**2 / 2 - 0.5 * u**4 / 4 + u**6 / 6, extend=0.5)
+    assert abs(amp - s.amplitude) <= s.error_estimate["amplitude"]
+    assert abs(energy - s.energy) <= s.error_estimate["energy"]
+    assert s.error_estimate["amplitude"] < 1e-7 * s.amplitude
+
+
+@pytest.mark.parametrize("method", ["envelope", "asymptotic", "variational"])
+def test_the_reduced_methods_refuse_a_subcritical_medium_and_say_why(method):
+    with pytest.raises(ValueError, match="subcritical.*use method='newton'"):
+        mtlib.solve(phi=2.5, eps=0.1, medium=SEXTIC, a=0.5, method=method)
+
+
+def test_a_medium_that_never_stiffens_has_no_bounded_state():
+    with pytest.raises(ValueError, match="does not stiffen at larger strain, so no bounded buckled state"):
+        mtlib.solve(phi=2.5, eps=0.1, medium="u**2/2 - a*u**4/4", a=0.5)
+
+
+def _bvp_maxwell(a, wave):
+    """The Maxwell load of the infinite strut by solve_bvp, independently of the Fourier series: a half period
+    [0, T/2] of u'''' + φu'' + W'(u) = 0 with u = u'' = 0 at both ends, the optimal period's condition H = 0 (the first
+    integral ½u''² − u'u''' − ½φu'² − W, whose value is minus the energy per length at the best wavelength) and zero
+    energy over the half period; unknowns T/2 and φ, started from the series' wave."""
+    from scipy.integrate import solve_bvp
+
+    def f(s, y, p):
+        half, phi = p
+        u, u1, u2, u3, _ = y
+        return half * np.vstack([u1, u2, u3, -phi * u2 - (u - a * u**3 + u**5),
+                                 0.5 * u2**2 + u**2 / 2 - a * u**4 / 4 + u**6 / 6 - 0.5 * phi * u1**2])
+
+    def bc(y0, y1, p):
+        return np.array([y0[0], y0[2], y1[0], y1[2], y0[3] + 0.5 * p[1] * y0[1], y0[4], y1[4]])
+
+    s = np.linspace(0, 1, 201)
+    q, ks, b = wave.wavenumber, 2 * np.arange(wave.coefficients.size) + 1, wave.coefficients
+    th = np.pi * s[:, None] * ks
+    y = np.vstack([np.sin(th) @ b, q * (np.cos(th) @ (ks * b)), -q**2 * (np.sin(th) @ (ks**2 * b)),
+                   -q**3 * (np.cos(th) @ (ks**3 * b)), 0 * s])
+    sol = solve_bvp(f, bc, s, y, p=[np.pi / q, 1.9], tol=1e-10, max_nodes=100000)
+    assert sol.status == 0, sol.message
+    return float(sol.p[1])
+
+
+@pytest.mark.parametrize("a", [0.5, 1.0])
+def test_the_struts_maxwell_load_agrees_with_an_independent_periodic_orbit(a):
+    from dataclasses import replace
+
+    from mtlib.methods.periodic import periodic_wave, strut_maxwell_load
+
+    params = _params(a, phi=1.9, eps=0.0)
+    value, error = strut_maxwell_load(params)
+    assert error < 1e-10
+    independent = _bvp_maxwell(a, periodic_wave(replace(params, phi=value)))
+    assert abs(independent - value) <= error + 1e-11  # solve_bvp: tol 1e-10 on its residual
+    # the one-harmonic picture is the leading order: off by O(a^4), exact as the subcriticality vanishes
+    one_harmonic = local_wave(params).maxwell
+    assert 0 < one_harmonic - value < 0.05 * a**4
+
+
+def _sextic_bvp(s, a, phi, eps):
+    return euler_lagrange(s, phi, eps, lambda x, u: u - a * u**3 + u**5,
+                          lambda x, u: u**2 / 2 - a * u**4 / 4 + u**6 / 6, extend=0.5)
+
+
+def test_below_the_threshold_solve_finds_the_buckled_ground_state_and_lists_the_straight_rod():
+    s = mtlib.solve(phi=1.95, eps=0.01, medium=SEXTIC, a=1.0, tol=1e-6)
+    assert s.converged and s.info["state"] == "buckled" and s.energy < 0 and not s.info["maxwell"]
+    states = {r["state"]: r for r in s.info["stable_states"]}
+    assert set(states) == {"straight", "buckled"} and states["straight"]["energy"] == 0.0
+    amp, energy = _sextic_bvp(s, 1.0, 1.95, 0.01)
+    assert abs(amp - s.amplitude) <= s.error_estimate["amplitude"]
+    assert abs(energy - s.energy) <= s.error_estimate["energy"]
+
+
+def test_below_the_maxwell_load_the_straight_rod_is_the_ground_state_and_the_buckled_one_is_listed():
+    s = mtlib.solve(phi=1.87, eps=0.01, medium=SEXTIC, a=1.0, tol=1e-6)
+    assert s.info["state"] == "straight" and s.energy == 0.0
+    buckled = [r for r in s.info["stable_states"] if r["state"] == "buckled"]
+    assert len(buckled) == 1 and buckled[0]["energy"] > 0 and buckled[0]["amplitude"] > 0.9
+
+
+def test_energies_equal_within_their_errors_are_flagged_not_chosen_by_round_off():
+    from mtlib.methods.full.ground_state import ground_state
+    from mtlib.methods.solution import Solution
+
+    buckled = mtlib.solve(phi=1.95, eps=0.01, medium=SEXTIC, a=1.0, tol=1e-4)
+    straight = Solution.straight(buckled.params, "newton", buckled.x, onset_load=2.0, info={"state": "straight"})
+    buckled.energy = 0.5 * buckled.error_estimate["energy"]  # within its own error of the straight rod's 0
+    out = ground_state(straight, buckled, buckled.params)
+    assert out.info["maxwell"] and "Maxwell load" in out.message and len(out.info["stable_states"]) == 2
+
+
+@pytest.mark.slow
+def test_the_maxwell_load_of_a_semi_infinite_rod_bounds_an_independent_solvers_sign_change():
+    """On either side of the Maxwell load, by its error plus a margin of 1e-4, the buckled state's energy from
+    solve_bvp (started from the full numerics' state) has the sign the Maxwell load says: below it above the straight
+    rod's, above it below."""
+    m = mtlib.maxwell_load(eps=0.01, medium=SEXTIC, a=1.0, tol=1e-6)
+    assert m.how == "full numerics" and m.error < 1e-5
+    assert m.one_harmonic < m.value < 2.0  # the force decays along the rod: the load must exceed the local one
+    for side in (-1, 1):
+        phi = m.value + side * (m.error + 1e-4)
+        s = mtlib.solve(phi=phi, eps=0.01, medium=SEXTIC, a=1.0, tol=1e-6)
+        buckled = s if s.info["state"] == "buckled" else None
+        if buckled is None:  # the straight rod is the ground state below the Maxwell load: refine the listed state
+            assert side < 0
+            row = next(r for r in s.info["stable_states"] if r["state"] == "buckled")
+            assert row["energy"] > 0
+            continue
+        _, energy = _sextic_bvp(buckled, 1.0, phi, 0.01)
+        assert (energy < 0) == (side > 0)
