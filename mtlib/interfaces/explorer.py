@@ -29,10 +29,11 @@ def offered_methods() -> list[str]:
     return [m.name for m in ms if m.interactive] + [m.name for m in ms if m.family == "full"][:1]
 
 
-def draw(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None, fig=None, **own):
+def draw(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None, fig=None, scene=None, **own):
     """Solve and draw three panels: u(x) with its envelope, the force F(x), Λ against ε/η.
 
-    ``own``: the values of the medium's own parameters (``medium="u**2/2 + a*u**6/6", a=1.0``).
+    ``own``: the values of the medium's own parameters (``medium="u**2/2 + a*u**6/6", a=1.0``); ``scene``: a
+    :class:`mtlib.model.Scene` (a finite rod, its far end, ...; the method treats it or says why not).
     Returns (figure, Solution). Bad parameters raise ValueError as everywhere in mtlib.
     """
     import matplotlib.pyplot as plt
@@ -41,6 +42,8 @@ def draw(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None, fig=
     m = parse(medium)
     given = {k: val for k, val in (("eta", eta), ("us", us)) if k in m.parameters}
     given.update({k: val for k, val in own.items() if k in m.own_parameters})
+    if scene is not None and not scene.is_default():
+        given["scene"] = scene
     sol = registry.solve(phi=phi, eps=eps, medium=medium, method=method, **given)
     if fig is None:
         fig = plt.figure(figsize=(10, 6.5))
@@ -102,12 +105,14 @@ def explorer(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None, 
         controls[name] = w.FloatSlider(value=val, min=val - span, max=val + span, step=span / 200, description=name,
                                        continuous_update=False)
     message = w.HTML()
+    scene_controls = scene_widgets(w)
 
     def redraw(_=None):
         # a new figure each time, handed to the Output widget as data from the kernel side: no reliance on the
         # inline backend's show() (which closes a reused figure) or on the frontend capturing a `with out:` block
         try:
-            fig, sol = draw(**{k: c.value for k, c in controls.items()})
+            fig, sol = draw(**{k: c.value for k, c in controls.items()},
+                            scene=scene_of({k: c.value for k, c in scene_controls.items()}))
         except ValueError as exc:  # bad combinations are explained, not raised into the UI
             message.value = f"<b>cannot solve:</b> {exc}"
             return
@@ -117,12 +122,55 @@ def explorer(phi=2.5, eps=0.01, eta=1.0, medium="quartic", us=1.4, method=None, 
         out.append_display_data(fig)
         plt.close(fig)
 
-    for c in controls.values():
+    for c in list(controls.values()) + list(scene_controls.values()):
         c.observe(redraw, names="value")
     redraw()
     out.state = state  # the last Solution drawn (for tests and for the curious)
     rows = [w.HBox([controls["phi"], controls["eps"], controls["eta"]]),
             w.HBox([controls["medium"], controls["us"], controls["method"]])]
     own_sliders = [c for k, c in controls.items() if k in parse(medium).own_parameters]
-    return w.VBox(rows + ([w.HBox(own_sliders)] if own_sliders else []) + [message, out])
+    return w.VBox(rows + ([w.HBox(own_sliders)] if own_sliders else []) + [w.HBox(list(scene_controls.values())),
+                                                                         message, out])
+
+
+#: a scene control's entry for a field left out (the paper's rod)
+PAPER = "(paper's)"
+
+
+def scene_widgets(w) -> dict:
+    """One control per scene field the command line can spell, generated from :class:`mtlib.model.Scene`'s declarations:
+    a menu of its values for a field with choices, else a text box (empty: the paper's)."""
+    from dataclasses import fields
+
+    from ..model import Scene
+
+    out = {}
+    for f in fields(Scene):
+        meta = f.metadata
+        if not meta["cli"]:
+            continue
+        if meta["choices"]:
+            out[f.name] = w.Dropdown(options=(PAPER,) + tuple(meta["choices"]), value=PAPER, description=f.name)
+        else:
+            out[f.name] = w.Text(value="", placeholder=PAPER, description=f.name, continuous_update=False)
+    return out
+
+
+def scene_of(values: dict):
+    """The :class:`mtlib.model.Scene` of the scene controls' values (an empty entry is the paper's; a number is parsed
+    as the field's kind); a bad entry is the Scene's ValueError, saying what is allowed."""
+    from dataclasses import fields
+
+    from ..model import Scene
+
+    kinds = {f.name: f.metadata["kind"] for f in fields(Scene)}
+    given = {}
+    for name, value in values.items():
+        if value in ("", PAPER, None):
+            continue
+        try:
+            given[name] = kinds[name](value)
+        except ValueError:
+            raise ValueError(f"scene field {name}={value!r} is not a {kinds[name].__name__}") from None
+    return Scene.from_keywords(given)[0]
 

@@ -33,3 +33,20 @@ def test_a_medium_of_its_own_gets_a_slider_per_parameter_and_bad_values_are_expl
     assert dict(out.state["sol"].params.medium_params)["b"] == 0.4
     sliders["a"].value = -1.2   # the first nonlinear term softens: refused with the reason, the last figure stays
     assert "cannot solve" in message.value and "softens" in message.value and len(out.outputs) == 1
+
+
+def test_the_scene_controls_follow_the_scene_declarations_and_reach_the_solve():
+    """One control per scene field the command line spells (from mtlib.model.Scene's declarations); a finite clamped
+    rod set there is the one solved (the full numerics), and a method that treats only the paper's rod says why."""
+    from dataclasses import fields
+
+    from mtlib.model import Scene
+
+    box = explorer(phi=2.5, eps=0.1, eta=1.0, method="newton")
+    sliders, message, out = _parts(box)
+    assert {f.name for f in fields(Scene) if f.metadata["cli"]} <= set(sliders)
+    sliders["length"].value = "40"
+    sliders["far_end"].value = "clamped"
+    assert out.state["sol"].info["problem"] == "clamped_end" and out.state["sol"].domain_length == 40.0
+    sliders["length"].value = "forty"
+    assert "cannot solve" in message.value and "length" in message.value

@@ -26,8 +26,8 @@ def _scenes(scene) -> str | None:
     """The envelope treats the paper's rod, its own truncation at a ``length`` (A(L) = 0, V(L) = 0: a hinged, held
     far end) and a profile of η (where it varies slowly: :func:`eta_profile_of`); any other scene is refused."""
     if scene.profile and set(dict(scene.profile)) - {"eta"}:
-        return (f"method 'envelope' takes a profile of eta only, not of {sorted(set(dict(scene.profile)) - {'eta'})}: "
-                "use method newton")
+        return (f"method {NAME!r} takes a profile of eta only, not of {sorted(set(dict(scene.profile)) - {'eta'})}: "
+                f"{USE_FULL}")
     rest = scene.without("profile")
     if rest.far_end in (None, "hinged") and set(rest.given()) <= {"length", "far_end"}:
         return None
