@@ -39,7 +39,7 @@ from ..model import eps, eta, phi, u  # noqa: F401  (eta: the examples use it)
 from ..model.expression import BudgetError, budgeted, time_budget, to_expression
 from ..model.medium import LeadingTermError, first_term, resolve_abs_positive
 
-__all__ = ["A", "sine_moment", "averaged_medium", "averaged_kernel", "leading_laws", "medium_laws"]
+__all__ = ["A", "sine_moment", "averaged_medium", "averaged_kernel", "leading_laws", "medium_laws", "subcritical_laws"]
 
 #: the wave's amplitude
 A = sp.Symbol("A", positive=True)
@@ -240,3 +240,32 @@ def _symbolic_first_term(W, name="W"):
         raise
     except ValueError:
         return None
+
+
+def subcritical_laws(W: sp.Expr) -> dict | None:
+    """The one-harmonic picture of a medium that softens first, in closed form: with N(A) = M(A) − A²/4, the local
+    wave's equilibrium Y(A) = 8N'(A)/A = P² − 4, its fold (the least P² on the upper branch, where Y' = 0) and its
+    Maxwell load (P² − 4 = 16 min N/A², where the wave and the straight rod have equal energy per length), each with
+    its amplitude squared; None where M(A) has no closed form or the stationary points are not found by SymPy.
+
+    >>> laws = subcritical_laws(u**2/2 - sp.Symbol("a", positive=True)*u**4/4 + u**6/6)
+    >>> laws["Y"], laws["fold_P2"], laws["maxwell_P2"]
+    (5*A**4/2 - 3*A**2*a, 4 - 9*a**2/10, 4 - 27*a**2/40)
+    """
+    M = averaged_medium(W)
+    if M is None:
+        return None
+    N = sp.expand(M - A**2 / 4)
+    Y = sp.expand(sp.simplify(8 * sp.diff(N, A) / A))
+    r = N / A**2
+    out = {"N": N, "Y": Y}
+    for name, f, value in (("fold", Y, lambda a2: 4 + Y.subs(A**2, a2)), ("maxwell", r, lambda a2: 4 + 16 * r.subs(A**2, a2))):
+        s2 = sp.Symbol("s2", positive=True)
+        g = sp.simplify(sp.diff(f, A).subs(A, sp.sqrt(s2)))
+        roots = [z for z in sp.solve(sp.numer(sp.together(g)), s2) if z.is_positive is not False]
+        if len(roots) != 1:
+            return None
+        a2 = sp.simplify(roots[0])
+        out[f"{name}_amplitude2"] = a2
+        out[f"{name}_P2"] = sp.simplify(sp.expand(value(a2)))
+    return out
