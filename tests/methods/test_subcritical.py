@@ -160,3 +160,15 @@ def test_the_maxwell_load_of_a_semi_infinite_rod_bounds_an_independent_solvers_s
             continue
         _, energy = _sextic_bvp(buckled, 1.0, phi, 0.01)
         assert (energy < 0) == (side > 0)
+
+
+@pytest.mark.slow
+def test_the_hysteresis_loops_lower_fold_carries_an_error_that_bounds_the_finer_grids():
+    """branch on the semi-infinite rod (its length from the same scene sizing as solve) traces the loop through its
+    lower fold (Morse index 0 -> 1); the fold's error at h = 0.1 bounds its distance to the fold at h = 0.05, and
+    the fold lies below the Maxwell load and the threshold."""
+    kw = dict(eps=0.01, medium=SEXTIC, a=1.0, bounds=(1.8, 2.3))
+    coarse, fine = (min(mtlib.branch("phi", 2.2, 1.8, spacing=h, **kw).folds, key=lambda f: f["value"])
+                    for h in (0.1, 0.05))
+    assert abs(coarse["value"] - fine["value"]) <= coarse["error"]
+    assert fine["value"] < 1.899 and coarse["amplitude"] > 0.5
