@@ -208,6 +208,69 @@ class Solution:
                    domain_length=float(x[-1]) if domain_length is None else float(domain_length),
                    wall_time_s=_since(started), message=message, info=info)
 
+    def plot(self, ax=None, *, envelope=True, xmax=None, **style):
+        r"""Draw the profile u(x) with its fitted envelope ±A0·e^{−x/Λ} and the fit window.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; default a new figure.
+        envelope : bool
+            Draw the envelope and its fit window (where the profile has a finite decay length).
+        xmax : float, optional
+            The right end of the x range; default min(domain, 6Λ), or the buckled zone without a decay length.
+        **style
+            Passed to the profile's ``plot`` (``color``, ``lw``, ``label``, ...).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            Labelled $x/\ell_0$ and $u/\ell_0$, titled with the method, the load and max|u| ± its error estimate; the
+            straight rod is a zero line with a note.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> import numpy as np
+        >>> x = np.linspace(0, 100, 2001)
+        >>> s = Solution.from_profile(Params(phi=2.5, eps=0.1, eta=1.0), "demo", x, 0.8 * np.exp(-x / 10) * np.sin(x),
+        ...                           np.zeros_like(x), energy=-0.2, error_estimate={"amplitude": 1e-4})
+        >>> ax = s.plot()
+        >>> ax.get_xlabel(), round(float(ax.get_xlim()[1]), 3)  # six decay lengths
+        ('$x/\\ell_0$', 60.0)
+        """
+        from ..analysis.plots import plot_solution
+
+        return plot_solution(self, ax, envelope=envelope, xmax=xmax, **style)
+
+    def plot_force(self, ax=None, **style):
+        """Draw the axial force F(x) = φ − ε∫₀ˣ v (:func:`mtlib.analysis.axial_force`) over the whole rod, and the
+        threshold F = 2.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; default a new figure.
+        **style
+            Passed to the force's ``plot``.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> import numpy as np
+        >>> x = np.linspace(0, 50, 501)
+        >>> s = Solution.straight(Params(phi=1.5, eps=0.1, eta=1.0), "demo", x, onset_load=2.0)
+        >>> s.plot_force().get_ylabel()
+        'axial force $F/f_0$'
+        """
+        from ..analysis.plots import plot_force
+
+        return plot_force(self, ax, **style)
+
     def summary(self) -> dict:
         """The scalar fields, the status and the parameters, as plain JSON-ready values."""
         out = {k: _plain(getattr(self, k)) for k in SCALAR_FIELDS}

@@ -84,6 +84,39 @@ class ArcBranch:
         return [dict(value=p["lam"], energy=p["energy"], amplitude=p["amplitude"], morse_index=p["morse_index"])
                 for p in self.points]
 
+    def plot(self, ax=None, *, y="amplitude"):
+        """Draw the branch in (parameter, max|u|) or (parameter, energy): stable segments (Morse index 0 at both ends)
+        solid in C0, unstable ones dashed in C3, each fold a dot labelled with its value ± error, the branch point (if
+        the branch reached the straight rod) a square with its value, and, for a branch in φ drawn in max|u|, the
+        straight rod on either side of it.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; default a new figure.
+        y : {"amplitude", "energy"}
+            What is drawn against the parameter.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+
+        Raises
+        ------
+        ValueError
+            An unknown ``y``.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> ax = branch("phi", 2.5, 2.6, eps=0.1, eta=1.0, length=40.0, max_points=3).plot()
+        >>> ax.get_xlabel(), ax.get_ylabel()
+        ('load $\\\\varphi$', 'max$|u|/\\\\ell_0$')
+        """
+        from ..analysis.plots import plot_branch
+
+        return plot_branch(self, ax, y=y)
+
 
 #: ``ArcBranch.stop`` when the time budget ran out
 TIME_LIMIT_STOP = "time limit reached"

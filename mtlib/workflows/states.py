@@ -113,6 +113,35 @@ class States(list):
                      lambda_min=s.info["lambda_min"], converged=s.converged)
                 for s in self]
 
+    def plot(self, ax=None, *, offset=None, xmax=None):
+        """Draw every state's profile, offset upwards in energy order (the lowest at the bottom), stable states (Morse
+        index 0) in C0 and saddles in C3, each labelled with its energy ± its error and its Morse index (``?`` where
+        the index is not certain).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; default a new figure.
+        offset : float, optional
+            The vertical shift from one state to the next; default 2.4 times the largest amplitude.
+        xmax : float, optional
+            The right end of the x range; default the widest state's window (min(domain, 6Λ)).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> ax = states(2.5, 0.1, 1.0, tol=1e-2, n_max=2).plot()
+        >>> len(ax.get_lines()), [t.get_text()[-7:] for t in ax.texts]
+        (4, ['index 0', 'index 1'])
+        """
+        from ..analysis.plots import plot_states
+
+        return plot_states(self, ax, offset=offset, xmax=xmax)
+
 
 def states(phi, eps=None, eta=None, medium="quartic", us=None, geometric=False, *, tol=1e-4, n_max=6, time_limit=None,
            **keywords) -> States:
