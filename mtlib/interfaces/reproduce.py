@@ -9,6 +9,7 @@ from __future__ import annotations
 import contextlib
 import fnmatch
 import os
+import re
 import tempfile
 import time
 
@@ -42,10 +43,17 @@ def reproduce(pattern: str = "*", save: bool = False) -> dict:
     for path in notebooks:
         t0 = time.perf_counter()
         nb = nbformat.read(path, as_version=4)
+        from nbclient.exceptions import CellExecutionError
+
         with _ipc_kernel() as km:
             # coalesce_streams: one stream output per name and cell, however the kernel's messages were timed
-            NotebookClient(nb, timeout=600, kernel_name="python3", km=km, coalesce_streams=True,
-                           resources={"metadata": {"path": str(path.parent)}}).execute()
+            try:
+                NotebookClient(nb, timeout=600, kernel_name="python3", km=km, coalesce_streams=True,
+                               resources={"metadata": {"path": str(path.parent)}}).execute()
+            except CellExecutionError as exc:  # the notebook's own failure (an assert, an error): say which, and what
+                lines = [line for line in re.sub(r"\x1b\[[0-9;]*m", "", str(exc)).splitlines() if line.strip()]
+                raise ValueError(f"notebook {path.name} failed in a cell: {lines[-1] if lines else 'no message'} "
+                                 "(run it in JupyterLab, `make lab`, to see the cell)") from None
         times[path.name] = time.perf_counter() - t0
         if save:
             for cell in nb.cells:

@@ -156,3 +156,19 @@ def test_states_and_branch_take_a_time_limit_on_the_command_line():
     assert rc == 0 and "ended: time limit reached" in out and wall <= 1.1 + 4, err
     rc, _, err = _main("states", "--phi", "2.5", "--eps", "0.1", "--eta", "1", "--param", "n_max=2")
     assert rc == 2 and "--n-max" in err, err
+
+
+@pytest.mark.slow
+def test_a_notebook_that_fails_is_reported_as_its_failure_not_as_an_internal_error(tmp_path, monkeypatch):
+    import nbformat
+
+    from mtlib.interfaces import reproduce as R
+
+    (tmp_path / "notebooks").mkdir()
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell('assert 1 == 2, "planted"')],
+                                  metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
+                                                           "language": "python"}})
+    nbformat.write(nb, tmp_path / "notebooks" / "zz_fails.ipynb")
+    monkeypatch.setattr(R, "ROOT", tmp_path)
+    with pytest.raises(ValueError, match=r"notebook zz_fails.ipynb failed in a cell: AssertionError: planted"):
+        R.reproduce()
