@@ -135,8 +135,8 @@ class States(list):
         --------
         >>> import matplotlib; matplotlib.use("Agg")
         >>> ax = states(2.5, 0.1, 1.0, tol=1e-2, n_max=2).plot()
-        >>> len(ax.get_lines()), [t.get_text()[-7:] for t in ax.texts]
-        (4, ['index 0', 'index 1'])
+        >>> len(ax.get_lines()), [t.get_text().split(", ")[-1] for t in ax.texts]
+        (4, ['Morse index 0 (stable)', 'Morse index 1 (saddle)'])
         """
         from ..analysis.plots import plot_states
 
