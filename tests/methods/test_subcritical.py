@@ -172,3 +172,16 @@ def test_the_hysteresis_loops_lower_fold_carries_an_error_that_bounds_the_finer_
                     for h in (0.1, 0.05))
     assert abs(coarse["value"] - fine["value"]) <= coarse["error"]
     assert fine["value"] < 1.899 and coarse["amplitude"] > 0.5
+
+
+@pytest.mark.slow
+def test_an_algebraic_tail_solves_at_tol_1e_7_and_agrees_with_a_rod_twice_as_long():
+    """u²/2 + |u|³/3 (first nonlinear term below the quartic: an algebraic tail) at tol 1e-7 within the default
+    max_length: the rod is cut where the tail's squared amplitude has fallen to tol/10 (times 1.5), and the answer
+    agrees with that of a rod twice as long within the two estimates."""
+    kw = dict(phi=2.5, eps=0.1, medium="u**2/2 + Abs(u)**3/3", tol=1e-7)
+    s = mtlib.solve(**kw)
+    assert s.converged and s.domain_length < 2e4, s.message
+    longer = mtlib.solve(**kw, length=2 * s.domain_length, far_end="hinged")
+    for field in ("energy", "amplitude", "decay_length", "wavenumber"):
+        assert abs(getattr(s, field) - getattr(longer, field)) <= s.error_estimate[field] + longer.error_estimate[field]

@@ -38,6 +38,10 @@ ERROR_CONSTANT = 7e-3
 REACH_OFFSET, REACH_RATE = 2.5, 1.6
 #: the far end is quiet when (max|u| there / max|u|)^DOMAIN_POWER <= tol (energy and max|u| change by about its square)
 DOMAIN_POWER = 2.0
+#: an algebraic tail (a first nonlinear term below the quartic) is cut at this times the distance where the adiabatic
+#: amplitude's square has fallen to tol/10 (the doubled-domain estimate then checks what is left; RESULTS.md,
+#: "Algebraic tails")
+ALGEBRAIC_REACH = 1.5
 
 
 def asymptotic_estimates(params: Params) -> dict:
@@ -181,13 +185,16 @@ def _shorter_decay(params: Params, lam_max: float) -> str:
 def _adiabatic_reach(params, tol, est):
     """(Λ, reach, extra scene fields) of a medium without a quartic first term: the domain reaches where the
     adiabatic amplitude has fallen to tol/10 of the load's (a finite buckled zone: its end and an exponential tail
-    over its e-folding length Λ)."""
+    over its e-folding length Λ; a front: its end and the straight tail's decay; an algebraic tail: where the
+    amplitude's square has, :data:`ALGEBRAIC_REACH`)."""
     st = adiabatic_state(params)
     reach = st.length_to(tol / 10)
     if st.tail == "front":  # beyond the front the straight rod under P_f < 2 decays as e^{-x√(2 - P_f)/2}
         reach = st.zone_end + 2 / math.sqrt(max(2 - st.far, 1e-6)) * math.log(10 / tol)
     elif st.tail == "finite zone":  # beyond the zone the rod is nearly straight and u decays exponentially,
         reach = st.zone_end + est["Lambda"] * math.log(10 / tol)  # measured: over about the zone's e-length
+    elif st.tail == "algebraic":  # the fields change by about the square of the cut tail's amplitude (DOMAIN_POWER)
+        reach = ALGEBRAIC_REACH * st.length_to((tol / 10) ** (1 / DOMAIN_POWER))
     return est["Lambda"], reach, {"tail": st.tail}
 
 
