@@ -66,3 +66,15 @@ def test_the_subcritical_numbers_of_physics_7e():
     rod = mtlib.maxwell_load(eps=0.01, medium=medium, a=1.0, tol=1e-6)
     assert round(rod.value, 5) == 1.89942 and rod.error < 2.5e-7
     assert round(mtlib.solve(phi=2.5, eps=0.1, medium=medium, a=0.5, tol=1e-6).amplitude, 5) == 0.98900
+
+
+def test_the_algebraic_tail_numbers_of_physics_7e():
+    """docs/physics.md §7e: the rod the old rule needed at tol 1e-6 (where the adiabatic amplitude falls to tol/10) and
+    the rod of the solve at tol 1e-7."""
+    from mtlib.methods.adiabatic import adiabatic_state
+
+    assert "5.5·10⁴ at tol $10^{-6}$" in PHYSICS and "rod of 2.6·10³" in PHYSICS
+    medium = "u**2/2 + Abs(u)**3/3"
+    assert round(adiabatic_state(Params(phi=2.5, eps=0.1, medium=medium)).length_to(1e-7), -3) == 55000
+    s = mtlib.solve(phi=2.5, eps=0.1, medium=medium, tol=1e-7)
+    assert s.converged and round(s.domain_length, -2) == 2600
