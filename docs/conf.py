@@ -42,6 +42,9 @@ autodoc_member_order = "bysource"
 autodoc_typehints = "description"
 napoleon_google_docstring = napoleon_numpy_docstring = True
 napoleon_use_ivar = True  # an "Attributes" section as a field list: the dataclass fields are documented by autodoc too
+# the fields of several dataclasses share short names (y, u, v): a type or name that napoleon links ("y") then has more
+# than one target; such a link goes to none of them, which is what the text means (a variable, not an attribute)
+suppress_warnings = ["ref.python"]
 
 # ---- HTML
 html_theme = "pydata_sphinx_theme"
