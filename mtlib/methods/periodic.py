@@ -123,8 +123,8 @@ def strut_maxwell_load(params: Params, modes: int = MODES) -> tuple[float, float
     """(φ_M, its error): the load at which the infinite strut's least energy per length of a periodic wave is zero.
 
     Newton's method in φ from the one-harmonic Maxwell load (:func:`.local_wave.local_wave`), on e(φ) with its exact
-    slope de/dφ = −⟨g(u')⟩, each wave warm-started from the last, to |Δφ| <= 1e-15; with ``modes`` and ``2·modes`` odd
-    harmonics. The error is their difference plus the root's tolerance, 1e-13 (the series converges spectrally, so
+    slope de/dφ = −⟨g(u')⟩, each wave warm-started from the last, to |Δφ| <= 5e-14·φ; with ``modes`` and ``2·modes``
+    odd harmonics. The error is their difference plus the root's tolerance, 1e-13 (the series converges spectrally, so
     this bounds the finer series' error)."""
     wave = local_wave(params)
     lo, hi = wave.fold, 2.0
@@ -138,7 +138,7 @@ def strut_maxwell_load(params: Params, modes: int = MODES) -> tuple[float, float
                                  "looking for the Maxwell load")
             step = w.energy / w.shortening
             phi = min(max(phi + step, lo * (1 + 1e-9)), hi * (1 - 1e-12))
-            if abs(step) <= 1e-15 * phi:
+            if abs(step) <= 5e-14 * phi:  # the round-off floor of e/⟨g⟩ is ~1e-15: stop well above it
                 return phi
         raise ValueError(f"the Maxwell load of medium {params.medium!r} did not converge in 40 Newton steps")
 

@@ -246,7 +246,8 @@ def subcritical_laws(W: sp.Expr) -> dict | None:
     """The one-harmonic picture of a medium that softens first, in closed form: with N(A) = M(A) − A²/4, the local
     wave's equilibrium Y(A) = 8N'(A)/A = P² − 4, its fold (the least P² on the upper branch, where Y' = 0) and its
     Maxwell load (P² − 4 = 16 min N/A², where the wave and the straight rod have equal energy per length), each with
-    its amplitude squared; None where M(A) has no closed form or the stationary points are not found by SymPy.
+    its amplitude squared, and the Maxwell load of a wave held at the threshold's wavenumber q = 1
+    (``maxwell_fixed_q_P``: P − 2 = 4 min N/A²); None where M(A) has no closed form or the stationary points are not found by SymPy.
 
     >>> laws = subcritical_laws(u**2/2 - sp.Symbol("a", positive=True)*u**4/4 + u**6/6)
     >>> laws["Y"], laws["fold_P2"], laws["maxwell_P2"]
@@ -268,4 +269,6 @@ def subcritical_laws(W: sp.Expr) -> dict | None:
         a2 = sp.simplify(roots[0])
         out[f"{name}_amplitude2"] = a2
         out[f"{name}_P2"] = sp.simplify(sp.expand(value(a2)))
+    # at the fixed wavenumber q = 1 (the threshold's) e = N(A) + (2 − P)A²/4: its Maxwell load is linear in min N/A²
+    out["maxwell_fixed_q_P"] = sp.simplify(2 + 4 * r.subs(A**2, out["maxwell_amplitude2"]))
     return out
