@@ -13,6 +13,9 @@ import re
 import shutil
 import sys
 
+from sphinx.addnodes import pending_xref
+from sphinx.transforms.post_transforms import SphinxPostTransform
+
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))  # the mtlib of this checkout, whatever the venv's editable install says
 
@@ -107,7 +110,22 @@ def _copy_mathjax(app, exc):
         shutil.copytree(src, pathlib.Path(app.outdir) / "_static" / "mathjax", dirs_exist_ok=True)
 
 
+class _NotebookLinks(SphinxPostTransform):
+    """A notebook's link to another (``[notebook 01](01_derivation.ipynb)``, relative, as JupyterLab follows it) reaches
+    MyST as the real path of the target, because docs/notebooks is a symlink: map it back to the page's docname."""
+
+    default_priority = 8  # before MyST's resolver (9)
+
+    def run(self, **kwargs):
+        real = str((pathlib.Path(self.env.srcdir) / "notebooks").resolve())
+        for node in self.document.findall(pending_xref):
+            target = node.get("reftarget", "")
+            if node.get("reftype") == "myst" and target.startswith(real + "/"):
+                node["reftarget"] = "notebooks/" + target[len(real) + 1:]
+
+
 def setup(app):
+    app.add_post_transform(_NotebookLinks)
     app.connect("source-read", _api_page)
     app.connect("autodoc-process-docstring", _prose_pipes)
     app.connect("build-finished", _copy_mathjax)
