@@ -398,3 +398,10 @@ def test_random_valid_scenes_are_solved_or_refused_with_the_reason(length, far_e
         return
     _valid(s)
     assert s.converged or "time budget" in s.message or "exceeds tol" in s.message, s.message
+
+
+def test_a_variational_search_that_runs_off_to_infinity_is_refused_not_an_overflow():
+    """u²/2 + A u⁶ with A = 1e-12 (Hypothesis found it): the ansatz search ran off to ln ψ ≈ 3e6 and overflowed in
+    math.exp; it is a refusal that names the full numerics."""
+    with pytest.raises(ValueError, match="found no minimum of the ansatz energy.*use method='newton'"):
+        mtlib.solve(phi=2.5, eps=0.1, medium="u**2/2+A*u**6", A=1e-12, method="variational")

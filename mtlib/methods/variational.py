@@ -252,14 +252,18 @@ def _solve_polynomial(params: Params, tol, ppw, t0, onset) -> Solution:
     from scipy.optimize import minimize
 
     f = lambda z: float(energy(math.exp(z[0]), math.exp(z[1]), z[2], *pars))  # noqa: E731
-    with np.errstate(over="ignore", invalid="ignore"):
-        r = minimize(f, z, jac=grad, method="BFGS", options={"gtol": 1e-13, "maxiter": 500})
-        z = r.x
-        for _ in range(3):  # polish: Newton with a central-difference Hessian of the exact gradient
-            H = np.array([(grad(z + 1e-6 * e) - grad(z - 1e-6 * e)) / 2e-6 for e in np.eye(3)])
-            step = np.linalg.solve(0.5 * (H + H.T), -grad(z))
-            z = z + step
-    if not (np.all(np.isfinite(z)) and np.all(np.linalg.eigvalsh(0.5 * (H + H.T)) > 0)):
+    H = np.full((3, 3), np.nan)
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):
+            r = minimize(f, z, jac=grad, method="BFGS", options={"gtol": 1e-13, "maxiter": 500})
+            z = r.x
+            for _ in range(3):  # polish: Newton with a central-difference Hessian of the exact gradient
+                H = np.array([(grad(z + 1e-6 * e) - grad(z - 1e-6 * e)) / 2e-6 for e in np.eye(3)])
+                step = np.linalg.solve(0.5 * (H + H.T), -grad(z))
+                z = z + step
+    except (OverflowError, np.linalg.LinAlgError):  # the search ran off to ψ or Λ beyond a double: no minimum found
+        z = np.full(3, np.nan)
+    if not (np.all(np.isfinite(z)) and np.all(np.isfinite(H)) and np.all(np.linalg.eigvalsh(0.5 * (H + H.T)) > 0)):
         raise ValueError(f"variational method found no minimum of the ansatz energy for medium {params.medium!r}; "
                          f"{USE_FULL}")
     psi, lam, q = math.exp(z[0]), math.exp(z[1]), float(z[2])
