@@ -18,12 +18,16 @@ import math
 import statistics
 import time
 
-import numpy as np
-from scipy.integrate import solve_bvp
+import os
+import sys
 
-from common import report
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path[:0] = [HERE, os.path.join(HERE, "..", "tests")]  # the tests' independent solve_bvp check is the peer
 
-import mtlib
+from common import report  # noqa: E402
+from euler_lagrange import strut_maxwell  # noqa: E402
+
+import mtlib  # noqa: E402
 
 SEXTIC = "u**2/2 - a*u**4/4 + u**6/6"
 
@@ -38,24 +42,11 @@ def _median_time(f, repeat=5):
 
 
 def bvp_strut_maxwell(a, tol=1e-10):
-    """The peer: solve_bvp on a half period from the one-harmonic wave (see the module docstring)."""
+    """The peer: solve_bvp on a half period (tests/euler_lagrange.py's ``strut_maxwell``, the tests' check too), started
+    from the one-harmonic wave at the one-harmonic Maxwell load (closed forms, not mtlib's answer)."""
     phi0 = math.sqrt(4 - 27 * a**2 / 40)
-    amp, q = math.sqrt(0.9 * a), math.sqrt(phi0 / 2)
-
-    def f(s, y, p):
-        half, phi = p
-        u, u1, u2, u3, _ = y
-        return half * np.vstack([u1, u2, u3, -phi * u2 - (u - a * u**3 + u**5),
-                                 0.5 * u2**2 + u**2 / 2 - a * u**4 / 4 + u**6 / 6 - 0.5 * phi * u1**2])
-
-    def bc(y0, y1, p):
-        return np.array([y0[0], y0[2], y1[0], y1[2], y0[3] + 0.5 * p[1] * y0[1], y0[4], y1[4]])
-
-    s = np.linspace(0, 1, 41)
-    th = np.pi * s
-    y = np.vstack([amp * np.sin(th), amp * q * np.cos(th), -amp * q**2 * np.sin(th), -amp * q**3 * np.cos(th), 0 * s])
-    sol = solve_bvp(f, bc, s, y, p=[np.pi / q, phi0], tol=tol, max_nodes=100000)
-    return float(sol.p[1]), sol.status, sol.x.size
+    return strut_maxwell(lambda u: u - a * u**3 + u**5, lambda u: u**2 / 2 - a * u**4 / 4 + u**6 / 6, phi0,
+                         math.sqrt(phi0 / 2), [math.sqrt(0.9 * a)], tol=tol)
 
 
 def strut_table(repeat):

@@ -71,3 +71,27 @@ def euler_lagrange(s, phi, eps, dW, W, stretch_modulus=None, far_end="hinged", e
     energy = float(np.sum((0.5 * (b - a) * _GAUSS[1]).ravel() * dens))
     tail = 0.0 if k is None else 0.5 * k * sol.sol(x[-1])[5] ** 2
     return float(abs(sol.sol(crest)[0])), -phi * sol.sol(0.0)[5] + energy + tail
+
+
+def strut_maxwell(dW, W, phi, q, coefficients, tol=1e-10):
+    """(φ_M, solve_bvp's status, its nodes): the infinite strut's Maxwell load by solve_bvp, independently of mtlib's
+    Fourier series: a half period [0, T/2] of u'''' + φu'' + W'(u) = 0 with u = u'' = 0 at both ends, the optimal
+    period's condition H = 0 (the first integral ½u''² − u'u''' − ½φu'² − W, minus the energy per length at the best
+    wavelength) and zero energy over the half period; the unknowns T/2 and φ, started at the load ``phi`` from the odd
+    sine series Σ b_k sin kθ (``coefficients``, k = 1, 3, ...) at wavenumber ``q``. ``dW(u)``, ``W(u)``: the medium."""
+    def f(s, y, p):
+        half, load = p
+        u, u1, u2, u3, _ = y
+        return half * np.vstack([u1, u2, u3, -load * u2 - dW(u), 0.5 * u2**2 + W(u) - 0.5 * load * u1**2])
+
+    def bc(y0, y1, p):
+        return np.array([y0[0], y0[2], y1[0], y1[2], y0[3] + 0.5 * p[1] * y0[1], y0[4], y1[4]])
+
+    s = np.linspace(0, 1, 201)
+    b = np.asarray(coefficients, dtype=float)
+    ks = 2 * np.arange(b.size) + 1
+    th = np.pi * s[:, None] * ks
+    y = np.vstack([np.sin(th) @ b, q * (np.cos(th) @ (ks * b)), -q**2 * (np.sin(th) @ (ks**2 * b)),
+                   -q**3 * (np.cos(th) @ (ks**3 * b)), 0 * s])
+    sol = solve_bvp(f, bc, s, y, p=[np.pi / q, phi], tol=tol, max_nodes=100000)
+    return float(sol.p[1]), sol.status, sol.x.size

@@ -69,7 +69,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["NewtonOptions", "NewtonResult", "ENVELOPE_OPTIONS", "minimise", "armijo", "escape_saddle", "RootOptions",
-           "NewtonFailure", "find_root"]
+           "NewtonFailure", "find_root", "polish"]
 
 
 @dataclass(frozen=True)
@@ -449,3 +449,22 @@ def _root_step(problem, y, F, deflation):
     if not (abs(1.0 - a) > 1e-12):
         raise NewtonFailure("the deflated step is singular")
     return s / (1.0 - a)
+
+
+def polish(grad, z, *, steps=3, h=1e-6, energy=None):
+    """A few Newton steps on a small problem's exact gradient ``grad(z)`` with its central-difference Hessian (step
+    ``h``), from the point an optimiser stopped at (its gradient tolerance) to a stationary point to round-off. With
+    ``energy``, a step that is not finite or raises the energy is not taken and the polish stops. Returns (z, the
+    last Hessian, symmetrised, the last step); the last step is the remaining error of z. A singular Hessian raises
+    ``numpy.linalg.LinAlgError``."""
+    H = step = None
+    for _ in range(steps):
+        H = np.array([(grad(z + h * e) - grad(z - h * e)) / (2 * h) for e in np.eye(z.size)])
+        H = 0.5 * (H + H.T)
+        step = np.linalg.solve(H, -grad(z))
+        if energy is not None and not (np.all(np.isfinite(step))
+                                       and energy(z + step) <= energy(z) + 1e-15 * max(abs(energy(z)), 1.0)):
+            break
+        z = z + step
+    return z, H, step
+

@@ -27,6 +27,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..model import Params
+from . import newton
 from .full.codegen import build_kernels
 from .local_wave import local_wave, upper_amplitude
 
@@ -92,31 +93,14 @@ def periodic_wave(params: Params, modes: int = MODES, start: PeriodicWave | None
                                  nan=1.0))
         z0 = np.append(np.eye(modes)[0] * a0, math.sqrt(params.phi / 2))
     r = minimize(fun, z0, jac=True, method="L-BFGS-B", options=dict(maxiter=5000, ftol=1e-16, gtol=1e-11))
-    z = _newton_polish(fun, r.x)
+    try:  # the stationary point to round-off (L-BFGS stops at its gradient tolerance)
+        z = newton.polish(lambda z: fun(z)[1], r.x, energy=lambda z: fun(z)[0])[0]
+    except np.linalg.LinAlgError:
+        z = r.x
     b, q = z[:-1], float(z[-1])
     shortening = float(k.shortening(q * (C @ (ks * b)))[0].mean())
     return PeriodicWave(energy=float(fun(z)[0]), wavenumber=abs(q), amplitude=float(np.max(np.abs(S @ b))),
                         coefficients=b, shortening=shortening)
-
-
-def _newton_polish(fun, z, steps=3, h=1e-6):
-    """A few Newton steps on the exact gradient with a central-difference Hessian (a stationary point to round-off,
-    where L-BFGS stops at its gradient tolerance); a step that raises the energy is not taken."""
-    for _ in range(steps):
-        e, g = fun(z)
-        H = np.empty((z.size, z.size))
-        for i in range(z.size):
-            dz = np.zeros(z.size)
-            dz[i] = h
-            H[:, i] = (fun(z + dz)[1] - fun(z - dz)[1]) / (2 * h)
-        try:
-            step = np.linalg.solve(0.5 * (H + H.T), -g)
-        except np.linalg.LinAlgError:
-            return z
-        if not (np.all(np.isfinite(step)) and fun(z + step)[0] <= e + 1e-15 * max(abs(e), 1.0)):
-            return z
-        z = z + step
-    return z
 
 
 def strut_maxwell_load(params: Params, modes: int = MODES) -> tuple[float, float]:

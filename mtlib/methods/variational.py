@@ -24,7 +24,7 @@ import numpy as np
 
 from ..analysis import profile as analysis
 from ..model import Params, check_grid, check_points_per_wavelength
-from . import registry
+from . import newton, registry
 from .registry import held_to_tol
 from .registry import USE_FULL
 from .conditions import coupled, first, polynomial, stiffening
@@ -256,14 +256,10 @@ def _solve_polynomial(params: Params, tol, ppw, t0, onset) -> Solution:
     try:
         with np.errstate(over="ignore", invalid="ignore"):
             r = minimize(f, z, jac=grad, method="BFGS", options={"gtol": 1e-13, "maxiter": 500})
-            z = r.x
-            for _ in range(3):  # polish: Newton with a central-difference Hessian of the exact gradient
-                H = np.array([(grad(z + 1e-6 * e) - grad(z - 1e-6 * e)) / 2e-6 for e in np.eye(3)])
-                step = np.linalg.solve(0.5 * (H + H.T), -grad(z))
-                z = z + step
+            z, H, step = newton.polish(grad, r.x)  # Newton with a central-difference Hessian of the exact gradient
     except (OverflowError, np.linalg.LinAlgError):  # the search ran off to ψ or Λ beyond a double: no minimum found
         z = np.full(3, np.nan)
-    if not (np.all(np.isfinite(z)) and np.all(np.isfinite(H)) and np.all(np.linalg.eigvalsh(0.5 * (H + H.T)) > 0)):
+    if not (np.all(np.isfinite(z)) and np.all(np.isfinite(H)) and np.all(np.linalg.eigvalsh(H) > 0)):
         raise ValueError(f"variational method found no minimum of the ansatz energy for medium {params.medium!r}; "
                          f"{USE_FULL}")
     psi, lam, q = math.exp(z[0]), math.exp(z[1]), float(z[2])

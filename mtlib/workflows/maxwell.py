@@ -109,12 +109,11 @@ def maxwell_load(problem=None, *, eps=None, eta=None, medium="quartic", us=None,
 
 def _buckled_energy(params, phi, tol):
     """(the buckled state's energy, its error, v(0)) at load ``phi``, or None where the solve finds no buckled state."""
+    from ..methods.full.ground_state import state_row
     from ..methods.full.solve import solve_full
 
     s = solve_full(replace(params, phi=phi), tol=tol)
-    rows = [r for r in s.info.get("stable_states", [s.info and {"state": s.info.get("state"), "energy": s.energy,
-                                                                 "energy_error": s.error_estimate.get("energy")}])
-            if r["state"] == "buckled"]
+    rows = [r for r in s.info.get("stable_states") or [state_row(s)] if r["state"] == "buckled"]
     if not rows:
         return None
     v0 = float(s.v[0]) if s.info.get("state") == "buckled" and s.v is not None else math.nan

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from euler_lagrange import euler_lagrange
+from euler_lagrange import euler_lagrange, strut_maxwell
 
 import mtlib
 from mtlib.methods.local_wave import local_wave, subcritical, upper_amplitude
@@ -66,32 +66,6 @@ def test_a_medium_that_never_stiffens_has_no_bounded_state():
         mtlib.solve(phi=2.5, eps=0.1, medium="u**2/2 - a*u**4/4", a=0.5)
 
 
-def _bvp_maxwell(a, wave):
-    """The Maxwell load of the infinite strut by solve_bvp, independently of the Fourier series: a half period
-    [0, T/2] of u'''' + φu'' + W'(u) = 0 with u = u'' = 0 at both ends, the optimal period's condition H = 0 (the first
-    integral ½u''² − u'u''' − ½φu'² − W, whose value is minus the energy per length at the best wavelength) and zero
-    energy over the half period; unknowns T/2 and φ, started from the series' wave."""
-    from scipy.integrate import solve_bvp
-
-    def f(s, y, p):
-        half, phi = p
-        u, u1, u2, u3, _ = y
-        return half * np.vstack([u1, u2, u3, -phi * u2 - (u - a * u**3 + u**5),
-                                 0.5 * u2**2 + u**2 / 2 - a * u**4 / 4 + u**6 / 6 - 0.5 * phi * u1**2])
-
-    def bc(y0, y1, p):
-        return np.array([y0[0], y0[2], y1[0], y1[2], y0[3] + 0.5 * p[1] * y0[1], y0[4], y1[4]])
-
-    s = np.linspace(0, 1, 201)
-    q, ks, b = wave.wavenumber, 2 * np.arange(wave.coefficients.size) + 1, wave.coefficients
-    th = np.pi * s[:, None] * ks
-    y = np.vstack([np.sin(th) @ b, q * (np.cos(th) @ (ks * b)), -q**2 * (np.sin(th) @ (ks**2 * b)),
-                   -q**3 * (np.cos(th) @ (ks**3 * b)), 0 * s])
-    sol = solve_bvp(f, bc, s, y, p=[np.pi / q, 1.9], tol=1e-10, max_nodes=100000)
-    assert sol.status == 0, sol.message
-    return float(sol.p[1])
-
-
 @pytest.mark.parametrize("a", [0.5, 1.0])
 def test_the_struts_maxwell_load_agrees_with_an_independent_periodic_orbit(a):
     from dataclasses import replace
@@ -101,7 +75,10 @@ def test_the_struts_maxwell_load_agrees_with_an_independent_periodic_orbit(a):
     params = _params(a, phi=1.9, eps=0.0)
     value, error = strut_maxwell_load(params)
     assert error < 1e-10
-    independent = _bvp_maxwell(a, periodic_wave(replace(params, phi=value)))
+    wave = periodic_wave(replace(params, phi=value))
+    independent, status, _ = strut_maxwell(lambda u: u - a * u**3 + u**5, lambda u: u**2 / 2 - a * u**4 / 4 + u**6 / 6,
+                                           1.9, wave.wavenumber, wave.coefficients)
+    assert status == 0
     assert abs(independent - value) <= error + 1e-11  # solve_bvp: tol 1e-10 on its residual
     # the one-harmonic picture is the leading order: off by O(a^4), exact as the subcriticality vanishes
     one_harmonic = local_wave(params).maxwell

@@ -145,7 +145,7 @@ def solve_full(params: Params, *, tol: float = 1e-4, method: str = "newton", sce
     t0 = time.perf_counter()
     if method not in MINIMISERS:
         raise ValueError(f"parameter method={method!r} is unknown; allowed: {list(MINIMISERS)}")
-    scene, options = scene_of(scene, options)
+    scene, options = Scene.from_keywords(dict(options, scene=scene))  # scene= whole, or its fields (not both)
     check_options(scene, tol, spacing, options)
     length = scene.length  # the rod's own length, or None: the semi-infinite rod, cut where its far end is quiet
     capped, max_length = max_length is None and length is None, MAX_LENGTH if max_length is None else max_length
@@ -209,14 +209,6 @@ def _scene_info(run: Run) -> dict:
     if run.scene.stretch_modulus is not None:
         out["compression_decay_length"] = math.sqrt(run.scene.stretch_modulus / run.params.eps)
     return out
-
-
-def scene_of(scene: Scene | None, options: dict) -> tuple[Scene, dict]:
-    """(the scene, the other options): ``scene=`` whole, or built from the keywords ``length``, ``far_end``,
-    ``stretch_modulus``, ``profile`` (:meth:`mtlib.model.scene.Scene.from_keywords`); not both."""
-    if scene is None:
-        return Scene.from_keywords(options)
-    return Scene.from_keywords(dict(options, scene=scene))
 
 
 #: the methods of the full numerics, each a minimiser of the same discrete energy, registered below
